@@ -48,6 +48,8 @@ pub struct CaseResult {
     pub gaps: [f64; 3],
     /// Seconds of the diagnosis.
     pub seconds: f64,
+    /// Every candidate, best first: (effect, shrink, t statistic, significant).
+    pub candidates: Vec<(String, f64, f64, bool)>,
 }
 
 /// Whether `d`'s WHERE overlaps the region `effect` acts in.
@@ -131,6 +133,11 @@ pub fn run_case(effect: Option<Effect>, level: f64, seed: u64) -> Result<CaseRes
         oracle_shrink,
         gaps: [d.gap_before, d.gap_after, d.noise_floor],
         seconds,
+        candidates: d
+            .candidates
+            .iter()
+            .map(|c| (c.effect.name().to_string(), c.shrink, c.t_statistic, c.significant))
+            .collect(),
     })
 }
 

@@ -10,18 +10,15 @@
 //! high-band residual spectrum past the peak slip, its amplitude and onset the least
 //! squares match of the windowed high-band power (the quantity the gap metric scores).
 
-use std::thread;
-
 use qualityrail_campaign::Run;
-use qualityrail_fit::lm::{self, Normal, Problem};
 use qualityrail_model::{Model, Params};
 use serde::Serialize;
 
 use crate::metric::POWER_WINDOW_S;
-use crate::series::{self, low_band_samples, moving_average, predict, sample_step};
+use crate::joint::{self, EffectVariables, NoEffect};
+use crate::series::{low_band_samples, moving_average, predict, sample_step};
 
-/// Residual stride of the least-squares fits (1 = every sample).
-pub const RESIDUAL_STRIDE: usize = 4;
+pub use crate::joint::RESIDUAL_STRIDE;
 
 /// One candidate effect of the library.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -195,159 +192,35 @@ pub fn testable(c: Candidate, runs: &[&Run]) -> Result<(), String> {
     }
 }
 
-/// The candidate's least-squares problem.
-struct Fitting<'a> {
-    candidate: Candidate,
-    base: &'a Params,
-    runs: &'a [&'a Run],
-    /// Which base levels are free: (condition 0 dry / 1 wet, coordinate 0 x1 / 1 y1 / 2 y2).
-    levels: Vec<(usize, usize)>,
-    stateless: bool,
-}
-
-impl Fitting<'_> {
-    fn effect_len(&self) -> usize {
-        self.candidate.start().len()
+impl EffectVariables for Candidate {
+    fn start(&self) -> Vec<f64> {
+        Candidate::start(*self)
     }
-
-    fn params(&self, x: &[f64]) -> Params {
-        let mut p = self.base.clone();
-        let k = self.effect_len();
-        self.candidate.apply(&mut p, &x[..k]);
-        for (j, &(c, q)) in self.levels.iter().enumerate() {
-            let s = if c == 0 { &mut p.dry } else { &mut p.wet };
-            let law = match q {
-                0 => &mut s.x1,
-                1 => &mut s.y1,
-                _ => &mut s.y2,
-            };
-            law.at_reference *= 1.0 + x[k + j];
-        }
-        p
+    fn apply(&self, p: &mut Params, x: &[f64]) {
+        Candidate::apply(*self, p, x)
     }
-
-    fn residuals(&self, model: &Model, out: &mut Vec<f64>) {
-        out.clear();
-        for run in self.runs {
-            if self.stateless {
-                let mut i = 0;
-                while i < run.len() {
-                    let f = model.steady(&series::operating(run, i)).force_n;
-                    out.push(run.force_n[i] - f);
-                    i += RESIDUAL_STRIDE;
-                }
-            } else {
-                let pred = predict(model, run);
-                let mut i = 0;
-                while i < run.len() {
-                    out.push(run.force_n[i] - pred.smooth_n[i]);
-                    i += RESIDUAL_STRIDE;
-                }
-            }
-        }
-    }
-
-    fn residuals_at(&self, x: &[f64]) -> Option<Vec<f64>> {
-        let model = Model::new(self.params(x)).ok()?;
-        let mut r = Vec::new();
-        self.residuals(&model, &mut r);
-        Some(r)
+    fn has_state(&self) -> bool {
+        matches!(self, Candidate::RelaxationLag | Candidate::Thermal | Candidate::Judder)
     }
 }
 
-impl Problem for Fitting<'_> {
-    fn parameters(&self) -> usize {
-        self.effect_len() + self.levels.len()
-    }
+/// Largest Levenberg–Marquardt iterations of a candidate's joint fit.
+pub const FIT_ITERATIONS: usize = 25;
 
-    fn evaluate(&self, x: &[f64], normal: Option<&mut Normal>) -> f64 {
-        let Some(r) = self.residuals_at(x) else {
-            return f64::INFINITY;
-        };
-        let cost = 0.5 * r.iter().map(|v| v * v).sum::<f64>();
-        if let Some(normal) = normal {
-            let n = self.parameters();
-            let steps: Vec<f64> = (0..n).map(|j| 1e-4 * x[j].abs().max(1e-2)).collect();
-            // Columns in parallel (two threads); a failed column is zero.
-            let columns: Vec<Vec<f64>> = thread::scope(|scope| {
-                let half = n.div_ceil(2);
-                let work = |range: std::ops::Range<usize>| {
-                    range
-                        .map(|j| {
-                            let mut xj = x.to_vec();
-                            xj[j] += steps[j];
-                            match self.residuals_at(&xj) {
-                                Some(rj) if rj.len() == r.len() => rj
-                                    .iter()
-                                    .zip(&r)
-                                    .map(|(a, b)| (a - b) / steps[j])
-                                    .collect(),
-                                _ => vec![0.0; r.len()],
-                            }
-                        })
-                        .collect::<Vec<Vec<f64>>>()
-                };
-                let a = scope.spawn(move || work(0..half));
-                let mut b = work(half..n);
-                let mut a = a.join().expect("column thread");
-                a.append(&mut b);
-                a
-            });
-            let mut row = vec![0.0; n];
-            for (i, ri) in r.iter().enumerate() {
-                for j in 0..n {
-                    row[j] = columns[j][i];
-                }
-                normal.add(&row, *ri, 1.0);
-            }
-        }
-        cost
-    }
-
-    fn feasible(&self, x: &[f64]) -> bool {
-        self.params(x).validate().is_ok()
-    }
-}
-
-/// Fits `candidate` (with the base levels) to the calibration `runs`, starting from
-/// `base`; returns the fitted parameter set. `sigma_n` is the force noise (N), used by
-/// the judder fit.
+/// Fits `candidate` together with the base laws ([`crate::joint`]) to the calibration
+/// `runs`, starting from `base`; returns the fitted parameter set. `sigma_n` is the force
+/// noise (N), used by the judder fit.
 pub fn fit(candidate: Candidate, base: &Params, runs: &[&Run], sigma_n: f64) -> Params {
     if candidate == Candidate::Judder {
         return fit_judder(base, runs, sigma_n);
     }
-    let present = conditions(runs);
-    let levels: Vec<(usize, usize)> = (0..2)
-        .filter(|&c| present[c])
-        .flat_map(|c| (0..3).map(move |q| (c, q)))
-        .collect();
-    let stateless = base.dynamics.relaxation_length_m == 0.0
-        && base.effects.relaxation_lag.is_off()
-        && base.effects.thermal.is_off()
-        && base.effects.judder.is_off()
-        && !matches!(candidate, Candidate::RelaxationLag | Candidate::Thermal);
-    let problem = Fitting {
-        candidate,
-        base,
-        runs,
-        levels,
-        stateless,
-    };
-    let mut x0 = candidate.start();
-    x0.resize(problem.parameters(), 0.0);
-    if !problem.feasible(&x0) {
-        return base.clone();
-    }
-    let out = lm::minimize(
-        &problem,
-        &x0,
-        &lm::Options {
-            max_iterations: 20,
-            relative_tolerance: 1e-5,
-            initial_lambda: 1e-2,
-        },
-    );
-    problem.params(&out.x)
+    joint::fit(&candidate, base, runs, FIT_ITERATIONS)
+}
+
+/// The base laws refitted in the time domain without any effect: the reference that
+/// tells an effect's gain from the gain of refitting alone.
+pub fn refit_base(base: &Params, runs: &[&Run]) -> Params {
+    joint::fit(&NoEffect, base, runs, FIT_ITERATIONS)
 }
 
 /// The high-band residual of `run` against `model` (N).

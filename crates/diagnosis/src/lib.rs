@@ -9,6 +9,7 @@
 //!   power), per braking unit and pooled, and the noise floor.
 //! - [`locate`]: WHERE the gap lies: binned residual maps judged against the noise.
 //! - [`candidates`]: the effect library on the model side and the fit of each candidate.
+//! - [`joint`]: the joint time-domain fit of an effect with the base laws.
 //! - [`diagnose`](mod@diagnose): the whole diagnosis and its JSON result.
 //! - [`bench`]: the check on rig campaigns whose effect is withheld.
 //!
@@ -19,6 +20,7 @@
 pub mod bench;
 pub mod candidates;
 pub mod diagnose;
+pub mod joint;
 pub mod locate;
 pub mod metric;
 pub mod phases;

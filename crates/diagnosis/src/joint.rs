@@ -1,0 +1,368 @@
+//! The joint least-squares fit of a candidate effect together with the base model's
+//! load and speed laws, in the time domain.
+//!
+//! A base model fitted without an effect has absorbed part of it into its laws: a lag
+//! whose time constant falls with speed, heating that grows with load and speed, a
+//! friction drop with sliding speed all bend the per-scenario points and so the load and
+//! speed slopes of x1, y1 and y2. Freeing only the levels cannot undo that, so every
+//! coefficient the base laws have (A, and the load and speed c1, c2 that are not zero)
+//! is fitted again together with the effect's 1–3 parameters, on the calibration runs'
+//! force samples (every [`RESIDUAL_STRIDE`]-th sample; the model is integrated at the
+//! full sample rate where the effect has a state).
+//!
+//! The Jacobian is assembled per run. A run's residuals depend on the laws only through
+//! the run's own points (x1, y1, y2 at its nominal load and speed), so three perturbed
+//! predictions (every law's A of one coordinate scaled by the same small factor) give each
+//! run's ∂r/∂ln x1, ∂r/∂ln y1, ∂r/∂ln y2, which the laws' gradients chain to their
+//! coefficients. One iteration costs 4 + (effect parameters) predictions of the
+//! calibration runs, whatever the number of law coefficients (up to 30).
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::thread;
+
+use qualityrail_campaign::Run;
+use qualityrail_fit::lm::{self, Normal, Problem};
+use qualityrail_fit::surface::Axes;
+use qualityrail_model::params::PointLaw;
+use qualityrail_model::{Model, Params};
+
+use crate::series::{self, predict};
+
+/// Residual stride of the least-squares fits (1 = every sample).
+pub const RESIDUAL_STRIDE: usize = 4;
+
+/// Relative step of the point perturbations (1).
+const POINT_STEP: f64 = 1e-4;
+
+/// The effect part of a joint fit: its free variables and how they enter the parameters.
+pub trait EffectVariables: Sync {
+    /// Start values of the effect's free variables.
+    fn start(&self) -> Vec<f64>;
+    /// Writes the effect variables `x` into `p`.
+    fn apply(&self, p: &mut Params, x: &[f64]);
+    /// Whether the effect needs the model integrated in time (a state).
+    fn has_state(&self) -> bool;
+}
+
+/// No effect: the laws alone (the base refitted in the time domain).
+pub struct NoEffect;
+
+impl EffectVariables for NoEffect {
+    fn start(&self) -> Vec<f64> {
+        Vec::new()
+    }
+    fn apply(&self, _p: &mut Params, _x: &[f64]) {}
+    fn has_state(&self) -> bool {
+        false
+    }
+}
+
+/// Which coefficient of a law a variable is.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Coefficient {
+    /// A, as the relative change A = A₀·(1 + x).
+    Level,
+    /// Load c1 (additive).
+    LoadC1,
+    /// Load c2 (additive).
+    LoadC2,
+    /// Speed c1 (additive).
+    SpeedC1,
+    /// Speed c2 (additive).
+    SpeedC2,
+}
+
+/// One free law coefficient: rail condition (0 dry, 1 wet), coordinate (0 x1, 1 y1, 2 y2).
+#[derive(Clone, Copy, Debug)]
+struct LawVariable {
+    condition: usize,
+    coordinate: usize,
+    coefficient: Coefficient,
+}
+
+fn law_mut(p: &mut Params, condition: usize, coordinate: usize) -> &mut PointLaw {
+    let s = if condition == 0 { &mut p.dry } else { &mut p.wet };
+    match coordinate {
+        0 => &mut s.x1,
+        1 => &mut s.y1,
+        _ => &mut s.y2,
+    }
+}
+
+fn law(p: &Params, condition: usize, coordinate: usize) -> &PointLaw {
+    let s = if condition == 0 { &p.dry } else { &p.wet };
+    match coordinate {
+        0 => &s.x1,
+        1 => &s.y1,
+        _ => &s.y2,
+    }
+}
+
+/// A calibration run with its rail condition and deviations.
+struct Member<'a> {
+    run: &'a Run,
+    condition: usize,
+    dl: f64,
+    dv: f64,
+}
+
+/// The joint problem.
+struct Joint<'a> {
+    effect: &'a dyn EffectVariables,
+    base: &'a Params,
+    members: Vec<Member<'a>>,
+    laws: Vec<LawVariable>,
+    stateless: bool,
+}
+
+impl Joint<'_> {
+    fn effect_len(&self) -> usize {
+        self.effect.start().len()
+    }
+
+    fn params(&self, x: &[f64]) -> Params {
+        let mut p = self.base.clone();
+        let k = self.effect_len();
+        self.effect.apply(&mut p, &x[..k]);
+        for (v, &value) in self.laws.iter().zip(&x[k..]) {
+            let a0 = law(self.base, v.condition, v.coordinate).at_reference;
+            let l = law_mut(&mut p, v.condition, v.coordinate);
+            match v.coefficient {
+                Coefficient::Level => l.at_reference = a0 * (1.0 + value),
+                Coefficient::LoadC1 => l.load.c1 += value,
+                Coefficient::LoadC2 => l.load.c2 += value,
+                Coefficient::SpeedC1 => l.speed.c1 += value,
+                Coefficient::SpeedC2 => l.speed.c2 += value,
+            }
+        }
+        p
+    }
+
+    /// The residuals (data − model) of one run at the strided samples.
+    fn run_residuals(&self, model: &Model, run: &Run) -> Vec<f64> {
+        let mut out = Vec::with_capacity(run.len() / RESIDUAL_STRIDE + 1);
+        if self.stateless {
+            for i in (0..run.len()).step_by(RESIDUAL_STRIDE) {
+                out.push(run.force_n[i] - model.steady(&series::operating(run, i)).force_n);
+            }
+        } else {
+            let pred = predict(model, run);
+            for i in (0..run.len()).step_by(RESIDUAL_STRIDE) {
+                out.push(run.force_n[i] - pred.smooth_n[i]);
+            }
+        }
+        out
+    }
+
+    /// The residuals of every run for every model of `models` (`None` = invalid set),
+    /// on two threads: `[model][run] → residuals`.
+    fn residuals(&self, models: &[Option<Model>]) -> Vec<Vec<Vec<f64>>> {
+        let jobs: Vec<(usize, usize)> = (0..models.len())
+            .filter(|&m| models[m].is_some())
+            .flat_map(|m| (0..self.members.len()).map(move |r| (m, r)))
+            .collect();
+        let next = AtomicUsize::new(0);
+        let work = || {
+            let mut done = Vec::new();
+            loop {
+                let j = next.fetch_add(1, Ordering::Relaxed);
+                let Some(&(m, r)) = jobs.get(j) else { break };
+                let model = models[m].as_ref().expect("valid model");
+                done.push((m, r, self.run_residuals(model, self.members[r].run)));
+            }
+            done
+        };
+        let mut out: Vec<Vec<Vec<f64>>> = models.iter().map(|_| vec![Vec::new(); self.members.len()]).collect();
+        let parts = thread::scope(|scope| {
+            let other = scope.spawn(work);
+            let mut mine = work();
+            mine.extend(other.join().expect("residual thread"));
+            mine
+        });
+        for (m, r, v) in parts {
+            out[m][r] = v;
+        }
+        out
+    }
+
+    /// ∂ln(point)/∂(law variable) of member `m` for variable `v` (0 when unrelated).
+    fn chain(&self, member: &Member, v: &LawVariable, x: f64, p: &Params) -> f64 {
+        if v.condition != member.condition {
+            return 0.0;
+        }
+        let l = law(p, v.condition, v.coordinate);
+        match v.coefficient {
+            Coefficient::Level => 1.0 / (1.0 + x),
+            Coefficient::LoadC1 => member.dl / l.load.value(member.dl),
+            Coefficient::LoadC2 => member.dl * member.dl / l.load.value(member.dl),
+            Coefficient::SpeedC1 => member.dv / l.speed.value(member.dv),
+            Coefficient::SpeedC2 => member.dv * member.dv / l.speed.value(member.dv),
+        }
+    }
+}
+
+impl Problem for Joint<'_> {
+    fn parameters(&self) -> usize {
+        self.effect_len() + self.laws.len()
+    }
+
+    fn evaluate(&self, x: &[f64], normal: Option<&mut Normal>) -> f64 {
+        let p = self.params(x);
+        let Ok(model) = Model::new(p.clone()) else {
+            return f64::INFINITY;
+        };
+        let k = self.effect_len();
+        let n = self.parameters();
+        let Some(normal) = normal else {
+            let r = self.residuals(&[Some(model)]);
+            return 0.5 * r[0].iter().flatten().map(|v| v * v).sum::<f64>();
+        };
+        // Models: the point, k effect steps, 3 point steps.
+        let steps: Vec<f64> = (0..k).map(|j| 1e-4 * x[j].abs().max(1e-2)).collect();
+        let mut models: Vec<Option<Model>> = vec![Some(model)];
+        for j in 0..k {
+            let mut xj = x.to_vec();
+            xj[j] += steps[j];
+            models.push(Model::new(self.params(&xj)).ok());
+        }
+        for q in 0..3 {
+            let mut pq = p.clone();
+            for c in 0..2 {
+                law_mut(&mut pq, c, q).at_reference *= POINT_STEP.exp();
+            }
+            models.push(Model::new(pq).ok());
+        }
+        let r = self.residuals(&models);
+        let cost = 0.5 * r[0].iter().flatten().map(|v| v * v).sum::<f64>();
+        // Per run: u = [∂r/∂effect (k), ∂r/∂ln x1, ∂r/∂ln y1, ∂r/∂ln y2].
+        let u_len = k + 3;
+        let mut h = vec![0.0; u_len * u_len];
+        let mut b = vec![0.0; u_len];
+        let mut c = vec![0.0; u_len * n];
+        let mut u = vec![0.0; u_len];
+        for (i, member) in self.members.iter().enumerate() {
+            h.iter_mut().for_each(|v| *v = 0.0);
+            b.iter_mut().for_each(|v| *v = 0.0);
+            let base = &r[0][i];
+            for (s, &rs) in base.iter().enumerate() {
+                for (a, ua) in u.iter_mut().enumerate() {
+                    let stepped = &r[1 + a][i];
+                    let step = if a < k { steps[a] } else { POINT_STEP };
+                    *ua = if stepped.len() == base.len() { (stepped[s] - rs) / step } else { 0.0 };
+                }
+                for a in 0..u_len {
+                    b[a] += u[a] * rs;
+                    for bb in 0..u_len {
+                        h[a * u_len + bb] += u[a] * u[bb];
+                    }
+                }
+            }
+            // Chain C (u_len × n): effect variables map to themselves, points to laws.
+            c.iter_mut().for_each(|v| *v = 0.0);
+            for j in 0..k {
+                c[j * n + j] = 1.0;
+            }
+            for (j, v) in self.laws.iter().enumerate() {
+                c[(k + v.coordinate) * n + k + j] = self.chain(member, v, x[k + j], &p);
+            }
+            // JᵀJ += Cᵀ H C, Jᵀr += Cᵀ b.
+            let mut hc = vec![0.0; u_len * n];
+            for a in 0..u_len {
+                for col in 0..n {
+                    let mut s = 0.0;
+                    for bb in 0..u_len {
+                        s += h[a * u_len + bb] * c[bb * n + col];
+                    }
+                    hc[a * n + col] = s;
+                }
+            }
+            for row in 0..n {
+                let mut s = 0.0;
+                for a in 0..u_len {
+                    s += c[a * n + row] * b[a];
+                }
+                normal.jtr[row] += s;
+                for col in 0..n {
+                    let mut s = 0.0;
+                    for a in 0..u_len {
+                        s += c[a * n + row] * hc[a * n + col];
+                    }
+                    normal.jtj[row * n + col] += s;
+                }
+            }
+        }
+        cost
+    }
+
+    fn feasible(&self, x: &[f64]) -> bool {
+        self.params(x).validate().is_ok()
+    }
+}
+
+/// Fits `effect` together with every coefficient of `base`'s laws (of the rail conditions
+/// present in `runs`) to the calibration `runs`; returns the fitted parameter set, or
+/// `base` with the effect's start values if the start is not admissible.
+pub fn fit(effect: &dyn EffectVariables, base: &Params, runs: &[&Run], iterations: usize) -> Params {
+    let axes = Axes::of(base);
+    let members: Vec<Member> = runs
+        .iter()
+        .filter_map(|run| {
+            let (load, speed, wet) = run.nominal()?;
+            let condition = if wet <= 0.0 {
+                0
+            } else if wet >= 1.0 {
+                1
+            } else {
+                return None;
+            };
+            let (dl, dv) = axes.deviations(load, speed);
+            Some(Member { run, condition, dl, dv })
+        })
+        .collect();
+    let mut laws = Vec::new();
+    for condition in 0..2 {
+        if !members.iter().any(|m| m.condition == condition) {
+            continue;
+        }
+        for coordinate in 0..3 {
+            let l = law(base, condition, coordinate);
+            let mut add = |coefficient| laws.push(LawVariable { condition, coordinate, coefficient });
+            add(Coefficient::Level);
+            if l.load.c1 != 0.0 || l.load.c2 != 0.0 {
+                add(Coefficient::LoadC1);
+            }
+            if l.load.c2 != 0.0 {
+                add(Coefficient::LoadC2);
+            }
+            if l.speed.c1 != 0.0 || l.speed.c2 != 0.0 {
+                add(Coefficient::SpeedC1);
+            }
+            if l.speed.c2 != 0.0 {
+                add(Coefficient::SpeedC2);
+            }
+        }
+    }
+    let stateless = base.dynamics.relaxation_length_m == 0.0 && base.effects.is_off() && !effect.has_state();
+    let problem = Joint {
+        effect,
+        base,
+        members,
+        laws,
+        stateless,
+    };
+    let mut x0 = effect.start();
+    x0.resize(problem.parameters(), 0.0);
+    if !problem.feasible(&x0) || !problem.evaluate(&x0, None).is_finite() {
+        return problem.params(&x0);
+    }
+    let out = lm::minimize(
+        &problem,
+        &x0,
+        &lm::Options {
+            max_iterations: iterations,
+            relative_tolerance: 1e-6,
+            initial_lambda: 1e-3,
+        },
+    );
+    problem.params(&out.x)
+}
