@@ -14,9 +14,9 @@ use qualityrail_campaign::Run;
 use qualityrail_model::{Model, Params};
 use serde::Serialize;
 
-use crate::metric::POWER_WINDOW_S;
+use crate::metric::{bands, bands_of, window_powers};
 use crate::joint::{self, EffectVariables, NoEffect};
-use crate::series::{low_band_samples, moving_average, predict, sample_step};
+use crate::series::{predict, sample_step};
 
 pub use crate::joint::RESIDUAL_STRIDE;
 
@@ -225,11 +225,7 @@ pub fn refit_base(base: &Params, runs: &[&Run]) -> Params {
 
 /// The high-band residual of `run` against `model` (N).
 fn high_band(model: &Model, run: &Run) -> Vec<f64> {
-    let pred = predict(model, run);
-    let w = low_band_samples(sample_step(run));
-    let r: Vec<f64> = run.force_n.iter().zip(&pred.smooth_n).map(|(f, m)| f - m).collect();
-    let low = moving_average(&r, w);
-    r.iter().zip(&low).map(|(a, b)| a - b).collect()
+    bands(run, &predict(model, run)).high
 }
 
 /// Power of `x` sampled at `dt_s` at frequency `f_hz` (Goertzel), (N²).
@@ -302,50 +298,42 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Params {
         .enumerate()
         .fold((0, f64::MIN), |a, (k, p)| if *p > a.1 { (k, *p) } else { a });
     let frequency = freqs.get(k).copied().unwrap_or(20.0);
-    // Windowed high-band power against the judder weight, for a grid of onsets.
-    let mut windows: Vec<(f64, Vec<(f64, f64, f64)>)> = Vec::new(); // (excess P, [(|s|, x1, Fz)])
-    for run in &dry {
-        let dt = sample_step(run);
-        let hb = high_band(&model, run);
-        let w = low_band_samples(dt);
-        let win = ((POWER_WINDOW_S / dt).round() as usize).max(4);
-        let nh = sigma_n * sigma_n * (1.0 - 1.0 / w as f64);
-        let mut start = 0;
-        while start + win <= hb.len() {
-            let p = hb[start..start + win].iter().map(|v| v * v).sum::<f64>() / win as f64;
-            let pts: Vec<(f64, f64, f64)> = (start..start + win)
-                .step_by(5)
-                .map(|i| {
-                    let x1 = model.points(run.load_n[i], run.speed_mps[i], run.wetness[i]).x1;
-                    (run.slip[i].abs(), x1, run.load_n[i] * (1.0 - run.wetness[i]))
-                })
-                .collect();
-            windows.push((p - nh, pts));
-            start += win;
-        }
-    }
+    // Measured high-band window powers less the noise's, per dry run.
+    let noise = sigma_n * sigma_n;
+    let measured: Vec<Vec<f64>> = dry
+        .iter()
+        .map(|run| {
+            let b = bands(run, &predict(&model, run));
+            window_powers(&b.high, b.window).into_iter().map(|(_, p)| p - noise * b.noise_high).collect()
+        })
+        .collect();
+    // For each onset on a grid: the model's own oscillation power per window at a unit
+    // amplitude (q), the amplitude² by least squares, scored by the metric's Σ|P − a²·q|.
+    const UNIT: f64 = 0.1;
     let mut best = (f64::INFINITY, 0.0, 0.1);
-    for onset in [0.0, 0.02, 0.05, 0.1, 0.2, 0.3, 0.5] {
-        let j = qualityrail_model::effects::Judder {
-            amplitude: 1.0,
+    for onset in [0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5] {
+        let mut trial = base.clone();
+        trial.effects.judder = qualityrail_model::effects::Judder {
+            amplitude: UNIT,
             frequency_hz: frequency,
             onset_slip: onset,
         };
-        let q: Vec<f64> = windows
+        let Ok(m) = Model::new(trial) else { continue };
+        let q: Vec<Vec<f64>> = dry
             .iter()
-            .map(|(_, pts)| {
-                pts.iter()
-                    .map(|(s, x1, fz)| (fz * j.weight(*s, *x1, 0.0)).powi(2) * 0.5)
-                    .sum::<f64>()
-                    / pts.len().max(1) as f64
+            .map(|run| {
+                let pred = predict(&m, run);
+                let b = bands_of(&pred.oscillation_n, sample_step(run));
+                window_powers(&b.high, b.window).into_iter().map(|(_, p)| p / (UNIT * UNIT)).collect()
             })
             .collect();
-        let sq: f64 = q.iter().map(|v| v * v).sum();
+        let pairs = || measured.iter().zip(&q).flat_map(|(p, q)| p.iter().zip(q));
+        let sq: f64 = pairs().map(|(_, q)| q * q).sum();
         if sq <= 0.0 {
             continue;
         }
-        let a2 = (windows.iter().zip(&q).map(|((p, _), q)| p * q).sum::<f64>() / sq).max(0.0);
-        let cost: f64 = windows.iter().zip(&q).map(|((p, _), q)| (p - a2 * q).powi(2)).sum();
+        let a2 = (pairs().map(|(p, q)| p * q).sum::<f64>() / sq).max(0.0);
+        let cost: f64 = pairs().map(|(p, q)| (p - a2 * q).abs()).sum();
         if cost < best.0 {
             best = (cost, a2.sqrt().min(0.5), onset);
         }

@@ -3,7 +3,8 @@
 //!
 //! Every sample's low-band residual r̄ and high-band residual r̃ (see [`crate::metric`])
 //! against the base model are binned. A bin's excess (N²) is
-//! `mean(r̄²) − σ²/w + max(mean(r̃²) − N_h, 0)`: what is left of its mean squared residual
+//! `mean(r̄²) − N_l + max(mean(r̃²) − N_h, 0)` (N_l, N_h the noise shares of the two bands,
+//! [`crate::series::noise_shares`]): what is left of its mean squared residual
 //! once the noise's share is taken out. A bin with at least [`MIN_SAMPLES`] samples and
 //! an excess above [`FLAG_FRACTION`]·σ² is part of the gap; ranges are taken over the
 //! flagged bins whose excess is at least [`RANGE_FRACTION`] of the largest.
@@ -106,7 +107,8 @@ pub fn residual_map(model: &Model, runs: &[&Run], sigma_n: f64) -> Vec<Bin> {
     for run in runs {
         let Some((load, speed, wet)) = run.nominal() else { continue };
         let pred = predict(model, run);
-        let (_, low, high, _, w) = bands(run, &pred);
+        let b = bands(run, &pred);
+        let (low, high) = (&b.low, &b.high);
         let (phases, _) = classify(&run.slip);
         let s2 = sigma_n * sigma_n;
         for i in 0..run.len() {
@@ -125,8 +127,8 @@ pub fn residual_map(model: &Model, runs: &[&Run], sigma_n: f64) -> Vec<Bin> {
             a.low_sum += low[i];
             a.low_sq += low[i] * low[i];
             a.high_sq += high[i] * high[i];
-            a.noise_low += s2 / w as f64;
-            a.noise_high += s2 * (1.0 - 1.0 / w as f64);
+            a.noise_low += s2 * b.noise_low;
+            a.noise_high += s2 * b.noise_high;
         }
     }
     acc.into_iter()

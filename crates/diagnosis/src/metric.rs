@@ -1,29 +1,32 @@
 //! The gap metric.
 //!
 //! For a run with measured force F and model force M = M_s + M_o (M_o the model's
-//! oscillatory part, 0 without judder), the residual is r = F − M_s. Its low band r̄ is the
-//! centred moving average over [`crate::series::LOW_BAND_WINDOW_S`]; its high band
-//! r̃ = r − r̄. Over windows of [`POWER_WINDOW_S`] the high-band power P = mean(r̃²) is
-//! compared with what the model explains, the model's own high-band oscillation power
-//! P_o = mean(M̃_o²) plus the noise's high-band power N_h = σ²·(1 − 1/w):
+//! oscillatory part, 0 without judder), the residual is r = F − M_s. Its low band r̄ is
+//! [`crate::series::low_pass`] (three centred moving averages of
+//! [`crate::series::LOW_BAND_WINDOW_S`]); its high band r̃ = r − r̄. Over Hann windows of
+//! [`POWER_WINDOW_S`], overlapping by half, the high-band power P = Σ h·r̃² (h the window
+//! weights, Σ h = 1) is compared with what the model explains: the model's own high-band
+//! oscillation power P_o (the same measure of M̃_o) plus the noise's high-band power
+//! N_h = σ²·(1 − 2k₀ + Σk²) (k the low-band kernel, [`crate::series::noise_shares`]):
 //!
 //! ```text
 //! gap² = mean over samples (r̄²)  +  mean over windows |P − P_o − N_h|      (N²)
 //! ```
 //!
 //! The first term is phase-sensitive (systematic, slow errors); the second depends only
-//! on band power, not on the phase of an oscillation. The gap (N) is the root; the
-//! relative gap divides it by the peak force of the scored scenarios. The noise floor is
-//! the gap an exact model would show: the same metric on white noise of the measured σ
+//! on band power, not on the phase of an oscillation (the Hann weights keep the power of
+//! a tone within a window independent of its phase to ≈ 0.1 %). The gap (N) is the root;
+//! the relative gap divides it by the peak force of the scored scenarios. The noise floor
+//! is the gap an exact model would show: the same metric on white noise of the measured σ
 //! with the same run lengths.
 
 use qualityrail_campaign::Run;
 
 use crate::phases::classify;
-use crate::series::{low_band_samples, moving_average, sample_step, Prediction};
+use crate::series::{low_band_samples, noise_shares, sample_step, split, Prediction};
 
-/// Length of the high-band power windows (s).
-pub const POWER_WINDOW_S: f64 = 0.2;
+/// Length of the Hann windows of the high-band power (s); they overlap by half.
+pub const POWER_WINDOW_S: f64 = 0.4;
 
 /// The metric's sums over one braking unit (one braking of one run).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -61,49 +64,86 @@ pub fn pooled_gap_sq(units: &[Unit]) -> f64 {
     low + high
 }
 
-/// The residual bands of one run: (r, r̄, r̃, window length in samples, low-band width).
-pub fn bands(run: &Run, pred: &Prediction) -> (Vec<f64>, Vec<f64>, Vec<f64>, usize, usize) {
-    let dt = sample_step(run);
-    let w = low_band_samples(dt);
+/// The residual bands of one run.
+pub struct Bands {
+    /// Low band r̄ (N).
+    pub low: Vec<f64>,
+    /// High band r̃ (N).
+    pub high: Vec<f64>,
+    /// Power window length (samples).
+    pub window: usize,
+    /// Share of the noise variance in the low band (1).
+    pub noise_low: f64,
+    /// Share of the noise variance in the high band (1).
+    pub noise_high: f64,
+}
+
+/// The residual bands of `run` against `pred`.
+pub fn bands(run: &Run, pred: &Prediction) -> Bands {
     let r: Vec<f64> = run.force_n.iter().zip(&pred.smooth_n).map(|(f, m)| f - m).collect();
-    let low = moving_average(&r, w);
-    let high: Vec<f64> = r.iter().zip(&low).map(|(a, b)| a - b).collect();
-    let win = ((POWER_WINDOW_S / dt).round() as usize).max(4);
-    (r, low, high, win, w)
+    bands_of(&r, sample_step(run))
+}
+
+/// The bands of a residual `r` sampled at `dt_s` (s).
+pub fn bands_of(r: &[f64], dt_s: f64) -> Bands {
+    let w = low_band_samples(dt_s);
+    let (low, high) = split(r, w);
+    let (noise_low, noise_high) = noise_shares(w);
+    Bands {
+        low,
+        high,
+        window: ((POWER_WINDOW_S / dt_s).round() as usize).max(8),
+        noise_low,
+        noise_high,
+    }
+}
+
+/// Hann-weighted mean squares of `x` over windows of `win` samples overlapping by half:
+/// (centre sample, Σ h·x², N²) per window.
+pub fn window_powers(x: &[f64], win: usize) -> Vec<(usize, f64)> {
+    let h: Vec<f64> = (0..win)
+        .map(|i| {
+            let t = (i as f64 + 0.5) / win as f64;
+            (std::f64::consts::PI * t).sin().powi(2)
+        })
+        .collect();
+    let total: f64 = h.iter().sum();
+    let hop = (win / 2).max(1);
+    let mut out = Vec::new();
+    let mut start = 0;
+    while start + win <= x.len() {
+        let p = x[start..start + win].iter().zip(&h).map(|(v, w)| w * v * v).sum::<f64>() / total;
+        out.push((start + win / 2, p));
+        start += hop;
+    }
+    out
 }
 
 /// The metric's units of one run (one per braking) for noise σ (N).
 pub fn units(run: &Run, pred: &Prediction, sigma_n: f64) -> Vec<Unit> {
-    let (_, low, high, win, w) = bands(run, pred);
+    let b = bands(run, pred);
     let (_, braking) = classify(&run.slip);
-    let count = braking.last().map_or(0, |b| b + 1);
-    let mut out = vec![Unit::default(); count.max(1)];
-    for (i, v) in low.iter().enumerate() {
-        let u = &mut out[braking[i].min(count.saturating_sub(1))];
+    let count = braking.last().map_or(0, |b| b + 1).max(1);
+    let unit_of = |i: usize| braking[i].min(count - 1);
+    let mut out = vec![Unit::default(); count];
+    for (i, v) in b.low.iter().enumerate() {
+        let u = &mut out[unit_of(i)];
         u.low_sq += v * v;
         u.samples += 1;
     }
     let has_osc = pred.oscillation_n.iter().any(|v| *v != 0.0);
-    let osc_high: Vec<f64> = if has_osc {
-        let m = moving_average(&pred.oscillation_n, w);
-        pred.oscillation_n.iter().zip(&m).map(|(a, b)| a - b).collect()
+    let osc = if has_osc {
+        let (_, high) = split(&pred.oscillation_n, low_band_samples(sample_step(run)));
+        window_powers(&high, b.window)
     } else {
         Vec::new()
     };
-    let noise_high = sigma_n * sigma_n * (1.0 - 1.0 / w as f64);
-    let mut start = 0;
-    while start + win <= high.len() {
-        let seg = &high[start..start + win];
-        let p = seg.iter().map(|v| v * v).sum::<f64>() / win as f64;
-        let po = if has_osc {
-            osc_high[start..start + win].iter().map(|v| v * v).sum::<f64>() / win as f64
-        } else {
-            0.0
-        };
-        let u = &mut out[braking[start + win / 2].min(count.saturating_sub(1))];
+    let noise_high = sigma_n * sigma_n * b.noise_high;
+    for (k, (centre, p)) in window_powers(&b.high, b.window).into_iter().enumerate() {
+        let po = osc.get(k).map_or(0.0, |o| o.1);
+        let u = &mut out[unit_of(centre)];
         u.power_excess += (p - po - noise_high).abs();
         u.windows += 1;
-        start += win;
     }
     out
 }

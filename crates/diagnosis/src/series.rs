@@ -3,9 +3,13 @@
 use qualityrail_campaign::Run;
 use qualityrail_model::{Model, Operating};
 
-/// Width of the centred moving average that defines the low band (s): 0.1 s, first
-/// null at 10 Hz.
+/// Width of each of the three centred moving averages that define the low band (s):
+/// 0.1 s, first null at 10 Hz; three passes (a near-Gaussian kernel, 0.3 s support)
+/// pass 0.1 % of an 18 Hz oscillation where one pass would leak 10 %.
 pub const LOW_BAND_WINDOW_S: f64 = 0.1;
+
+/// Moving-average passes of the low-band filter.
+pub const LOW_BAND_PASSES: usize = 3;
 
 /// The model's prediction for one run.
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -83,6 +87,34 @@ pub fn moving_average(x: &[f64], w: usize) -> Vec<f64> {
             (prefix[b] - prefix[a]) / (b - a) as f64
         })
         .collect()
+}
+
+/// The low band of `x`: [`LOW_BAND_PASSES`] centred moving averages over `w` samples.
+pub fn low_pass(x: &[f64], w: usize) -> Vec<f64> {
+    let mut y = x.to_vec();
+    for _ in 0..LOW_BAND_PASSES {
+        y = moving_average(&y, w);
+    }
+    y
+}
+
+/// The low and high band of `x` (low = [`low_pass`], high = x − low).
+pub fn split(x: &[f64], w: usize) -> (Vec<f64>, Vec<f64>) {
+    let low = low_pass(x, w);
+    let high = x.iter().zip(&low).map(|(a, b)| a - b).collect();
+    (low, high)
+}
+
+/// The shares of white noise's variance σ² (1) that fall into the low and the high band
+/// of [`split`] with width `w` (away from the ends): Σk² and 1 − 2·k₀ + Σk² for the
+/// filter kernel k with centre weight k₀.
+pub fn noise_shares(w: usize) -> (f64, f64) {
+    let n = LOW_BAND_PASSES * w + 1;
+    let mut impulse = vec![0.0; n];
+    impulse[n / 2] = 1.0;
+    let k = low_pass(&impulse, w);
+    let sum_sq: f64 = k.iter().map(|v| v * v).sum();
+    (sum_sq, 1.0 - 2.0 * k[n / 2] + sum_sq)
 }
 
 /// Number of samples of the low-band window for a run sampled at `dt_s` (s), odd, ≥ 3.
