@@ -15,6 +15,7 @@
 
 pub mod cli;
 pub mod commands;
+pub mod diagnosis_figures;
 pub mod figures;
 pub mod io;
 pub mod markdown;

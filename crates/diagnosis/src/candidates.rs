@@ -228,7 +228,8 @@ fn high_band(model: &Model, run: &Run) -> Vec<f64> {
     bands(run, &predict(model, run)).high
 }
 
-/// Power of `x` sampled at `dt_s` at frequency `f_hz` (Goertzel), (N²).
+/// Periodogram of `x` sampled at `dt_s` at frequency `f_hz` (Goertzel): |X|²/n (N²),
+/// σ² for white noise of variance σ².
 fn power_at(x: &[f64], dt_s: f64, f_hz: f64) -> f64 {
     let w = 2.0 * std::f64::consts::PI * f_hz * dt_s;
     let c = 2.0 * w.cos();
@@ -238,11 +239,13 @@ fn power_at(x: &[f64], dt_s: f64, f_hz: f64) -> f64 {
         s2 = s1;
         s1 = s0;
     }
-    (s1 * s1 + s2 * s2 - c * s1 * s2) / (x.len().max(1) as f64).powi(2)
+    (s1 * s1 + s2 * s2 - c * s1 * s2) / x.len().max(1) as f64
 }
 
 /// The spectrum of the high-band residual of `runs` against `model` over the samples
-/// selected by `keep(run, i)`: (frequencies Hz, mean power per frequency, N²), 2–120 Hz.
+/// selected by `keep(run, i)`: (frequencies Hz, periodogram per frequency averaged over
+/// the kept segments of at least 0.2 s, weighted by their lengths, N²), 2–120 Hz. White
+/// noise of variance σ² gives ≈ σ² above the low band's 10 Hz.
 pub fn spectrum(
     model: &Model,
     runs: &[&Run],

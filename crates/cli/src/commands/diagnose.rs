@@ -8,11 +8,8 @@ use clap::Args;
 use qualityrail_campaign::{effects::parse_level, scenario, Effect};
 use qualityrail_diagnosis::bench::{run_case, table, CaseResult};
 use qualityrail_diagnosis::candidates::Candidate;
-use qualityrail_diagnosis::series::predict;
-use qualityrail_diagnosis::{diagnose, Diagnosis, Options};
-use qualityrail_model::Model;
+use qualityrail_diagnosis::{diagnose, Options};
 
-use crate::figures::{force_slip, thin, Series, MAX_POINTS};
 use crate::io::{atomic::write_atomically, campaign::load_campaign, params::load_params};
 use crate::markdown::Table;
 use crate::progress;
@@ -78,7 +75,7 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
         write_atomically(path, |out| Ok(out.write_all(text.as_bytes())?))?;
     }
     if let Some(dir) = &args.report {
-        report(dir, &campaign, &d)?;
+        super::diagnosis_report::write(dir, &campaign, &d)?;
     }
     println!(
         "verdict: {}  gap before {:.3} % → after {:.3} % of peak force (noise floor {:.3} %), shrink {:.0} %; held out: {}",
@@ -92,76 +89,6 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
     Ok(())
 }
 
-
-/// Writes report.md and its figures into `dir`.
-fn report(dir: &std::path::Path, campaign: &qualityrail_campaign::Campaign, d: &Diagnosis) -> Result<()> {
-    std::fs::create_dir_all(dir)?;
-    let mut md = String::new();
-    md.push_str(&format!("# Sim-to-real gap diagnosis of {}\n\n", campaign.source));
-    md.push_str(&format!(
-        "**Verdict: {}.** Held-out gap {:.3} % → {:.3} % of the peak force {:.0} N (noise floor {:.3} %), shrink {:.0} %.\n\n",
-        d.verdict, 100.0 * d.gap_before, 100.0 * d.gap_after, d.peak_force_n, 100.0 * d.noise_floor, 100.0 * d.shrink
-    ));
-    md.push_str(&format!("Held out: {}. Noise σ = {:.1} N (per run {:.1}–{:.1} N).\n\n", d.holdout.join(", "), d.noise_sigma_n, d.noise_sigma_range_n[0], d.noise_sigma_range_n[1]));
-    let w = &d.where_;
-    md.push_str(&format!(
-        "## Where\n\ncondition {}, |slip| {:.2}–{:.2}, direction {}, speed {:.2}–{:.2} m/s, load {:.0}–{:.0} N, phases {:?}, oscillation {}\n\n",
-        w.condition, w.slip_min, w.slip_max, w.direction, w.speed_min_mps, w.speed_max_mps, w.load_min_n, w.load_max_n,
-        w.phases.iter().map(|p| p.name()).collect::<Vec<_>>(),
-        w.frequency_hz.map_or("none".to_string(), |f| format!("{f:.1} Hz"))
-    ));
-    let mut t = Table::new(&["condition", "direction", "phase", "|slip|", "speed m/s", "load N", "samples", "mean residual N", "excess N²"]);
-    let mut bins: Vec<_> = d.residual_map.iter().filter(|b| b.samples >= 100).collect();
-    bins.sort_by(|a, b| b.excess_n2.total_cmp(&a.excess_n2));
-    for b in bins.iter().take(25) {
-        t.row(vec![
-            b.condition.clone(), b.direction.clone(), b.phase.name().into(), format!("{:.2}–{:.2}", b.slip_lo, b.slip_hi),
-            format!("{:.2}", b.speed_mps), format!("{:.0}", b.load_n), b.samples.to_string(), format!("{:.1}", b.mean_residual_n), format!("{:.0}", b.excess_n2),
-        ]);
-    }
-    md.push_str("Residual map (largest excess first; σ² = ");
-    md.push_str(&format!("{:.0} N²):\n\n{}\n", d.noise_sigma_n.powi(2), t.render()));
-    let mut c = Table::new(&["effect", "gap after %", "shrink %", "t", "significant", "indistinguishable from", "params"]);
-    for r in &d.candidates {
-        c.row(vec![
-            r.effect.name().into(), format!("{:.3}", 100.0 * r.gap_after), format!("{:.0}", 100.0 * r.shrink), format!("{:.1}", r.t_statistic),
-            r.significant.to_string(), r.indistinguishable_from.iter().map(|e| e.name()).collect::<Vec<_>>().join(", "),
-            r.note.clone().unwrap_or_else(|| r.params.iter().map(|(k, v)| format!("{k} = {v:.4}")).collect::<Vec<_>>().join("; ")),
-        ]);
-    }
-    md.push_str(&format!("## Candidates\n\n{}\n", c.render()));
-    // Curves before and after, per held-out scenario.
-    if let (Some(base), Some(after)) = (d.base.as_ref(), d.augmented()) {
-        let (mb, ma) = (Model::new(base.clone())?, Model::new(after.clone())?);
-        let groups = scenario::group(campaign);
-        md.push_str("## Held-out scenarios: data (black), base model (red), with the effect\n\n");
-        for name in &d.holdout {
-            let Some(s) = groups.iter().find(|g| &g.name == name) else { continue };
-            let mut data = Vec::new();
-            let mut base_pts = Vec::new();
-            let mut after_pts = Vec::new();
-            for &r in &s.runs {
-                let run = &campaign.runs[r];
-                let (pb, pa) = (predict(&mb, run), predict(&ma, run));
-                for i in 0..run.len() {
-                    data.push((run.slip[i], run.force_n[i] / 1000.0));
-                    base_pts.push((run.slip[i], pb.smooth_n[i] / 1000.0));
-                    after_pts.push((run.slip[i], pa.smooth_n[i] / 1000.0));
-                }
-            }
-            let series = [
-                Series { label: "base".into(), data: thin(&data, MAX_POINTS), model: thin(&base_pts, MAX_POINTS) },
-                Series { label: format!("with {}", d.verdict), data: Vec::new(), model: thin(&after_pts, MAX_POINTS) },
-            ];
-            let png = force_slip(&format!("{name}: before and after"), &series)?;
-            let file = format!("curves_{name}.png");
-            write_atomically(&dir.join(&file), |out| Ok(out.write_all(&png)?))?;
-            md.push_str(&format!("![{name}]({file})\n\n"));
-        }
-    }
-    write_atomically(&dir.join("report.md"), |out| Ok(out.write_all(md.as_bytes())?))?;
-    Ok(())
-}
 
 /// Arguments of `qualityrail bench-diagnosis`.
 #[derive(Args, Debug, Clone)]

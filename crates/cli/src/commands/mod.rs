@@ -3,6 +3,7 @@
 
 pub mod check_params;
 pub mod diagnose;
+pub mod diagnosis_report;
 pub mod eval;
 pub mod fit;
 pub mod plot;

@@ -1,0 +1,291 @@
+//! The human report of `qualityrail diagnose --report DIR`: `report.md` with PNG figures.
+//!
+//! - the verdict, the gaps and the noise;
+//! - WHERE, and the residual map of the base model over slip × (load, speed) per rail
+//!   condition and direction (heat maps of the excess over the noise, in σ²) with its
+//!   largest bins as a table;
+//! - the residual against time of the held-out run with the largest base gap, coloured by
+//!   braking phase, before and after adding the verdict's effect, and the RMS low-band
+//!   residual per phase over every held-out run;
+//! - the residual spectrum (high band, outside free rolling) before and after, against
+//!   the free-rolling spectrum of the same runs (noise only);
+//! - the comparison of the candidates;
+//! - the curves before and after, per held-out scenario.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use anyhow::Result;
+use plotters::style::RGBColor;
+use qualityrail_campaign::{scenario, Campaign, Run};
+use qualityrail_diagnosis::candidates::spectrum;
+use qualityrail_diagnosis::locate::SLIP_EDGES;
+use qualityrail_diagnosis::metric::{bands, pooled_gap_sq, units};
+use qualityrail_diagnosis::phases::{classify, Phase, FREE_SLIP};
+use qualityrail_diagnosis::series::predict;
+use qualityrail_diagnosis::Diagnosis;
+use qualityrail_model::Model;
+
+use crate::diagnosis_figures::{heat_map, lines, Line};
+use crate::figures::{force_slip, thin, Series, MAX_POINTS};
+use crate::io::atomic::write_atomically;
+use crate::markdown::Table;
+
+/// Colours of the braking phases, in [`Phase::ALL`] order.
+const PHASE_COLOURS: [RGBColor; 4] = [
+    RGBColor(0x88, 0x88, 0x88),
+    RGBColor(0xe0, 0x80, 0x00),
+    RGBColor(0xd0, 0x10, 0x10),
+    RGBColor(0x20, 0x60, 0xd0),
+];
+/// Colour of the model with the verdict's effect.
+const AFTER: RGBColor = RGBColor(0x00, 0x00, 0x00);
+
+fn save(dir: &Path, file: &str, png: &[u8]) -> Result<()> {
+    write_atomically(&dir.join(file), |out| Ok(out.write_all(png)?))
+}
+
+/// Writes report.md and its figures into `dir`.
+pub fn write(dir: &Path, campaign: &Campaign, d: &Diagnosis) -> Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let mut md = String::new();
+    md.push_str(&format!("# Sim-to-real gap diagnosis of {}\n\n", campaign.source));
+    md.push_str(&format!(
+        "**Verdict: {}.** Held-out gap {:.3} % → {:.3} % of the peak force {:.0} N (noise floor {:.3} %), shrink {:.0} %.\n\n",
+        d.verdict, 100.0 * d.gap_before, 100.0 * d.gap_after, d.peak_force_n, 100.0 * d.noise_floor, 100.0 * d.shrink
+    ));
+    md.push_str(&format!(
+        "Held out: {}. Noise σ = {:.1} N (per run {:.1}–{:.1} N).\n\n",
+        d.holdout.join(", "),
+        d.noise_sigma_n,
+        d.noise_sigma_range_n[0],
+        d.noise_sigma_range_n[1]
+    ));
+    for n in &d.notes {
+        md.push_str(&format!("- {n}\n"));
+    }
+    where_section(dir, d, &mut md)?;
+    let models = match (d.base.as_ref(), d.augmented()) {
+        (Some(b), Some(a)) => Some((Model::new(b.clone())?, Model::new(a.clone())?)),
+        _ => None,
+    };
+    let groups = scenario::group(campaign);
+    let held: Vec<&Run> = groups
+        .iter()
+        .filter(|g| d.holdout.contains(&g.name))
+        .flat_map(|g| g.runs.iter().map(|&r| &campaign.runs[r]))
+        .collect();
+    if let Some((base, after)) = &models {
+        time_section(dir, d, base, after, &held, &mut md)?;
+        spectrum_section(dir, d, base, after, &held, &mut md)?;
+    }
+    candidates_section(d, &mut md);
+    if let Some((base, after)) = &models {
+        md.push_str("## Held-out scenarios: data (black), base model (red), with the effect\n\n");
+        for name in &d.holdout {
+            let Some(s) = groups.iter().find(|g| &g.name == name) else { continue };
+            let (mut data, mut base_pts, mut after_pts) = (Vec::new(), Vec::new(), Vec::new());
+            for &r in &s.runs {
+                let run = &campaign.runs[r];
+                let (pb, pa) = (predict(base, run), predict(after, run));
+                for i in 0..run.len() {
+                    data.push((run.slip[i], run.force_n[i] / 1000.0));
+                    base_pts.push((run.slip[i], pb.smooth_n[i] / 1000.0));
+                    after_pts.push((run.slip[i], pa.smooth_n[i] / 1000.0));
+                }
+            }
+            let series = [
+                Series { label: "base".into(), data: thin(&data, MAX_POINTS), model: thin(&base_pts, MAX_POINTS) },
+                Series { label: format!("with {}", d.verdict), data: Vec::new(), model: thin(&after_pts, MAX_POINTS) },
+            ];
+            let file = format!("curves_{name}.png");
+            save(dir, &file, &force_slip(&format!("{name}: before and after"), &series)?)?;
+            md.push_str(&format!("![{name}]({file})\n\n"));
+        }
+    }
+    write_atomically(&dir.join("report.md"), |out| Ok(out.write_all(md.as_bytes())?))
+}
+
+/// WHERE, the residual heat maps and the table of the largest bins.
+fn where_section(dir: &Path, d: &Diagnosis, md: &mut String) -> Result<()> {
+    let w = &d.where_;
+    md.push_str(&format!(
+        "\n## Where\n\ncondition {}, |slip| {:.2}–{:.2}, direction {}, speed {:.2}–{:.2} m/s, load {:.0}–{:.0} N, phases {:?}, oscillation {}\n\n",
+        w.condition, w.slip_min, w.slip_max, w.direction, w.speed_min_mps, w.speed_max_mps, w.load_min_n, w.load_max_n,
+        w.phases.iter().map(|p| p.name()).collect::<Vec<_>>(),
+        w.frequency_hz.map_or("none".to_string(), |f| format!("{f:.1} Hz"))
+    ));
+    let s2 = d.noise_sigma_n.powi(2);
+    // Heat maps: excess / σ², sample-weighted over phases, per condition and direction.
+    let columns: Vec<String> = SLIP_EDGES.windows(2).map(|e| format!("{:.2}–{:.2}", e[0], e[1].min(1.0))).collect();
+    let mut maps: BTreeMap<(String, String), BTreeMap<(u64, u64), Vec<(f64, usize)>>> = BTreeMap::new();
+    for b in &d.residual_map {
+        let direction = if b.direction == "driving" { "driving" } else { "braking" };
+        let column = SLIP_EDGES.iter().position(|e| *e == b.slip_lo).unwrap_or(0);
+        let row = maps
+            .entry((b.condition.clone(), direction.to_string()))
+            .or_default()
+            .entry(((b.load_n.round() as u64), (b.speed_mps * 1000.0).round() as u64))
+            .or_insert_with(|| vec![(0.0, 0); columns.len()]);
+        row[column].0 += b.excess_n2 * b.samples as f64;
+        row[column].1 += b.samples;
+    }
+    for ((condition, direction), rows) in &maps {
+        let labels: Vec<String> = rows.keys().map(|(l, v)| format!("{:.1} kN, {:.1} km/h", *l as f64 / 1000.0, *v as f64 / 1000.0 * 3.6)).collect();
+        let values: Vec<Vec<f64>> = rows
+            .values()
+            .map(|r| r.iter().map(|(e, n)| if *n >= 100 { e / *n as f64 / s2 } else { f64::NAN }).collect())
+            .collect();
+        let file = format!("residual_map_{condition}_{direction}.png");
+        let png = heat_map(
+            &format!("Residual map, base model: {condition} rail, {direction}"),
+            &labels,
+            &columns,
+            &values,
+            "cells: excess of the residual over the noise, in units of σ², per |slip| bin (columns) and load, speed (rows); grey: < 100 samples",
+        )?;
+        save(dir, &file, &png)?;
+        md.push_str(&format!("![residual map {condition} {direction}]({file})\n\n"));
+    }
+    let mut t = Table::new(&["condition", "direction", "phase", "|slip|", "speed m/s", "load N", "samples", "mean residual N", "excess N²"]);
+    let mut bins: Vec<_> = d.residual_map.iter().filter(|b| b.samples >= 100).collect();
+    bins.sort_by(|a, b| b.excess_n2.total_cmp(&a.excess_n2));
+    for b in bins.iter().take(25) {
+        t.row(vec![
+            b.condition.clone(),
+            b.direction.clone(),
+            b.phase.name().into(),
+            format!("{:.2}–{:.2}", b.slip_lo, b.slip_hi),
+            format!("{:.2}", b.speed_mps),
+            format!("{:.0}", b.load_n),
+            b.samples.to_string(),
+            format!("{:.1}", b.mean_residual_n),
+            format!("{:.0}", b.excess_n2),
+        ]);
+    }
+    md.push_str(&format!("Largest bins of the residual map (σ² = {s2:.0} N²):\n\n{}\n", t.render()));
+    Ok(())
+}
+
+/// Residual against time per braking phase.
+fn time_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[&Run], md: &mut String) -> Result<()> {
+    if held.is_empty() {
+        return Ok(());
+    }
+    // The held-out run with the largest base gap.
+    let gap = |run: &Run| pooled_gap_sq(&units(run, &predict(base, run), d.noise_sigma_n));
+    let worst = held.iter().copied().max_by(|a, b| gap(a).total_cmp(&gap(b))).expect("held-out runs");
+    let (phases, _) = classify(&worst.slip);
+    let (bb, ba) = (bands(worst, &predict(base, worst)), bands(worst, &predict(after, worst)));
+    let mut plot: Vec<Line> = Phase::ALL
+        .iter()
+        .zip(PHASE_COLOURS)
+        .map(|(phase, colour)| Line {
+            label: format!("base, {}", phase.name()),
+            colour,
+            points: worst
+                .time_s
+                .iter()
+                .zip(&bb.low)
+                .zip(&phases)
+                .map(|((t, r), p)| (*t, if p == phase { *r } else { f64::NAN }))
+                .collect(),
+        })
+        .collect();
+    plot.insert(
+        0,
+        Line {
+            label: format!("with {}", d.verdict),
+            colour: AFTER,
+            points: worst.time_s.iter().copied().zip(ba.low.iter().copied()).collect(),
+        },
+    );
+    let file = "residual_time.png";
+    let png = lines(
+        &format!("Low-band residual against time, held-out run {}", worst.name),
+        "time (s)",
+        "residual data − model (N)",
+        &plot,
+        false,
+    )?;
+    save(dir, file, &png)?;
+    md.push_str(&format!(
+        "## Residual against time\n\nThe held-out run with the largest base gap, {}: low-band residual (data − model) coloured by braking phase for the base model, black with {}.\n\n![residual against time]({file})\n\n",
+        worst.name, d.verdict
+    ));
+    // RMS low-band residual per phase over every held-out run.
+    let mut sums = [[0.0f64; 2]; 4];
+    let mut counts = [0usize; 4];
+    for run in held {
+        let (phases, _) = classify(&run.slip);
+        let (b0, b1) = (bands(run, &predict(base, run)), bands(run, &predict(after, run)));
+        for i in 0..run.len() {
+            let k = Phase::ALL.iter().position(|p| *p == phases[i]).expect("a phase");
+            sums[k][0] += b0.low[i] * b0.low[i];
+            sums[k][1] += b1.low[i] * b1.low[i];
+            counts[k] += 1;
+        }
+    }
+    let noise_low = d.noise_sigma_n * bands(worst, &predict(base, worst)).noise_low.sqrt();
+    let mut t = Table::new(&["phase", "samples", "RMS residual, base (N)", &format!("RMS residual, with {} (N)", d.verdict)]);
+    for (k, phase) in Phase::ALL.iter().enumerate() {
+        let n = counts[k].max(1) as f64;
+        t.row(vec![
+            phase.name().into(),
+            counts[k].to_string(),
+            format!("{:.1}", (sums[k][0] / n).sqrt()),
+            format!("{:.1}", (sums[k][1] / n).sqrt()),
+        ]);
+    }
+    md.push_str(&format!(
+        "RMS low-band residual per braking phase over every held-out run (the noise alone gives ≈ {noise_low:.1} N):\n\n{}\n",
+        t.render()
+    ));
+    Ok(())
+}
+
+/// The residual spectrum before and after, against the free-rolling (noise) spectrum.
+fn spectrum_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[&Run], md: &mut String) -> Result<()> {
+    let braking = |run: &Run, i: usize| run.slip[i].abs() >= FREE_SLIP;
+    let free = |run: &Run, i: usize| run.slip[i].abs() < FREE_SLIP;
+    let (f, before) = spectrum(base, held, &braking);
+    let (_, with) = spectrum(after, held, &braking);
+    let (_, noise) = spectrum(base, held, &free);
+    let to = |p: &[f64]| f.iter().copied().zip(p.iter().copied()).collect::<Vec<_>>();
+    let plot = [
+        Line { label: "base, outside free rolling".into(), colour: RGBColor(0xd0, 0x10, 0x10), points: to(&before) },
+        Line { label: format!("with {}", d.verdict), colour: AFTER, points: to(&with) },
+        Line { label: "free rolling (noise only)".into(), colour: RGBColor(0x88, 0x88, 0x88), points: to(&noise) },
+    ];
+    let file = "residual_spectrum.png";
+    save(dir, file, &lines("Spectrum of the high-band residual, held-out runs", "frequency (Hz)", "periodogram (N²)", &plot, true)?)?;
+    md.push_str(&format!(
+        "## Residual spectrum\n\nPeriodogram of the high-band residual of the held-out runs outside free rolling, before (red) and after (black); grey is the free-rolling part of the same runs, where only the noise is (σ² = {:.0} N²). Oscillation found: {}. No model can predict the phase of a random oscillation such as judder, so its line stays in the residual; the gap metric compares its band power with the model's instead.\n\n![residual spectrum]({file})\n\n",
+        d.noise_sigma_n.powi(2),
+        d.where_.frequency_hz.map_or("none".to_string(), |f| format!("{f:.1} Hz"))
+    ));
+    Ok(())
+}
+
+/// The comparison of the candidates.
+fn candidates_section(d: &Diagnosis, md: &mut String) {
+    let mut c = Table::new(&["effect", "gap after %", "shrink %", "t", "significant", "indistinguishable from", "params"]);
+    for r in &d.candidates {
+        c.row(vec![
+            r.effect.name().into(),
+            format!("{:.3}", 100.0 * r.gap_after),
+            format!("{:.0}", 100.0 * r.shrink),
+            format!("{:.1}", r.t_statistic),
+            r.significant.to_string(),
+            r.indistinguishable_from.iter().map(|e| e.name()).collect::<Vec<_>>().join(", "),
+            r.note.clone().unwrap_or_else(|| r.params.iter().map(|(k, v)| format!("{k} = {v:.4}")).collect::<Vec<_>>().join("; ")),
+        ]);
+    }
+    md.push_str(&format!("## Candidates\n\n{}\n", c.render()));
+    for r in &d.candidates {
+        for (other, test) in &r.separating_tests {
+            md.push_str(&format!("- {} vs {other}: {test}\n", r.effect.name()));
+        }
+    }
+    md.push('\n');
+}
