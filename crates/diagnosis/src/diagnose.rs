@@ -4,8 +4,9 @@
 //! Verdict rules (t = one-sided paired t statistic over held-out braking units):
 //! - `none` when the base model's held-out gap is within the noise floor: gap ≤
 //!   [`NONE_RATIO`] × floor, or the units' gap² does not exceed the floor² with t ≥ [`T_SIGNIFICANT`];
-//! - a candidate is significant when its improvement over the base has t ≥ [`T_SIGNIFICANT`]
-//!   and its shrink is at least [`MIN_SHRINK`];
+//! - a candidate is significant when its improvement has t ≥ [`T_SIGNIFICANT`] both over
+//!   the base and over the base refitted without an effect (the same joint time-domain
+//!   fit of the laws, [`candidates::refit_base`]), and its shrink is at least [`MIN_SHRINK`];
 //! - the verdict is the significant candidate with the largest shrink if that shrink is
 //!   at least [`EXPLAINED_SHRINK`], otherwise `unexplained`;
 //! - another significant candidate is indistinguishable from the verdict when the
@@ -70,6 +71,10 @@ pub struct CandidateResult {
     pub separating_tests: BTreeMap<String, String>,
     /// Paired t statistic of the improvement over the base (1).
     pub t_statistic: f64,
+    /// Paired t statistic of the improvement over the base refitted without an effect
+    /// (the same time-domain fit of the laws): the part of the gain the effect itself
+    /// brings (1).
+    pub t_over_refit: f64,
     /// Whether the improvement is significant.
     pub significant: bool,
     /// Why it was not tested, if so.
@@ -100,6 +105,9 @@ pub struct Diagnosis {
     pub shrink: f64,
     /// Held-out scenarios.
     pub holdout: Vec<String>,
+    /// Held-out gap (1) of the base laws refitted in the time domain without any effect:
+    /// how much of a candidate's shrink refitting alone would give.
+    pub gap_refit_base: f64,
     /// Candidates, best first.
     pub candidates: Vec<CandidateResult>,
     /// Gap of the base model (N).
@@ -224,7 +232,7 @@ pub fn diagnose(
     }
     let mut notes = Vec::new();
     let candidates: Vec<Candidate> = if options.candidates.is_empty() { Candidate::ALL.to_vec() } else { options.candidates.clone() };
-    let total = candidates.len() + 3;
+    let total = candidates.len() + 4;
     progress("base fit", 0, total);
     let base = match &options.params {
         Some(p) => p.clone(),
@@ -256,9 +264,16 @@ pub fn diagnose(
     let map = residual_map(&base_model, &all_runs, sigma);
     let where_ = locate(&base_model, &all_runs, &map, sigma);
     let ex_before = excess(before.gap_n, floor_n);
+    progress("refit without an effect", 3, total);
+    let refit = candidates::refit_base(&base, &calib);
+    let refit_scored = Model::new(refit).ok().map(|m| score(&m, &held, sigma));
+    let (refit_gap_n, refit_units) = match &refit_scored {
+        Some(s) => (s.gap_n, s.units_sq.clone()),
+        None => (before.gap_n, before.units_sq.clone()),
+    };
     let mut results: Vec<CandidateResult> = Vec::new();
     for (k, &c) in candidates.iter().enumerate() {
-        progress(c.name(), 3 + k, total);
+        progress(c.name(), 4 + k, total);
         let mut result = CandidateResult {
             effect: c,
             gap_after: before.gap_n / peak,
@@ -269,6 +284,7 @@ pub fn diagnose(
             indistinguishable_from: Vec::new(),
             separating_tests: BTreeMap::new(),
             t_statistic: 0.0,
+            t_over_refit: 0.0,
             significant: false,
             note: None,
             fitted: None,
@@ -291,7 +307,10 @@ pub fn diagnose(
         result.rmse_after_n = after.rmse_n;
         result.shrink = if ex_before > 0.0 { 1.0 - excess(after.gap_n, floor_n) / ex_before } else { 0.0 };
         result.t_statistic = paired_t(&before.units_sq, &after.units_sq);
-        result.significant = result.t_statistic >= T_SIGNIFICANT && result.shrink >= MIN_SHRINK;
+        result.t_over_refit = paired_t(&refit_units, &after.units_sq);
+        result.significant = result.t_statistic >= T_SIGNIFICANT
+            && result.t_over_refit >= T_SIGNIFICANT
+            && result.shrink >= MIN_SHRINK;
         for name in c.coefficients() {
             if let Some(coef) = COEFFICIENTS.iter().find(|x| x.name == *name) {
                 result.params.insert(name.to_string(), (coef.get)(&fitted));
@@ -347,6 +366,7 @@ pub fn diagnose(
         noise_floor: floor_n / peak,
         shrink,
         holdout,
+        gap_refit_base: refit_gap_n / peak,
         candidates: results,
         gap_before_n: before.gap_n,
         gap_after_n,

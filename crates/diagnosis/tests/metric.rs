@@ -1,0 +1,80 @@
+//! The gap metric's pieces: the noise shares of the two bands, the phase independence of
+//! the Hann-window power, the paired t statistic and the braking phases.
+
+use qualityrail_diagnosis::metric::{paired_t, window_powers, Normal};
+use qualityrail_diagnosis::phases::{classify, Phase};
+use qualityrail_diagnosis::series::{low_band_samples, noise_shares, split};
+
+#[test]
+fn noise_shares_match_the_variance_of_filtered_white_noise() {
+    let w = low_band_samples(0.002);
+    let mut rng = Normal::new(7);
+    let x: Vec<f64> = (0..400_000).map(|_| rng.sample()).collect();
+    let (low, high) = split(&x, w);
+    let var = |v: &[f64]| v[1000..v.len() - 1000].iter().map(|a| a * a).sum::<f64>() / (v.len() - 2000) as f64;
+    let (l, h) = noise_shares(w);
+    assert!((var(&low) / l - 1.0).abs() < 0.05, "low band: {} vs {l}", var(&low));
+    assert!((var(&high) / h - 1.0).abs() < 0.01, "high band: {} vs {h}", var(&high));
+    assert!(l < 0.05 && h > 0.95, "a narrow low band: {l}, {h}");
+}
+
+#[test]
+fn window_power_of_a_tone_does_not_depend_on_its_phase() {
+    let dt = 0.002;
+    let win = (0.4 / dt) as usize;
+    let mut powers = Vec::new();
+    for k in 0..16 {
+        let phase = k as f64 * std::f64::consts::PI / 8.0;
+        let x: Vec<f64> = (0..win).map(|i| (2.0 * std::f64::consts::PI * 18.0 * i as f64 * dt + phase).sin()).collect();
+        powers.push(window_powers(&x, win)[0].1);
+    }
+    for p in &powers {
+        assert!((p - 0.5).abs() < 0.5 * 2e-3, "tone power {p} differs from 0.5 by more than 0.2 %");
+    }
+    // A rectangular window would not do: the same tone's plain mean square varies by ≈ 2 %.
+    let plain: Vec<f64> = (0..16)
+        .map(|k| {
+            let phase = k as f64 * std::f64::consts::PI / 8.0;
+            (0..win).map(|i| (2.0 * std::f64::consts::PI * 18.0 * i as f64 * dt + phase).sin().powi(2)).sum::<f64>() / win as f64
+        })
+        .collect();
+    let spread = plain.iter().cloned().fold(f64::MIN, f64::max) - plain.iter().cloned().fold(f64::MAX, f64::min);
+    assert!(spread > 0.01, "the rectangular spread {spread} should be visible");
+}
+
+#[test]
+fn paired_t_sees_a_consistent_improvement_and_not_noise() {
+    let before: Vec<f64> = (0..20).map(|i| 10.0 + (i % 3) as f64).collect();
+    let better: Vec<f64> = before.iter().enumerate().map(|(i, b)| b - 2.0 - 0.1 * (i % 2) as f64).collect();
+    assert!(paired_t(&before, &better) > 10.0);
+    let mut rng = Normal::new(3);
+    let same: Vec<f64> = before.iter().map(|b| b + 0.5 * rng.sample()).collect();
+    assert!(paired_t(&before, &same).abs() < 3.0);
+    assert_eq!(paired_t(&before[..2], &better[..2]), 0.0, "fewer than 3 units");
+}
+
+#[test]
+fn braking_phases_follow_the_slip() {
+    // free, ramp to lock, hold, release, free, second braking.
+    let mut slip = vec![0.0; 10];
+    slip.extend((1..=9).map(|k| -0.1 * k as f64));
+    slip.extend(vec![-1.0; 5]);
+    slip.extend([-0.5, -0.2, -0.05]);
+    slip.extend(vec![0.0; 5]);
+    slip.extend([-0.3, -0.95, -0.4, 0.0]);
+    let (phases, braking) = classify(&slip);
+    assert_eq!(phases[0], Phase::FreeRolling);
+    assert_eq!(phases[12], Phase::Ramp);
+    assert_eq!(phases[20], Phase::Hold);
+    assert_eq!(phases[25], Phase::Release);
+    assert_eq!(phases[28], Phase::FreeRolling);
+    assert_eq!(braking[12], 0);
+    // Indices: 0–9 free, 10–17 ramp, 18–23 hold (|s| ≥ 0.9), 24–26 release, 27–31 free,
+    // 32 ramp, 33 hold, 34 release, 35 free.
+    assert_eq!(phases[17], Phase::Ramp);
+    assert_eq!(phases[18], Phase::Hold);
+    assert_eq!(phases[32], Phase::Ramp);
+    assert_eq!(braking[32], 1, "the second braking is counted");
+    assert_eq!(phases[33], Phase::Hold);
+    assert_eq!(phases[34], Phase::Release);
+}
