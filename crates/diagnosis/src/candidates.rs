@@ -1,14 +1,13 @@
 //! The effect library on the model side and the fit of each candidate.
 //!
 //! Each candidate is one `[effects.*]` table of the model (`qualityrail_model::effects`)
-//! with 1–3 free parameters. Except for judder, it is fitted together with the base
-//! parameters' levels (the `at_reference` values of x1, y1, y2 of every rail condition in
-//! the calibration data, as relative changes) by Levenberg–Marquardt on the calibration
-//! runs' force samples (every [`RESIDUAL_STRIDE`]-th sample; the model is integrated at
-//! the full sample rate), with a forward-difference Jacobian. Judder, whose phase no
-//! model can predict, is fitted on band power: its frequency is the peak of the
-//! high-band residual spectrum past the peak slip, its amplitude and onset the least
-//! squares match of the windowed high-band power (the quantity the gap metric scores).
+//! with 1–3 free parameters. Except for judder, it is fitted together with every
+//! coefficient of the base laws by the joint time-domain least squares of
+//! [`crate::joint`] on the calibration runs. Judder, whose phase no model can predict, is
+//! fitted on band power: its frequency is the peak (at or above [`JUDDER_MIN_HZ`]) of the
+//! high-band residual spectrum past the peak slip on dry runs, its amplitude and onset the
+//! least-squares match of the model's own windowed oscillation power to the measured one
+//! (the quantity the gap metric scores), over a grid of onsets.
 
 use qualityrail_campaign::Run;
 use qualityrail_model::{Model, Params};
@@ -169,16 +168,34 @@ fn conditions(runs: &[&Run]) -> [bool; 2] {
     c
 }
 
-/// Whether the candidate can be tested on `runs` (asymmetry needs driving samples, judder
+/// Whether `run` is a driving run: most of its samples off free rolling are at positive
+/// slip (a spin-up overshoot after a braking's release is not).
+pub fn is_driving_run(run: &Run) -> bool {
+    let (mut pos, mut off) = (0usize, 0usize);
+    for s in &run.slip {
+        if s.abs() >= crate::phases::FREE_SLIP {
+            off += 1;
+            if *s > 0.0 {
+                pos += 1;
+            }
+        }
+    }
+    off > 0 && 2 * pos > off
+}
+
+/// Lowest judder frequency searched (Hz): where the high band passes fully (the low
+/// band's moving average has its first null at 1 / [`crate::series::LOW_BAND_WINDOW_S`]).
+pub const JUDDER_MIN_HZ: f64 = 1.0 / crate::series::LOW_BAND_WINDOW_S;
+
+/// Whether the candidate can be tested on `runs` (asymmetry needs driving runs, judder
 /// dry ones).
 pub fn testable(c: Candidate, runs: &[&Run]) -> Result<(), String> {
     match c {
         Candidate::Asymmetry => {
-            let driving = runs.iter().any(|r| r.slip.iter().any(|s| *s > 0.05));
-            if driving {
+            if runs.iter().any(|r| is_driving_run(r)) {
                 Ok(())
             } else {
-                Err("no driving samples (positive slip): asymmetry cannot be tested".into())
+                Err("no driving runs (runs mainly at positive slip): asymmetry cannot be tested; transient positive slip in braking runs does not count".into())
             }
         }
         Candidate::Judder => {
@@ -299,6 +316,7 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Params {
     let (k, _) = power
         .iter()
         .enumerate()
+        .filter(|(k, _)| freqs[*k] >= JUDDER_MIN_HZ)
         .fold((0, f64::MIN), |a, (k, p)| if *p > a.1 { (k, *p) } else { a });
     let frequency = freqs.get(k).copied().unwrap_or(20.0);
     // Measured high-band window powers less the noise's, per dry run.

@@ -11,7 +11,7 @@
 //! - [`candidates`]: the effect library on the model side and the fit of each candidate.
 //! - [`joint`]: the joint time-domain fit of an effect with the base laws.
 //! - [`diagnose`](mod@diagnose): the whole diagnosis and its JSON result.
-//! - [`bench`]: the check on rig campaigns whose effect is withheld.
+//! - [`bench`](mod@bench): the check on rig campaigns whose effect is withheld.
 //!
 //! Units: forces N, loads N, speeds m/s, times s, frequencies Hz; slips dimensionless.
 //! Gaps are reported both in N and relative to the held-out peak force (1).
