@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds target/fmu/QualityRail.fmu from the bundled (assumed) default parameters
 # and runs the main job on them: traction-curve plots, `qualityrail eval` on the
-# sample input, and the fmpy example that co-simulates a braking with the FMU.
+# sample input, the fmpy examples (a braking; the shunting co-simulation) and a
+# diagnosis of a synthetic rig campaign whose effect the base model lacks.
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 source "$(dirname "${BASH_SOURCE[0]}")/portable.sh"
 mkdir -p out
@@ -18,3 +19,6 @@ echo "==> fmpy co-simulation example"
 python examples/fmpy_braking.py "$CARGO_TARGET_DIR/fmu/QualityRail.fmu"
 echo "==> fmpy shunting example (one FMU instance per road axle) -> out/shunting_*.png, out/shunting_capacity.csv"
 python examples/shunting.py "$CARGO_TARGET_DIR/fmu/QualityRail.fmu" --out out
+echo "==> diagnosis demo: a synthetic rig campaign with a relaxation lag the base model lacks -> out/diagnosis/"
+"$QR" rig --effect relaxation_lag=1 --seed 1 --out out/diagnosis_campaign.csv
+"$QR" diagnose --data out/diagnosis_campaign.csv --json out/diagnosis/diagnosis.json --report out/diagnosis --augmented out/diagnosis/augmented.toml

@@ -63,15 +63,7 @@ pub fn lines(title: &str, x_desc: &str, y_desc: &str, lines: &[Line], log_y: boo
         macro_rules! draw {
             ($chart:expr) => {{
                 let mut chart = $chart;
-                chart
-                    .configure_mesh()
-                    .x_desc(x_desc)
-                    .y_desc(y_desc)
-                    .label_style((FONT, 14))
-                    .axis_desc_style((FONT, 16))
-                    .light_line_style(RGBColor(0xee, 0xee, 0xee))
-                    .draw()
-                    .map_err(plot_error)?;
+                draw_mesh!(chart, x_desc, y_desc)?;
                 for l in lines {
                     let mut first = true;
                     for seg in segments(l) {

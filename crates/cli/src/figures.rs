@@ -68,15 +68,7 @@ pub fn force_slip(title: &str, series: &[Series]) -> Result<Vec<u8>> {
             .y_label_area_size(70)
             .build_cartesian_2d(x.0..x.1, y.0..y.1)
             .map_err(plot_error)?;
-        chart
-            .configure_mesh()
-            .x_desc("slip s (1), braking negative (ISO 8855)")
-            .y_desc("longitudinal force F (kN), braking negative")
-            .label_style((FONT, 14))
-            .axis_desc_style((FONT, 16))
-            .light_line_style(RGBColor(0xee, 0xee, 0xee))
-            .draw()
-            .map_err(plot_error)?;
+        draw_mesh!(chart, "slip s (1), braking negative (ISO 8855)", "longitudinal force F (kN), braking negative")?;
         let per_series = MAX_POINTS / series.len().max(1);
         for s in series {
             chart
@@ -141,15 +133,7 @@ pub fn parity(title: &str, points: &[(f64, f64)], note: &str) -> Result<Vec<u8>>
             .y_label_area_size(70)
             .build_cartesian_2d(r.0..r.1, r.0..r.1)
             .map_err(plot_error)?;
-        chart
-            .configure_mesh()
-            .x_desc("force in the data (kN)")
-            .y_desc("model force (kN)")
-            .label_style((FONT, 14))
-            .axis_desc_style((FONT, 16))
-            .light_line_style(RGBColor(0xee, 0xee, 0xee))
-            .draw()
-            .map_err(plot_error)?;
+        draw_mesh!(chart, "force in the data (kN)", "model force (kN)")?;
         chart
             .draw_series(LineSeries::new(
                 [(r.0, r.0), (r.1, r.1)],

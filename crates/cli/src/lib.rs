@@ -13,6 +13,22 @@
 //! error into a message on standard error and exit status 1.
 #![warn(missing_docs)]
 
+/// Draws the mesh of a plotters chart in the house style (DejaVu Sans 14/16, light grey
+/// grid) with the axis descriptions `$x` and `$y`; evaluates to `anyhow::Result<()>`.
+macro_rules! draw_mesh {
+    ($chart:expr, $x:expr, $y:expr) => {
+        $chart
+            .configure_mesh()
+            .x_desc($x)
+            .y_desc($y)
+            .label_style((crate::commands::plot::FONT, 14))
+            .axis_desc_style((crate::commands::plot::FONT, 16))
+            .light_line_style(plotters::style::RGBColor(0xee, 0xee, 0xee))
+            .draw()
+            .map_err(crate::commands::plot::plot_error)
+    };
+}
+
 pub mod cli;
 pub mod commands;
 pub mod diagnosis_figures;

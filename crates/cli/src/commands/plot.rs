@@ -318,15 +318,7 @@ fn draw_panel(
         (true, true) => "longitudinal force F (kN), negative = braking",
         (false, _) => "friction coefficient μ = F/Fz (1)",
     };
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .label_style((FONT, 14))
-        .axis_desc_style((FONT, 16))
-        .light_line_style(RGBColor(0xee, 0xee, 0xee))
-        .draw()
-        .map_err(plot_error)?;
+    draw_mesh!(chart, x_desc, y_desc)?;
 
     for curve in curves {
         let style = curve.colour.stroke_width(2);
