@@ -20,5 +20,6 @@ python examples/fmpy_braking.py "$CARGO_TARGET_DIR/fmu/QualityRail.fmu"
 echo "==> fmpy shunting example (one FMU instance per road axle) -> out/shunting_*.png, out/shunting_capacity.csv"
 python examples/shunting.py "$CARGO_TARGET_DIR/fmu/QualityRail.fmu" --out out
 echo "==> diagnosis demo: a synthetic rig campaign with a relaxation lag the base model lacks -> out/diagnosis/"
+mkdir -p out/diagnosis
 "$QR" rig --effect relaxation_lag=1 --seed 1 --out out/diagnosis_campaign.csv
 "$QR" diagnose --data out/diagnosis_campaign.csv --json out/diagnosis/diagnosis.json --report out/diagnosis --augmented out/diagnosis/augmented.toml
