@@ -168,19 +168,28 @@ fn conditions(runs: &[&Run]) -> [bool; 2] {
     c
 }
 
-/// Whether `run` is a driving run: most of its samples off free rolling are at positive
-/// slip (a spin-up overshoot after a braking's release is not).
-pub fn is_driving_run(run: &Run) -> bool {
-    let (mut pos, mut off) = (0usize, 0usize);
-    for s in &run.slip {
-        if s.abs() >= crate::phases::FREE_SLIP {
-            off += 1;
+/// |slip| beyond which a sample is well past any peak (1), for telling driving data.
+pub const DRIVING_SLIP: f64 = 0.3;
+
+/// Fraction of the samples past [`DRIVING_SLIP`] that must be driving (positive slip) for
+/// asymmetry to be testable (1): deliberate driving tests, not the spin-up overshoot after
+/// a braking's release (≈ 2 % with a strong relaxation lag).
+pub const DRIVING_FRACTION: f64 = 0.1;
+
+/// Whether `runs` contain driving tests: of their samples past [`DRIVING_SLIP`], at least
+/// [`DRIVING_FRACTION`] are at positive slip (whether in runs of their own or mixed with
+/// brakings).
+pub fn has_driving_tests(runs: &[&Run]) -> bool {
+    let (mut pos, mut past) = (0usize, 0usize);
+    for s in runs.iter().flat_map(|r| r.slip.iter()) {
+        if s.abs() >= DRIVING_SLIP {
+            past += 1;
             if *s > 0.0 {
                 pos += 1;
             }
         }
     }
-    off > 0 && 2 * pos > off
+    past > 0 && pos as f64 >= DRIVING_FRACTION * past as f64
 }
 
 /// Lowest judder frequency searched (Hz): where the high band passes fully (the low
@@ -192,10 +201,13 @@ pub const JUDDER_MIN_HZ: f64 = 1.0 / crate::series::LOW_BAND_WINDOW_S;
 pub fn testable(c: Candidate, runs: &[&Run]) -> Result<(), String> {
     match c {
         Candidate::Asymmetry => {
-            if runs.iter().any(|r| is_driving_run(r)) {
+            if has_driving_tests(runs) {
                 Ok(())
             } else {
-                Err("no driving runs (runs mainly at positive slip): asymmetry cannot be tested; transient positive slip in braking runs does not count".into())
+                Err(format!(
+                    "no driving tests (fewer than {:.0} % of the samples past |s| = {DRIVING_SLIP} at positive slip): asymmetry cannot be tested",
+                    100.0 * DRIVING_FRACTION
+                ))
             }
         }
         Candidate::Judder => {
