@@ -151,23 +151,26 @@ impl VariableTable {
 
     /// Check that `vr` is an output (an unknown of a directional derivative).
     pub fn check_output(&self, vr: u32) -> Result<&'static VariableSpec, String> {
-        let v = self.variable(vr)?;
-        if v.causality != Causality::Output {
-            return Err(format!(
-                "variable {} (causality {}) is not an output and cannot be an unknown",
-                v.name,
-                v.causality.as_str()
-            ));
-        }
-        Ok(v)
+        self.check_causality(vr, Causality::Output, "an output and cannot be an unknown")
     }
 
     /// Check that `vr` is an input (a known of a directional derivative).
     pub fn check_input(&self, vr: u32) -> Result<&'static VariableSpec, String> {
+        self.check_causality(vr, Causality::Input, "an input and cannot be a known")
+    }
+
+    /// Check that `vr` has causality `wanted`; `otherwise` completes the message
+    /// "variable X (causality c) is not …".
+    fn check_causality(
+        &self,
+        vr: u32,
+        wanted: Causality,
+        otherwise: &str,
+    ) -> Result<&'static VariableSpec, String> {
         let v = self.variable(vr)?;
-        if v.causality != Causality::Input {
+        if v.causality != wanted {
             return Err(format!(
-                "variable {} (causality {}) is not an input and cannot be a known",
+                "variable {} (causality {}) is not {otherwise}",
                 v.name,
                 v.causality.as_str()
             ));
