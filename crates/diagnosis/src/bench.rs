@@ -73,17 +73,38 @@ pub fn localised(effect: Option<Effect>, d: &Diagnosis) -> bool {
     }
 }
 
-/// Runs one case: `effect` (None = clean) at `level` with rig seed `seed`.
+/// How the bench's rig differs from the default rig (to check that the diagnosis does
+/// not lean on one rig's fingerprints).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RigVariant {
+    /// Sample rate (Hz); `None` = the rig's default.
+    pub sample_rate_hz: Option<f64>,
+    /// Force noise RMS (N); `None` = the rig's default.
+    pub force_noise_n: Option<f64>,
+    /// Driving runs in every campaign, not only in the asymmetry cases.
+    pub drive_always: bool,
+}
+
+/// Runs one case: `effect` (None = clean) at `level` with rig seed `seed` on the default
+/// rig.
 pub fn run_case(effect: Option<Effect>, level: f64, seed: u64) -> Result<CaseResult, String> {
+    run_case_on(effect, level, seed, &RigVariant::default())
+}
+
+/// Runs one case on the rig changed by `variant`.
+pub fn run_case_on(effect: Option<Effect>, level: f64, seed: u64, variant: &RigVariant) -> Result<CaseResult, String> {
     let mut fx = Effects::default();
     if let Some(e) = effect {
         fx.set(e, level);
     }
+    let default = RigConfig::default();
     let config = RigConfig {
         seed,
         effects: fx,
-        drive: effect == Some(Effect::Asymmetry),
-        ..RigConfig::default()
+        drive: variant.drive_always || effect == Some(Effect::Asymmetry),
+        sample_rate_hz: variant.sample_rate_hz.unwrap_or(default.sample_rate_hz),
+        force_noise_n: variant.force_noise_n.unwrap_or(default.force_noise_n),
+        ..default
     };
     let truth = Params::default_tyre();
     let specs = test_matrix();

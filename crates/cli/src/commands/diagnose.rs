@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{anyhow, Result};
 use clap::Args;
 use qualityrail_campaign::{effects::parse_level, scenario, Effect};
-use qualityrail_diagnosis::bench::{run_case, table, CaseResult};
+use qualityrail_diagnosis::bench::{run_case_on, table, CaseResult, RigVariant};
 use qualityrail_diagnosis::candidates::Candidate;
 use qualityrail_diagnosis::{diagnose, Options};
 
@@ -108,6 +108,15 @@ pub struct BenchArgs {
     /// Writes every case as JSON.
     #[arg(long, value_name = "out.json")]
     pub json: Option<PathBuf>,
+    /// Rig variation: sample rate (Hz) instead of the rig's 500 Hz.
+    #[arg(long, value_name = "HZ")]
+    pub sample_rate: Option<f64>,
+    /// Rig variation: force noise RMS (N) instead of the rig's 50 N.
+    #[arg(long, value_name = "N")]
+    pub noise: Option<f64>,
+    /// Rig variation: driving runs in every campaign, not only for asymmetry.
+    #[arg(long)]
+    pub drive_always: bool,
 }
 
 /// Runs `qualityrail bench-diagnosis`.
@@ -128,11 +137,19 @@ pub fn run_bench(args: &BenchArgs) -> Result<()> {
     for s in 1..=args.clean.unwrap_or(args.seeds) {
         cases.push((None, 0.0, s));
     }
+    for (what, v) in [("--sample-rate", args.sample_rate), ("--noise", args.noise)] {
+        if let Some(v) = v {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(anyhow!("{what} {v}: must be a finite number > 0"));
+            }
+        }
+    }
+    let variant = RigVariant { sample_rate_hz: args.sample_rate, force_noise_n: args.noise, drive_always: args.drive_always };
     let bar = progress::bar(cases.len(), "bench cases");
     let mut results: Vec<CaseResult> = Vec::new();
     for (e, l, s) in cases {
         bar.set_message(format!("{} {l} #{s}", e.map_or("clean", |e| e.name())));
-        results.push(run_case(e, l, s).map_err(|e| anyhow!(e))?);
+        results.push(run_case_on(e, l, s, &variant).map_err(|e| anyhow!(e))?);
         bar.inc(1);
     }
     bar.finish_and_clear();
