@@ -56,7 +56,10 @@ pub struct CaseResult {
 pub fn localised(effect: Option<Effect>, d: &Diagnosis) -> bool {
     let w = &d.where_;
     match effect {
-        None | Some(Effect::LoadOscillation) => true,
+        None => true,
+        Some(Effect::LoadOscillation) => w
+            .frequency_hz
+            .is_some_and(|f| (f - effects::LOAD_OSCILLATION_FREQUENCY_HZ).abs() < 0.5),
         Some(Effect::RollingResistance) => w.any && w.slip_min < 0.03,
         Some(Effect::RelaxationLag) => {
             w.any && (w.phases.contains(&Phase::Ramp) || w.phases.contains(&Phase::Release))

@@ -16,6 +16,7 @@ use serde::Serialize;
 use crate::metric::{bands, bands_of, window_powers};
 use crate::joint::{self, EffectVariables, NoEffect};
 use crate::series::{predict, sample_step};
+use crate::spectrum;
 
 pub use crate::joint::RESIDUAL_STRIDE;
 
@@ -252,68 +253,6 @@ pub fn refit_base(base: &Params, runs: &[&Run]) -> Params {
     joint::fit(&NoEffect, base, runs, FIT_ITERATIONS)
 }
 
-/// The high-band residual of `run` against `model` (N).
-fn high_band(model: &Model, run: &Run) -> Vec<f64> {
-    bands(run, &predict(model, run)).high
-}
-
-/// Periodogram of `x` sampled at `dt_s` at frequency `f_hz` (Goertzel): |X|²/n (N²),
-/// σ² for white noise of variance σ².
-fn power_at(x: &[f64], dt_s: f64, f_hz: f64) -> f64 {
-    let w = 2.0 * std::f64::consts::PI * f_hz * dt_s;
-    let c = 2.0 * w.cos();
-    let (mut s1, mut s2) = (0.0, 0.0);
-    for &v in x {
-        let s0 = v + c * s1 - s2;
-        s2 = s1;
-        s1 = s0;
-    }
-    (s1 * s1 + s2 * s2 - c * s1 * s2) / x.len().max(1) as f64
-}
-
-/// The spectrum of the high-band residual of `runs` against `model` over the samples
-/// selected by `keep(run, i)`: (frequencies Hz, periodogram per frequency averaged over
-/// the kept segments of at least 0.2 s, weighted by their lengths, N²), 2–120 Hz. White
-/// noise of variance σ² gives ≈ σ² above the low band's 10 Hz.
-pub fn spectrum(
-    model: &Model,
-    runs: &[&Run],
-    keep: &dyn Fn(&Run, usize) -> bool,
-) -> (Vec<f64>, Vec<f64>) {
-    let freqs: Vec<f64> = (0..=236).map(|k| 2.0 + 0.5 * k as f64).collect();
-    let mut power = vec![0.0; freqs.len()];
-    let mut segments = 0usize;
-    for run in runs {
-        let dt = sample_step(run);
-        let hb = high_band(model, run);
-        // Contiguous kept segments of at least 0.2 s.
-        let mut i = 0;
-        while i < run.len() {
-            if !keep(run, i) {
-                i += 1;
-                continue;
-            }
-            let start = i;
-            while i < run.len() && keep(run, i) {
-                i += 1;
-            }
-            if (i - start) as f64 * dt >= 0.2 {
-                let seg = &hb[start..i];
-                for (k, f) in freqs.iter().enumerate() {
-                    if *f < 0.45 / dt {
-                        power[k] += power_at(seg, dt, *f) * seg.len() as f64;
-                    }
-                }
-                segments += seg.len();
-            }
-        }
-    }
-    if segments > 0 {
-        power.iter_mut().for_each(|p| *p /= segments as f64);
-    }
-    (freqs, power)
-}
-
 /// The judder fit (see the module documentation).
 fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Params {
     let Ok(model) = Model::new(base.clone()) else {
@@ -324,7 +263,7 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Params {
         let x1 = model.points(run.load_n[i], run.speed_mps[i], run.wetness[i]).x1;
         run.slip[i].abs() > x1 + 0.02
     };
-    let (freqs, power) = spectrum(&model, &dry, &past_peak);
+    let (freqs, power) = spectrum::high_band(&model, &dry, &past_peak);
     let (k, _) = power
         .iter()
         .enumerate()

@@ -7,6 +7,7 @@
 //!   sample, from the campaign's time structure.
 //! - [`metric`]: the gap metric (time-domain low band + phase-independent high-band
 //!   power), per braking unit and pooled, and the noise floor.
+//! - [`spectrum`]: residual spectra and spectral lines.
 //! - [`locate`]: WHERE the gap lies: binned residual maps judged against the noise.
 //! - [`candidates`]: the effect library on the model side and the fit of each candidate.
 //! - [`joint`]: the joint time-domain fit of an effect with the base laws.
@@ -25,5 +26,6 @@ pub mod locate;
 pub mod metric;
 pub mod phases;
 pub mod series;
+pub mod spectrum;
 
 pub use diagnose::{diagnose, Diagnosis, Options};

@@ -7,7 +7,9 @@
 //! [`crate::series::noise_shares`]): what is left of its mean squared residual
 //! once the noise's share is taken out. A bin with at least [`MIN_SAMPLES`] samples and
 //! an excess above [`FLAG_FRACTION`]·σ² is part of the gap; ranges are taken over the
-//! flagged bins whose excess is at least [`RANGE_FRACTION`] of the largest.
+//! fewest flagged bins that hold [`RANGE_MASS`] of the flagged bins' total excess mass
+//! (excess × samples), largest mass first: where most of the gap is, not merely the bins
+//! with the highest mean (a few samples near the peak can have a high mean excess).
 
 use std::collections::BTreeMap;
 
@@ -15,7 +17,7 @@ use qualityrail_campaign::Run;
 use qualityrail_model::Model;
 use serde::Serialize;
 
-use crate::candidates::spectrum;
+use crate::spectrum;
 use crate::metric::bands;
 use crate::phases::{classify, Phase, FREE_SLIP};
 use crate::series::predict;
@@ -26,8 +28,9 @@ pub const SLIP_EDGES: [f64; 12] = [0.0, 0.01, 0.03, 0.06, 0.1, 0.15, 0.2, 0.3, 0
 pub const MIN_SAMPLES: usize = 100;
 /// A bin is part of the gap when its excess exceeds this fraction of σ² (1).
 pub const FLAG_FRACTION: f64 = 0.5;
-/// Ranges cover the flagged bins with at least this fraction of the largest excess (1).
-pub const RANGE_FRACTION: f64 = 0.25;
+/// Ranges cover the largest-mass flagged bins that together hold this fraction of the
+/// flagged excess mass (1).
+pub const RANGE_MASS: f64 = 0.7;
 
 /// One bin of the residual map.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -157,8 +160,19 @@ pub fn locate(model: &Model, runs: &[&Run], bins: &[Bin], sigma_n: f64) -> Where
         .iter()
         .filter(|b| b.samples >= MIN_SAMPLES && b.excess_n2 > FLAG_FRACTION * sigma_n * sigma_n)
         .collect();
-    let top = flagged.iter().map(|b| b.excess_n2).fold(0.0, f64::max);
-    let strong: Vec<&&Bin> = flagged.iter().filter(|b| b.excess_n2 >= RANGE_FRACTION * top).collect();
+    let mass = |b: &Bin| b.excess_n2 * b.samples as f64;
+    let total: f64 = flagged.iter().map(|b| mass(b)).sum();
+    let mut by_mass: Vec<&&Bin> = flagged.iter().collect();
+    by_mass.sort_by(|a, b| mass(b).total_cmp(&mass(a)));
+    let mut strong: Vec<&&Bin> = Vec::new();
+    let mut held = 0.0;
+    for b in by_mass {
+        if held >= RANGE_MASS * total {
+            break;
+        }
+        held += mass(b);
+        strong.push(b);
+    }
     let weight = |f: &dyn Fn(&Bin) -> bool| -> f64 {
         flagged.iter().filter(|b| f(b)).map(|b| b.excess_n2 * b.samples as f64).sum()
     };
@@ -184,13 +198,9 @@ pub fn locate(model: &Model, runs: &[&Run], bins: &[Bin], sigma_n: f64) -> Where
     let mut phases: Vec<Phase> = strong.iter().map(|b| b.phase).collect();
     phases.sort();
     phases.dedup();
-    // Oscillation: a spectral line standing out of the high-band residual.
-    let (freqs, power) = spectrum(model, runs, &|run: &Run, i: usize| run.slip[i].abs() >= FREE_SLIP);
-    let mut sorted = power.clone();
-    sorted.sort_by(f64::total_cmp);
-    let median = sorted.get(sorted.len() / 2).copied().unwrap_or(0.0);
-    let (k, pk) = power.iter().enumerate().fold((0, 0.0), |a, (k, p)| if *p > a.1 { (k, *p) } else { a });
-    let oscillating = median > 0.0 && pk > 20.0 * median && !freqs.is_empty();
+    // Oscillation: a spectral line standing out of the residual outside free rolling.
+    let (freqs, power) = spectrum::residual(model, runs, &|run: &Run, i: usize| run.slip[i].abs() >= FREE_SLIP);
+    let frequency_hz = if flagged.is_empty() { None } else { spectrum::line(&freqs, &power) };
     Where {
         condition,
         slip_min: if strong.is_empty() { 0.0 } else { fold(&|b| b.slip_lo, f64::INFINITY, f64::min) },
@@ -201,7 +211,7 @@ pub fn locate(model: &Model, runs: &[&Run], bins: &[Bin], sigma_n: f64) -> Where
         load_min_n: if strong.is_empty() { 0.0 } else { fold(&|b| b.load_n, f64::INFINITY, f64::min) },
         load_max_n: fold(&|b| b.load_n, 0.0, f64::max),
         phases,
-        frequency_hz: oscillating.then(|| freqs[k]),
+        frequency_hz,
         any: !flagged.is_empty(),
     }
 }

@@ -78,3 +78,21 @@ fn braking_phases_follow_the_slip() {
     assert_eq!(phases[33], Phase::Hold);
     assert_eq!(phases[34], Phase::Release);
 }
+
+#[test]
+fn a_spectral_line_is_found_and_a_smooth_decay_is_not() {
+    use qualityrail_diagnosis::spectrum::line;
+    let freqs: Vec<f64> = (0..=476).map(|k| 1.0 + 0.25 * k as f64).collect();
+    let mut rng = Normal::new(5);
+    let noise: Vec<f64> = freqs.iter().map(|_| 1.0 + 0.2 * rng.sample().abs()).collect();
+    let mut with_line = noise.clone();
+    let k = freqs.iter().position(|f| *f == 18.0).unwrap();
+    with_line[k] = 40.0;
+    with_line[k - 1] = 15.0;
+    with_line[k + 1] = 12.0;
+    assert_eq!(line(&freqs, &with_line), Some(18.0));
+    assert_eq!(line(&freqs, &noise), None, "white noise has no line");
+    // A transient's smooth 1/f² decay is not a line, though its maximum is 10⁴ × its median.
+    let decay: Vec<f64> = freqs.iter().zip(&noise).map(|(f, n)| 1e4 / (f * f) * n).collect();
+    assert_eq!(line(&freqs, &decay), None);
+}

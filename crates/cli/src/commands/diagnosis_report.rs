@@ -7,7 +7,7 @@
 //! - the residual against time of the held-out run with the largest base gap, coloured by
 //!   braking phase, before and after adding the verdict's effect, and the RMS low-band
 //!   residual per phase over every held-out run;
-//! - the residual spectrum (high band, outside free rolling) before and after, against
+//! - the residual spectrum (outside free rolling) before and after, against
 //!   the free-rolling spectrum of the same runs (noise only);
 //! - the comparison of the candidates;
 //! - the curves before and after, per held-out scenario.
@@ -18,7 +18,7 @@ use std::path::Path;
 use anyhow::Result;
 use plotters::style::RGBColor;
 use qualityrail_campaign::{scenario, Campaign, Run};
-use qualityrail_diagnosis::candidates::spectrum;
+use qualityrail_diagnosis::spectrum;
 use qualityrail_diagnosis::locate::SLIP_EDGES;
 use qualityrail_diagnosis::metric::{bands, pooled_gap_sq, units};
 use qualityrail_diagnosis::phases::{classify, Phase, FREE_SLIP};
@@ -43,6 +43,15 @@ const AFTER: RGBColor = RGBColor(0x00, 0x00, 0x00);
 
 fn save(dir: &Path, file: &str, png: &[u8]) -> Result<()> {
     write_atomically(&dir.join(file), |out| Ok(out.write_all(png)?))
+}
+
+/// The label of the model with the verdict's effect (the base model again for
+/// `none`/`unexplained`).
+fn after_label(d: &Diagnosis) -> String {
+    match d.verdict.as_str() {
+        "none" | "unexplained" => format!("{}: no effect added", d.verdict),
+        v => format!("with {v}"),
+    }
 }
 
 /// Writes report.md and its figures into `dir`.
@@ -96,7 +105,7 @@ pub fn write(dir: &Path, campaign: &Campaign, d: &Diagnosis) -> Result<()> {
             }
             let series = [
                 Series { label: "base".into(), data: thin(&data, MAX_POINTS), model: thin(&base_pts, MAX_POINTS) },
-                Series { label: format!("with {}", d.verdict), data: Vec::new(), model: thin(&after_pts, MAX_POINTS) },
+                Series { label: after_label(d), data: Vec::new(), model: thin(&after_pts, MAX_POINTS) },
             ];
             let file = format!("curves_{name}.png");
             save(dir, &file, &force_slip(&format!("{name}: before and after"), &series)?)?;
@@ -195,7 +204,7 @@ fn time_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[
     plot.insert(
         0,
         Line {
-            label: format!("with {}", d.verdict),
+            label: after_label(d),
             colour: AFTER,
             points: worst.time_s.iter().copied().zip(ba.low.iter().copied()).collect(),
         },
@@ -210,8 +219,9 @@ fn time_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[
     )?;
     save(dir, file, &png)?;
     md.push_str(&format!(
-        "## Residual against time\n\nThe held-out run with the largest base gap, {}: low-band residual (data − model) coloured by braking phase for the base model, black with {}.\n\n![residual against time]({file})\n\n",
-        worst.name, d.verdict
+        "## Residual against time\n\nThe held-out run with the largest base gap, {}: low-band residual (data − model) coloured by braking phase for the base model, black: {}.\n\n![residual against time]({file})\n\n",
+        worst.name,
+        after_label(d)
     ));
     // RMS low-band residual per phase over every held-out run.
     let mut sums = [[0.0f64; 2]; 4];
@@ -227,7 +237,7 @@ fn time_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[
         }
     }
     let noise_low = d.noise_sigma_n * bands(worst, &predict(base, worst)).noise_low.sqrt();
-    let mut t = Table::new(&["phase", "samples", "RMS residual, base (N)", &format!("RMS residual, with {} (N)", d.verdict)]);
+    let mut t = Table::new(&["phase", "samples", "RMS residual, base (N)", &format!("RMS residual, {} (N)", after_label(d))]);
     for (k, phase) in Phase::ALL.iter().enumerate() {
         let n = counts[k].max(1) as f64;
         t.row(vec![
@@ -248,19 +258,19 @@ fn time_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[
 fn spectrum_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[&Run], md: &mut String) -> Result<()> {
     let braking = |run: &Run, i: usize| run.slip[i].abs() >= FREE_SLIP;
     let free = |run: &Run, i: usize| run.slip[i].abs() < FREE_SLIP;
-    let (f, before) = spectrum(base, held, &braking);
-    let (_, with) = spectrum(after, held, &braking);
-    let (_, noise) = spectrum(base, held, &free);
+    let (f, before) = spectrum::residual(base, held, &braking);
+    let (_, with) = spectrum::residual(after, held, &braking);
+    let (_, noise) = spectrum::residual(base, held, &free);
     let to = |p: &[f64]| f.iter().copied().zip(p.iter().copied()).collect::<Vec<_>>();
     let plot = [
         Line { label: "base, outside free rolling".into(), colour: RGBColor(0xd0, 0x10, 0x10), points: to(&before) },
-        Line { label: format!("with {}", d.verdict), colour: AFTER, points: to(&with) },
+        Line { label: after_label(d), colour: AFTER, points: to(&with) },
         Line { label: "free rolling (noise only)".into(), colour: RGBColor(0x88, 0x88, 0x88), points: to(&noise) },
     ];
     let file = "residual_spectrum.png";
-    save(dir, file, &lines("Spectrum of the high-band residual, held-out runs", "frequency (Hz)", "periodogram (N²)", &plot, true)?)?;
+    save(dir, file, &lines("Spectrum of the residual, held-out runs", "frequency (Hz)", "periodogram (N²)", &plot, true)?)?;
     md.push_str(&format!(
-        "## Residual spectrum\n\nPeriodogram of the high-band residual of the held-out runs outside free rolling, before (red) and after (black); grey is the free-rolling part of the same runs, where only the noise is (σ² = {:.0} N²). Oscillation found: {}. No model can predict the phase of a random oscillation such as judder, so its line stays in the residual; the gap metric compares its band power with the model's instead.\n\n![residual spectrum]({file})\n\n",
+        "## Residual spectrum\n\nPeriodogram (Hann-windowed, each segment's mean removed) of the residual of the held-out runs outside free rolling, before (red) and after (black); grey is the free-rolling part of the same runs, where only the noise is (σ² = {:.0} N²). Oscillation found: {}. No model can predict the phase of a random oscillation such as judder, so its line stays in the residual; the gap metric compares its band power with the model's instead.\n\n![residual spectrum]({file})\n\n",
         d.noise_sigma_n.powi(2),
         d.where_.frequency_hz.map_or("none".to_string(), |f| format!("{f:.1} Hz"))
     ));

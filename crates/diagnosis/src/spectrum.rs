@@ -1,0 +1,130 @@
+//! Residual spectra and the detection of a spectral line (an oscillating gap).
+//!
+//! Over every contiguous segment of at least [`MIN_SEGMENT_S`] of kept samples, the
+//! residual is weighted by a Hann window (after removing the segment's mean, for the full
+//! residual) and its periodogram |Σ h·x·e^(−iωt)|² / Σ h² is taken at each frequency
+//! (Goertzel); segments are averaged weighted by their lengths. White noise of variance
+//! σ² gives σ² (N²) at every frequency.
+
+use qualityrail_campaign::Run;
+use qualityrail_model::Model;
+
+use crate::metric::bands;
+use crate::series::{predict, sample_step};
+
+/// Shortest segment of kept samples that enters a spectrum (s).
+pub const MIN_SEGMENT_S: f64 = 0.2;
+/// A spectral line stands this many times above its local background (1).
+pub const LINE_RATIO: f64 = 10.0;
+
+/// Hann-windowed periodogram of `x` sampled at `dt_s` (s) at `f_hz` (Hz), (N²).
+fn periodogram(x: &[f64], h: &[f64], dt_s: f64, f_hz: f64) -> f64 {
+    let w = 2.0 * std::f64::consts::PI * f_hz * dt_s;
+    let c = 2.0 * w.cos();
+    let (mut s1, mut s2) = (0.0, 0.0);
+    for (v, hv) in x.iter().zip(h) {
+        let s0 = v * hv + c * s1 - s2;
+        s2 = s1;
+        s1 = s0;
+    }
+    let norm: f64 = h.iter().map(|v| v * v).sum();
+    (s1 * s1 + s2 * s2 - c * s1 * s2) / norm.max(f64::MIN_POSITIVE)
+}
+
+/// The length-weighted mean periodogram of the signals `signal(run)` of `runs` over the
+/// segments selected by `keep`, at `freqs` (Hz); `demean` removes each segment's mean.
+fn averaged(
+    runs: &[&Run],
+    freqs: &[f64],
+    keep: &dyn Fn(&Run, usize) -> bool,
+    demean: bool,
+    signal: &dyn Fn(&Run) -> Vec<f64>,
+) -> Vec<f64> {
+    let mut power = vec![0.0; freqs.len()];
+    let mut total = 0usize;
+    for run in runs {
+        let dt = sample_step(run);
+        let x = signal(run);
+        let mut i = 0;
+        while i < run.len() {
+            if !keep(run, i) {
+                i += 1;
+                continue;
+            }
+            let start = i;
+            while i < run.len() && keep(run, i) {
+                i += 1;
+            }
+            if ((i - start) as f64) * dt < MIN_SEGMENT_S {
+                continue;
+            }
+            let mut seg = x[start..i].to_vec();
+            if demean {
+                let m = seg.iter().sum::<f64>() / seg.len() as f64;
+                seg.iter_mut().for_each(|v| *v -= m);
+            }
+            let n = seg.len();
+            let h: Vec<f64> = (0..n).map(|k| (std::f64::consts::PI * (k as f64 + 0.5) / n as f64).sin().powi(2)).collect();
+            for (p, f) in power.iter_mut().zip(freqs) {
+                if *f < 0.45 / dt {
+                    *p += periodogram(&seg, &h, dt, *f) * n as f64;
+                }
+            }
+            total += n;
+        }
+    }
+    if total > 0 {
+        power.iter_mut().for_each(|p| *p /= total as f64);
+    }
+    power
+}
+
+/// The spectrum of the high-band residual of `runs` against `model` over the samples
+/// selected by `keep(run, i)`: (frequencies 2–120 Hz in steps of 0.5 Hz, periodogram N²).
+pub fn high_band(model: &Model, runs: &[&Run], keep: &dyn Fn(&Run, usize) -> bool) -> (Vec<f64>, Vec<f64>) {
+    let freqs: Vec<f64> = (0..=236).map(|k| 2.0 + 0.5 * k as f64).collect();
+    let power = averaged(runs, &freqs, keep, false, &|run| bands(run, &predict(model, run)).high);
+    (freqs, power)
+}
+
+/// The spectrum of the full residual (data − model, each segment's mean removed) of
+/// `runs` against `model` over the samples selected by `keep(run, i)`: (frequencies
+/// 1–120 Hz in steps of 0.25 Hz, periodogram N²). Unlike [`high_band`] it shows slow
+/// oscillations too (e.g. an unmeasured load oscillation of a few Hz).
+pub fn residual(model: &Model, runs: &[&Run], keep: &dyn Fn(&Run, usize) -> bool) -> (Vec<f64>, Vec<f64>) {
+    let freqs: Vec<f64> = (0..=476).map(|k| 1.0 + 0.25 * k as f64).collect();
+    let power = averaged(runs, &freqs, keep, true, &|run| {
+        let pred = predict(model, run);
+        run.force_n.iter().zip(&pred.smooth_n).map(|(f, m)| f - m).collect()
+    });
+    (freqs, power)
+}
+
+/// The frequency (Hz) of the strongest spectral line of `power` at `freqs`: a local
+/// maximum at least [`LINE_RATIO`] times the median of its background (the frequencies
+/// within [f/2, f/1.3] and [1.3·f, 2·f]). `None` if there is no line.
+pub fn line(freqs: &[f64], power: &[f64]) -> Option<f64> {
+    let mut best: Option<(f64, f64)> = None;
+    for k in 1..power.len().saturating_sub(1) {
+        let (f, p) = (freqs[k], power[k]);
+        if !(p > power[k - 1] && p >= power[k + 1]) {
+            continue;
+        }
+        let mut background: Vec<f64> = freqs
+            .iter()
+            .zip(power)
+            .filter(|(g, _)| (**g >= f / 2.0 && **g <= f / 1.3) || (**g >= 1.3 * f && **g <= 2.0 * f))
+            .map(|(_, q)| *q)
+            .filter(|q| *q > 0.0)
+            .collect();
+        if background.len() < 4 {
+            continue;
+        }
+        background.sort_by(f64::total_cmp);
+        let ratio = p / background[background.len() / 2];
+        if ratio >= LINE_RATIO && best.is_none_or(|b| ratio > b.1) {
+            best = Some((f, ratio));
+        }
+    }
+    best.map(|b| b.0)
+}
