@@ -238,26 +238,26 @@ impl EffectVariables for Candidate {
 pub const FIT_ITERATIONS: usize = 25;
 
 /// Fits `candidate` together with the base laws ([`crate::joint`]) to the calibration
-/// `runs`, starting from `base`; returns the fitted parameter set. `sigma_n` is the force
-/// noise (N), used by the judder fit.
-pub fn fit(candidate: Candidate, base: &Params, runs: &[&Run], sigma_n: f64) -> Params {
+/// `runs`, starting from `base`; returns the fitted parameter set, or why there is none.
+/// `sigma_n` is the force noise (N), used by the judder fit (which keeps `base`'s laws).
+pub fn fit(candidate: Candidate, base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, String> {
     if candidate == Candidate::Judder {
         return fit_judder(base, runs, sigma_n);
     }
     joint::fit(&candidate, base, runs, FIT_ITERATIONS)
+        .ok_or_else(|| "the effect's start values make the base parameter set invalid; not fitted".to_string())
 }
 
 /// The base laws refitted in the time domain without any effect: the reference that
-/// tells an effect's gain from the gain of refitting alone.
+/// tells an effect's gain from the gain of refitting alone (`base` itself if it cannot
+/// be refitted).
 pub fn refit_base(base: &Params, runs: &[&Run]) -> Params {
-    joint::fit(&NoEffect, base, runs, FIT_ITERATIONS)
+    joint::fit(&NoEffect, base, runs, FIT_ITERATIONS).unwrap_or_else(|| base.clone())
 }
 
 /// The judder fit (see the module documentation).
-fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Params {
-    let Ok(model) = Model::new(base.clone()) else {
-        return base.clone();
-    };
+fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, String> {
+    let model = Model::new(base.clone()).map_err(|e| e.to_string())?;
     let dry: Vec<&Run> = runs.iter().copied().filter(|r| r.nominal().is_some_and(|n| n.2 < 0.5)).collect();
     let past_peak = |run: &Run, i: usize| {
         let x1 = model.points(run.load_n[i], run.speed_mps[i], run.wetness[i]).x1;
@@ -268,8 +268,10 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Params {
         .iter()
         .enumerate()
         .filter(|(k, _)| freqs[*k] >= JUDDER_MIN_HZ)
-        .fold((0, f64::MIN), |a, (k, p)| if *p > a.1 { (k, *p) } else { a });
-    let frequency = freqs.get(k).copied().unwrap_or(20.0);
+        .fold((usize::MAX, 0.0), |a, (k, p)| if *p > a.1 { (k, *p) } else { a });
+    let Some(&frequency) = freqs.get(k) else {
+        return Err("no dry samples past the peak in segments of at least 0.2 s: judder cannot be tested".into());
+    };
     // Measured high-band window powers less the noise's, per dry run.
     let noise = sigma_n * sigma_n;
     let measured: Vec<Vec<f64>> = dry
@@ -314,8 +316,6 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Params {
     p.effects.judder.amplitude = best.1;
     p.effects.judder.frequency_hz = frequency;
     p.effects.judder.onset_slip = best.2;
-    if p.validate().is_err() {
-        return base.clone();
-    }
-    p
+    p.validate().map_err(|e| format!("the fitted judder is invalid: {e}"))?;
+    Ok(p)
 }

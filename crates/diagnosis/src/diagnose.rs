@@ -124,7 +124,8 @@ pub struct Diagnosis {
     pub noise_sigma_n: f64,
     /// Spread of the per-run σ (N): smallest and largest.
     pub noise_sigma_range_n: [f64; 2],
-    /// Peak force of the held-out scenarios that normalises the gaps (N).
+    /// The 99.5 % quantile of |F| on the held-out scenarios, the "peak force" that
+    /// normalises the relative gaps (N).
     pub peak_force_n: f64,
     /// t statistic of the base gap exceeding the floor (1).
     pub gap_t_statistic: f64,
@@ -252,12 +253,18 @@ pub fn diagnose(
     let base_model = Model::new(base.clone()).map_err(|e| e.to_string())?;
     progress("noise floor", 1, total);
     let all_runs: Vec<&Run> = campaign.runs.iter().collect();
-    let (sigma, per_run) = noise_sigma(&all_runs).ok_or("no samples to estimate the noise from")?;
+    let (sigma, per_run) = noise_sigma(&all_runs).ok_or_else(|| format!("{}: cannot estimate the force noise σ: no run has at least 10 samples with varying force", campaign.source))?;
     let floor_n = noise_floor(&held, sigma);
     let mut mags: Vec<f64> = held.iter().flat_map(|r| r.force_n.iter().map(|f| f.abs())).collect();
     mags.sort_by(f64::total_cmp);
     let peak = mags.get(((mags.len() as f64 - 1.0) * 0.995) as usize).copied().unwrap_or(1.0).max(1.0);
     let before = score(&base_model, &held, sigma);
+    if before.units_sq.len() < 3 {
+        notes.push(format!(
+            "only {} held-out braking unit(s): no paired t statistic can be formed (3 are needed), so no gap or improvement can be significant; hold out more scenarios",
+            before.units_sq.len()
+        ));
+    }
     let floor_sq_units: Vec<f64> = vec![floor_n * floor_n; before.units_sq.len()];
     let gap_t = paired_t(&before.units_sq, &floor_sq_units);
     progress("where", 2, total);
@@ -266,7 +273,7 @@ pub fn diagnose(
     let ex_before = excess(before.gap_n, floor_n);
     progress("refit without an effect", 3, total);
     let refit = candidates::refit_base(&base, &calib);
-    let refit_scored = Model::new(refit).ok().map(|m| score(&m, &held, sigma));
+    let refit_scored = Model::new(refit.clone()).ok().map(|m| score(&m, &held, sigma));
     let (refit_gap_n, refit_units) = match &refit_scored {
         Some(s) => (s.gap_n, s.units_sq.clone()),
         None => (before.gap_n, before.units_sq.clone()),
@@ -295,7 +302,16 @@ pub fn diagnose(
             results.push(result);
             continue;
         }
-        let fitted = candidates::fit(c, &base, &calib, sigma);
+        // Every candidate starts from the refitted base, so its gain over the refit is
+        // the effect's own (judder keeps those laws and adds the oscillation).
+        let fitted = match candidates::fit(c, &refit, &calib, sigma) {
+            Ok(p) => p,
+            Err(why) => {
+                result.note = Some(why);
+                results.push(result);
+                continue;
+            }
+        };
         let Ok(model) = Model::new(fitted.clone()) else {
             result.note = Some("the fitted parameter set is invalid".into());
             results.push(result);

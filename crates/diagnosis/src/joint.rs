@@ -217,20 +217,30 @@ impl Problem for Joint<'_> {
             let r = self.residuals(&[Some(model)]);
             return 0.5 * r[0].iter().flatten().map(|v| v * v).sum::<f64>();
         };
-        // Models: the point, k effect steps, 3 point steps.
-        let steps: Vec<f64> = (0..k).map(|j| 1e-4 * x[j].abs().max(1e-2)).collect();
-        let mut models: Vec<Option<Model>> = vec![Some(model)];
-        for j in 0..k {
-            let mut xj = x.to_vec();
-            xj[j] += steps[j];
-            models.push(Model::new(self.params(&xj)).ok());
-        }
-        for q in 0..3 {
-            let mut pq = p.clone();
-            for c in 0..2 {
-                law_mut(&mut pq, c, q).at_reference *= POINT_STEP.exp();
+        // Models: the point, k effect steps, 3 point steps. A forward step that leaves the
+        // admissible set (near a bound) is taken backward instead.
+        let mut steps: Vec<f64> = (0..k).map(|j| 1e-4 * x[j].abs().max(1e-2)).collect();
+        steps.extend([POINT_STEP; 3]);
+        let stepped = |a: usize, h: f64| -> Option<Model> {
+            if a < k {
+                let mut xa = x.to_vec();
+                xa[a] += h;
+                Model::new(self.params(&xa)).ok()
+            } else {
+                let mut pq = p.clone();
+                for c in 0..2 {
+                    law_mut(&mut pq, c, a - k).at_reference *= h.exp();
+                }
+                Model::new(pq).ok()
             }
-            models.push(Model::new(pq).ok());
+        };
+        let mut models: Vec<Option<Model>> = vec![Some(model)];
+        for (a, h) in steps.iter_mut().enumerate() {
+            let m = stepped(a, *h).or_else(|| {
+                *h = -*h;
+                stepped(a, *h)
+            });
+            models.push(m);
         }
         let r = self.residuals(&models);
         let cost = 0.5 * r[0].iter().flatten().map(|v| v * v).sum::<f64>();
@@ -247,8 +257,7 @@ impl Problem for Joint<'_> {
             for (s, &rs) in base.iter().enumerate() {
                 for (a, ua) in u.iter_mut().enumerate() {
                     let stepped = &r[1 + a][i];
-                    let step = if a < k { steps[a] } else { POINT_STEP };
-                    *ua = if stepped.len() == base.len() { (stepped[s] - rs) / step } else { 0.0 };
+                    *ua = if stepped.len() == base.len() { (stepped[s] - rs) / steps[a] } else { 0.0 };
                 }
                 for a in 0..u_len {
                     b[a] += u[a] * rs;
@@ -301,8 +310,8 @@ impl Problem for Joint<'_> {
 
 /// Fits `effect` together with every coefficient of `base`'s laws (of the rail conditions
 /// present in `runs`) to the calibration `runs`; returns the fitted parameter set, or
-/// `base` with the effect's start values if the start is not admissible.
-pub fn fit(effect: &dyn EffectVariables, base: &Params, runs: &[&Run], iterations: usize) -> Params {
+/// `None` if the effect's start values added to `base` are not admissible.
+pub fn fit(effect: &dyn EffectVariables, base: &Params, runs: &[&Run], iterations: usize) -> Option<Params> {
     let axes = Axes::of(base);
     let members: Vec<Member> = runs
         .iter()
@@ -353,7 +362,7 @@ pub fn fit(effect: &dyn EffectVariables, base: &Params, runs: &[&Run], iteration
     let mut x0 = effect.start();
     x0.resize(problem.parameters(), 0.0);
     if !problem.feasible(&x0) || !problem.evaluate(&x0, None).is_finite() {
-        return problem.params(&x0);
+        return None;
     }
     let out = lm::minimize(
         &problem,
@@ -364,5 +373,5 @@ pub fn fit(effect: &dyn EffectVariables, base: &Params, runs: &[&Run], iteration
             initial_lambda: 1e-3,
         },
     );
-    problem.params(&out.x)
+    Some(problem.params(&out.x))
 }

@@ -192,7 +192,9 @@ pub fn noise_floor(runs: &[&Run], sigma_n: f64) -> f64 {
 /// The force noise σ (N) from repeated runs: over every run, the free-rolling samples'
 /// first differences (robust: 1.4826·median|ΔF|/√2, insensitive to an offset such as a
 /// rolling resistance), pooled over runs by the median of the per-run values. Falls back
-/// to all samples' differences without free rolling. `None` without data.
+/// to all samples' differences without free rolling, and to the RMS difference where the
+/// median difference is 0 (quantised data). `None` without data or if every run's force
+/// is constant.
 pub fn noise_sigma(runs: &[&Run]) -> Option<(f64, Vec<f64>)> {
     let mut per_run = Vec::new();
     for run in runs {
@@ -209,7 +211,16 @@ pub fn noise_sigma(runs: &[&Run]) -> Option<(f64, Vec<f64>)> {
             continue;
         }
         d.sort_by(f64::total_cmp);
-        per_run.push(1.4826 * d[d.len() / 2] / std::f64::consts::SQRT_2);
+        let robust = 1.4826 * d[d.len() / 2] / std::f64::consts::SQRT_2;
+        // Coarsely quantised forces can have a zero median difference: use the RMS then.
+        let sigma = if robust > 0.0 {
+            robust
+        } else {
+            (d.iter().map(|v| v * v).sum::<f64>() / d.len() as f64).sqrt() / std::f64::consts::SQRT_2
+        };
+        if sigma > 0.0 {
+            per_run.push(sigma);
+        }
     }
     if per_run.is_empty() {
         return None;

@@ -109,7 +109,8 @@ pub fn split(x: &[f64], w: usize) -> (Vec<f64>, Vec<f64>) {
 /// of [`split`] with width `w` (away from the ends): Σk² and 1 − 2·k₀ + Σk² for the
 /// filter kernel k with centre weight k₀.
 pub fn noise_shares(w: usize) -> (f64, f64) {
-    let n = LOW_BAND_PASSES * w + 1;
+    // Long enough that no pass's shrinking end windows reach the kernel's support.
+    let n = 2 * LOW_BAND_PASSES * w + 1;
     let mut impulse = vec![0.0; n];
     impulse[n / 2] = 1.0;
     let k = low_pass(&impulse, w);

@@ -124,7 +124,7 @@ fn where_section(dir: &Path, d: &Diagnosis, md: &mut String) -> Result<()> {
         w.phases.iter().map(|p| p.name()).collect::<Vec<_>>(),
         w.frequency_hz.map_or("none".to_string(), |f| format!("{f:.1} Hz"))
     ));
-    let s2 = d.noise_sigma_n.powi(2);
+    let s2 = d.noise_sigma_n.powi(2).max(f64::MIN_POSITIVE);
     // Heat maps: excess / σ², sample-weighted over phases, per condition and direction.
     let columns: Vec<String> = SLIP_EDGES.windows(2).map(|e| format!("{:.2}–{:.2}", e[0], e[1].min(1.0))).collect();
     let mut maps: BTreeMap<(String, String), BTreeMap<(u64, u64), Vec<(f64, usize)>>> = BTreeMap::new();
@@ -279,19 +279,24 @@ fn spectrum_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held
 
 /// The comparison of the candidates.
 fn candidates_section(d: &Diagnosis, md: &mut String) {
-    let mut c = Table::new(&["effect", "gap after %", "shrink %", "t", "significant", "indistinguishable from", "params"]);
+    md.push_str(&format!(
+        "## Candidates\n\nEach fitted on the calibration scenarios with the base laws, scored on the held-out ones. t: paired t of the improvement over the base; t refit: over the base refitted without an effect (held-out gap {:.3} %). Significant: both t ≥ 3 and a shrink ≥ 20 %.\n\n",
+        100.0 * d.gap_refit_base
+    ));
+    let mut c = Table::new(&["effect", "gap after %", "shrink %", "t", "t refit", "significant", "indistinguishable from", "params"]);
     for r in &d.candidates {
         c.row(vec![
             r.effect.name().into(),
             format!("{:.3}", 100.0 * r.gap_after),
             format!("{:.0}", 100.0 * r.shrink),
             format!("{:.1}", r.t_statistic),
+            format!("{:.1}", r.t_over_refit),
             r.significant.to_string(),
             r.indistinguishable_from.iter().map(|e| e.name()).collect::<Vec<_>>().join(", "),
             r.note.clone().unwrap_or_else(|| r.params.iter().map(|(k, v)| format!("{k} = {v:.4}")).collect::<Vec<_>>().join("; ")),
         ]);
     }
-    md.push_str(&format!("## Candidates\n\n{}\n", c.render()));
+    md.push_str(&format!("{}\n", c.render()));
     for r in &d.candidates {
         for (other, test) in &r.separating_tests {
             md.push_str(&format!("- {} vs {other}: {test}\n", r.effect.name()));
