@@ -29,7 +29,10 @@ impl std::error::Error for ResourceUriError {}
 /// Path conventions of the target platform.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Flavor {
+    /// `/`-separated paths; on Windows only the tests use it.
+    #[cfg_attr(windows, allow(dead_code))]
     Posix,
+    /// Drive letters and UNC shares.
     Windows,
 }
 
