@@ -32,7 +32,7 @@ enum Flavor {
     /// `/`-separated paths; on Windows only the tests use it.
     #[cfg_attr(windows, allow(dead_code))]
     Posix,
-    /// Drive letters and UNC shares.
+    /// Drive-letter paths: `/C:/dir` (or `/C|/dir`) becomes `C:/dir`.
     Windows,
 }
 
