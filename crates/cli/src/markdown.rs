@@ -23,9 +23,10 @@ impl Table {
         }
     }
 
-    /// Appends a row (missing cells are empty).
+    /// Appends a row (missing cells are empty); a `|` in a cell is escaped as `\|` so
+    /// that it does not split the cell.
     pub fn row(&mut self, cells: Vec<String>) {
-        self.rows.push(cells);
+        self.rows.push(cells.into_iter().map(|c| c.replace('|', "\\|")).collect());
     }
 
     /// The table as Markdown text, ending in a newline.
@@ -86,5 +87,12 @@ mod tests {
             t.render(),
             "| name |   N |\n| ---- | --: |\n| a    | 1.5 |\n| long |  10 |\n"
         );
+    }
+
+    #[test]
+    fn a_pipe_in_a_cell_is_escaped() {
+        let mut t = Table::new(&["note"]);
+        t.row(vec!["past |s| = 0.3".into()]);
+        assert_eq!(t.render(), "| note             |\n| ---------------- |\n| past \\|s\\| = 0.3 |\n");
     }
 }
