@@ -10,12 +10,13 @@
 //! force samples (every [`RESIDUAL_STRIDE`]-th sample; the model is integrated at the
 //! full sample rate where the effect has a state).
 //!
-//! The Jacobian is assembled per run. A run's residuals depend on the laws only through
-//! the run's own points (x1, y1, y2 at its nominal load and speed), so three perturbed
-//! predictions (every law's A of one coordinate scaled by the same small factor) give each
-//! run's ∂r/∂ln x1, ∂r/∂ln y1, ∂r/∂ln y2, which the laws' gradients chain to their
-//! coefficients. One iteration costs 4 + (effect parameters) predictions of the
-//! calibration runs, whatever the number of law coefficients (up to 30).
+//! The Jacobian is assembled from the points. A sample's residual depends on the laws
+//! only through its own points (x1, y1, y2 at its load and speed), so three perturbed
+//! predictions (every law's A of one coordinate scaled by the same small factor) give
+//! every sample's ∂r/∂ln x1, ∂r/∂ln y1, ∂r/∂ln y2, which the laws' gradients chain to
+//! their coefficients: once per run where the run's load and speed are constant (within
+//! [`CONSTANT_SPREAD`]; summed as Cᵀ·H·C), per sample where they vary. One iteration costs 4 + (effect parameters)
+//! predictions of the calibration runs, whatever the number of law coefficients (up to 30).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::thread;
@@ -102,13 +103,23 @@ fn law(p: &Params, condition: usize, coordinate: usize) -> &PointLaw {
 struct Member<'a> {
     run: &'a Run,
     condition: usize,
+    /// Deviations of the run's nominal (median) load and speed.
     dl: f64,
     dv: f64,
+    /// Whether the run's load and speed stay within [`CONSTANT_SPREAD`] of the nominal
+    /// (then the chain is taken once per run); otherwise it is taken per sample.
+    constant: bool,
 }
+
+/// Largest deviation of a sample's relative load or speed deviation from the run's nominal
+/// one (1) for which the run counts as at constant load and speed: the chain's error is
+/// then a few per cent of the slope terms' gradient, which only slows the convergence.
+pub const CONSTANT_SPREAD: f64 = 0.02;
 
 /// The joint problem.
 struct Joint<'a> {
     effect: &'a dyn EffectVariables,
+    axes: Axes,
     base: &'a Params,
     members: Vec<Member<'a>>,
     laws: Vec<LawVariable>,
@@ -185,18 +196,19 @@ impl Joint<'_> {
         out
     }
 
-    /// ∂ln(point)/∂(law variable) of member `m` for variable `v` (0 when unrelated).
-    fn chain(&self, member: &Member, v: &LawVariable, x: f64, p: &Params) -> f64 {
-        if v.condition != member.condition {
+    /// ∂ln(point)/∂(law variable `v`) for a sample of rail condition `condition` at the
+    /// deviations `dl`, `dv` (0 when unrelated); `x` is the variable's value.
+    fn chain(&self, condition: usize, dl: f64, dv: f64, v: &LawVariable, x: f64, p: &Params) -> f64 {
+        if v.condition != condition {
             return 0.0;
         }
         let l = law(p, v.condition, v.coordinate);
         match v.coefficient {
             Coefficient::Level => 1.0 / (1.0 + x),
-            Coefficient::LoadC1 => member.dl / l.load.value(member.dl),
-            Coefficient::LoadC2 => member.dl * member.dl / l.load.value(member.dl),
-            Coefficient::SpeedC1 => member.dv / l.speed.value(member.dv),
-            Coefficient::SpeedC2 => member.dv * member.dv / l.speed.value(member.dv),
+            Coefficient::LoadC1 => dl / l.load.value(dl),
+            Coefficient::LoadC2 => dl * dl / l.load.value(dl),
+            Coefficient::SpeedC1 => dv / l.speed.value(dv),
+            Coefficient::SpeedC2 => dv * dv / l.speed.value(dv),
         }
     }
 }
@@ -253,11 +265,42 @@ impl Problem for Joint<'_> {
         for (i, member) in self.members.iter().enumerate() {
             h.iter_mut().for_each(|v| *v = 0.0);
             b.iter_mut().for_each(|v| *v = 0.0);
+            // Per-sample path: the variables this run's rows can touch (the effect's and its
+            // condition's laws), accumulated locally and scattered after the run.
+            let touched: Vec<usize> = if member.constant {
+                Vec::new()
+            } else {
+                (0..k).chain((0..self.laws.len()).filter(|&j| self.laws[j].condition == member.condition).map(|j| k + j)).collect()
+            };
+            let m = touched.len();
+            let mut local_h = vec![0.0; m * m];
+            let mut local_b = vec![0.0; m];
+            let mut row = vec![0.0; m];
             let base = &r[0][i];
             for (s, &rs) in base.iter().enumerate() {
                 for (a, ua) in u.iter_mut().enumerate() {
                     let stepped = &r[1 + a][i];
                     *ua = if stepped.len() == base.len() { (stepped[s] - rs) / steps[a] } else { 0.0 };
+                }
+                if !member.constant {
+                    // The sample's own load and speed: chain this row and add it.
+                    let at = s * RESIDUAL_STRIDE;
+                    let (dl, dv) = self.axes.deviations(member.run.load_n[at], member.run.speed_mps[at]);
+                    for (slot, &g) in touched.iter().enumerate() {
+                        row[slot] = if g < k {
+                            u[g]
+                        } else {
+                            let v = &self.laws[g - k];
+                            u[k + v.coordinate] * self.chain(member.condition, dl, dv, v, x[g], &p)
+                        };
+                    }
+                    for a in 0..m {
+                        local_b[a] += row[a] * rs;
+                        for bb in 0..m {
+                            local_h[a * m + bb] += row[a] * row[bb];
+                        }
+                    }
+                    continue;
                 }
                 for a in 0..u_len {
                     b[a] += u[a] * rs;
@@ -266,13 +309,22 @@ impl Problem for Joint<'_> {
                     }
                 }
             }
+            if !member.constant {
+                for (a, &ga) in touched.iter().enumerate() {
+                    normal.jtr[ga] += local_b[a];
+                    for (bb, &gb) in touched.iter().enumerate() {
+                        normal.jtj[ga * n + gb] += local_h[a * m + bb];
+                    }
+                }
+                continue;
+            }
             // Chain C (u_len × n): effect variables map to themselves, points to laws.
             c.iter_mut().for_each(|v| *v = 0.0);
             for j in 0..k {
                 c[j * n + j] = 1.0;
             }
             for (j, v) in self.laws.iter().enumerate() {
-                c[(k + v.coordinate) * n + k + j] = self.chain(member, v, x[k + j], &p);
+                c[(k + v.coordinate) * n + k + j] = self.chain(member.condition, member.dl, member.dv, v, x[k + j], &p);
             }
             // JᵀJ += Cᵀ H C, Jᵀr += Cᵀ b.
             let mut hc = vec![0.0; u_len * n];
@@ -325,7 +377,11 @@ pub fn fit(effect: &dyn EffectVariables, base: &Params, runs: &[&Run], iteration
                 return None;
             };
             let (dl, dv) = axes.deviations(load, speed);
-            Some(Member { run, condition, dl, dv })
+            let constant = (0..run.len()).step_by(RESIDUAL_STRIDE).all(|i| {
+                let (a, b) = axes.deviations(run.load_n[i], run.speed_mps[i]);
+                (a - dl).abs() <= CONSTANT_SPREAD && (b - dv).abs() <= CONSTANT_SPREAD
+            });
+            Some(Member { run, condition, dl, dv, constant })
         })
         .collect();
     let mut laws = Vec::new();
@@ -354,6 +410,7 @@ pub fn fit(effect: &dyn EffectVariables, base: &Params, runs: &[&Run], iteration
     let stateless = base.dynamics.relaxation_length_m == 0.0 && base.effects.is_off() && !effect.has_state();
     let problem = Joint {
         effect,
+        axes,
         base,
         members,
         laws,

@@ -42,3 +42,27 @@ fn thermal_is_named() {
 fn asymmetry_is_named() {
     check_library(Effect::Asymmetry, 25);
 }
+
+/// A measured (noisy, 1 % RMS) load column, as a real load cell gives: the fit groups the
+/// samples to 0.1 % and the joint fit chains its Jacobian per sample where a run's load
+/// strays more than 2 % from its median; the lag is still named and the gap shrinks.
+#[test]
+fn a_noisy_load_column_still_names_the_lag() {
+    use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
+    use qualityrail_campaign::Effects;
+    use qualityrail_diagnosis::metric::Normal;
+    use qualityrail_diagnosis::{diagnose, Options};
+    let mut fx = Effects::default();
+    fx.set(Effect::RelaxationLag, 1.0);
+    let config = RigConfig { seed: 26, effects: fx, ..RigConfig::default() };
+    let mut campaign = simulate(&qualityrail_model::Params::default_tyre(), &config, &test_matrix()).unwrap();
+    let mut rng = Normal::new(26);
+    for run in &mut campaign.runs {
+        for l in run.load_n.iter_mut() {
+            *l *= 1.0 + 0.01 * rng.sample();
+        }
+    }
+    let d = diagnose(&campaign, &Options::default(), &mut |_, _, _| {}).unwrap();
+    assert_eq!(d.verdict, "relaxation_lag", "{:?}", d.candidates.iter().map(|c| (c.effect, c.shrink)).collect::<Vec<_>>());
+    assert!(d.shrink >= 0.6, "shrink {}", d.shrink);
+}

@@ -3,10 +3,11 @@
 //! Starting from the surfaces of step 2, all coefficients of one rail condition (the
 //! three laws x1, y1, y2 in their chosen forms, 9–15 numbers) are adjusted together to
 //! minimise ½·Σ (Fz·μ(s; x1, y1, y2 at the sample's load and speed) − F)² over every
-//! sample of the fit scenarios, in newtons. Samples are grouped by their (load, speed):
-//! within a group the points are the same, so the normal equations are accumulated per
-//! group as a 3 × 3 matrix in (x1, y1, y2) and chained through the surfaces' gradient,
-//! which keeps an iteration at one curve evaluation per sample.
+//! sample of the fit scenarios, in newtons. Samples are grouped by their (load, speed),
+//! to [`GROUP_RESOLUTION`]: within a group the points are the same (the force scale is
+//! each sample's own load), so the normal equations are accumulated per group as a 3 × 3
+//! matrix in (x1, y1, y2) and chained through the surfaces' gradient, which keeps an
+//! iteration at one curve evaluation per sample.
 
 use std::collections::HashMap;
 
@@ -20,14 +21,21 @@ use crate::params::{law, set_law, Coordinate};
 use crate::points::X1_RANGE;
 use crate::surface::{gradient, law_value, pack, unpack, Axes, Forms};
 
-/// Samples at one (load, speed).
+/// Samples at one (load, speed), to [`GROUP_RESOLUTION`].
 struct Group {
     dl: f64,
     dv: f64,
-    load_n: f64,
+    /// Each sample's own vertical load (N), the force scale.
+    load_n: Vec<f64>,
     slip: Vec<f64>,
     force: Vec<f64>,
 }
+
+/// Resolution of the grouping (1): samples whose relative load and speed deviations agree
+/// to this share the points of the group's first sample. A measured (noisy) load would
+/// otherwise make every sample its own group; the points' error is then below 10⁻³ of
+/// their load and speed slopes.
+pub const GROUP_RESOLUTION: f64 = 1e-3;
 
 /// The refinement of one condition as a least-squares problem.
 struct RawProblem {
@@ -75,11 +83,11 @@ impl Problem for RawProblem {
             let curve = Curve::new(p);
             let mut h = [[0.0; 3]; 3];
             let mut b = [0.0; 3];
-            for (&s, &f) in g.slip.iter().zip(&g.force) {
-                let r = g.load_n * curve.mu_and_slope(s).0 - f;
+            for ((&s, &f), &load) in g.slip.iter().zip(&g.force).zip(&g.load_n) {
+                let r = load * curve.mu_and_slope(s).0 - f;
                 cost += 0.5 * r * r;
                 if normal.is_some() {
-                    let j = curve.sensitivity(s).mu.map(|d| d * g.load_n);
+                    let j = curve.sensitivity(s).mu.map(|d| d * load);
                     for a in 0..3 {
                         b[a] += j[a] * r;
                         for c in 0..3 {
@@ -149,22 +157,23 @@ pub fn refine(
     data: &[&ScenarioData],
 ) -> Option<(Params, Refinement)> {
     let axes = Axes::of(params);
-    let mut index: HashMap<(u64, u64), usize> = HashMap::new();
+    let mut index: HashMap<(i64, i64), usize> = HashMap::new();
     let mut groups: Vec<Group> = Vec::new();
     for d in data {
         for i in 0..d.len() {
-            let key = (d.load[i].to_bits(), d.speed[i].to_bits());
+            let (dl, dv) = axes.deviations(d.load[i], d.speed[i]);
+            let key = ((dl / GROUP_RESOLUTION).round() as i64, (dv / GROUP_RESOLUTION).round() as i64);
             let g = *index.entry(key).or_insert_with(|| {
-                let (dl, dv) = axes.deviations(d.load[i], d.speed[i]);
                 groups.push(Group {
                     dl,
                     dv,
-                    load_n: d.load[i],
+                    load_n: Vec::new(),
                     slip: Vec::new(),
                     force: Vec::new(),
                 });
                 groups.len() - 1
             });
+            groups[g].load_n.push(d.load[i]);
             groups[g].slip.push(d.slip[i]);
             groups[g].force.push(d.force[i]);
         }
