@@ -10,6 +10,7 @@
 //! (the quantity the gap metric scores), over a grid of onsets.
 
 use qualityrail_campaign::Run;
+use qualityrail_fit::data::Condition;
 use qualityrail_model::{Model, Params};
 use serde::Serialize;
 
@@ -91,45 +92,6 @@ impl Candidate {
         }
     }
 
-    /// Start values of the free variables (effect part; log-scaled where positive-only).
-    fn start(self) -> Vec<f64> {
-        match self {
-            Candidate::RollingResistance => vec![0.004],
-            Candidate::RelaxationLag => vec![(0.05f64).ln(), (0.02f64).ln()],
-            Candidate::Judder => vec![],
-            Candidate::Thermal => vec![0.2, (30.0f64).ln()],
-            Candidate::SlidingVelocity => vec![0.05, 0.05, 0.0],
-            Candidate::Asymmetry => vec![0.0, 0.0, 0.0],
-        }
-    }
-
-    /// Writes the effect variables `x` into `p`.
-    fn apply(self, p: &mut Params, x: &[f64]) {
-        let e = &mut p.effects;
-        match self {
-            Candidate::RollingResistance => e.rolling_resistance.coefficient = x[0],
-            Candidate::RelaxationLag => {
-                e.relaxation_lag.length_m = x[1].exp();
-                p.dynamics.relaxation_length_m = x[0].exp();
-            }
-            Candidate::Judder => {}
-            Candidate::Thermal => {
-                e.thermal.sensitivity_per_mj = x[0];
-                e.thermal.cooling_time_s = x[1].exp();
-            }
-            Candidate::SlidingVelocity => {
-                e.sliding_velocity.drop_dry = x[0];
-                e.sliding_velocity.drop_wet = x[1];
-                e.sliding_velocity.velocity_mps = x[2].exp();
-            }
-            Candidate::Asymmetry => {
-                e.asymmetry.peak_slip = x[0];
-                e.asymmetry.peak_friction = x[1];
-                e.asymmetry.locked_friction = x[2];
-            }
-        }
-    }
-
     /// The test that separates this effect from `other` when the data cannot tell them
     /// apart.
     pub fn separating_test(self, other: Candidate) -> &'static str {
@@ -153,20 +115,9 @@ impl Candidate {
     }
 }
 
-/// The rail conditions (wetness 0 / 1) present in `runs`.
-fn conditions(runs: &[&Run]) -> [bool; 2] {
-    let mut c = [false; 2];
-    for r in runs {
-        if let Some((_, _, w)) = r.nominal() {
-            if w == 0.0 {
-                c[0] = true;
-            }
-            if w == 1.0 {
-                c[1] = true;
-            }
-        }
-    }
-    c
+/// Whether `runs` include a dry-rail run (nominal wetness 0).
+fn has_dry_runs(runs: &[&Run]) -> bool {
+    runs.iter().any(|r| r.nominal().is_some_and(|n| Condition::of_wetness(n.2) == Some(Condition::Dry)))
 }
 
 /// |slip| beyond which a sample is well past any peak (1), for telling driving data.
@@ -212,7 +163,7 @@ pub fn testable(c: Candidate, runs: &[&Run]) -> Result<(), String> {
             }
         }
         Candidate::Judder => {
-            if conditions(runs)[0] {
+            if has_dry_runs(runs) {
                 Ok(())
             } else {
                 Err("no dry runs: judder (dry rail) cannot be tested".into())
@@ -223,12 +174,45 @@ pub fn testable(c: Candidate, runs: &[&Run]) -> Result<(), String> {
 }
 
 impl EffectVariables for Candidate {
+    /// Start values of the free variables (effect part; log-scaled where positive-only).
     fn start(&self) -> Vec<f64> {
-        Candidate::start(*self)
+        match self {
+            Candidate::RollingResistance => vec![0.004],
+            Candidate::RelaxationLag => vec![(0.05f64).ln(), (0.02f64).ln()],
+            Candidate::Judder => vec![],
+            Candidate::Thermal => vec![0.2, (30.0f64).ln()],
+            Candidate::SlidingVelocity => vec![0.05, 0.05, 0.0],
+            Candidate::Asymmetry => vec![0.0, 0.0, 0.0],
+        }
     }
+
+    /// Writes the effect variables `x` into `p`.
     fn apply(&self, p: &mut Params, x: &[f64]) {
-        Candidate::apply(*self, p, x)
+        let e = &mut p.effects;
+        match self {
+            Candidate::RollingResistance => e.rolling_resistance.coefficient = x[0],
+            Candidate::RelaxationLag => {
+                e.relaxation_lag.length_m = x[1].exp();
+                p.dynamics.relaxation_length_m = x[0].exp();
+            }
+            Candidate::Judder => {}
+            Candidate::Thermal => {
+                e.thermal.sensitivity_per_mj = x[0];
+                e.thermal.cooling_time_s = x[1].exp();
+            }
+            Candidate::SlidingVelocity => {
+                e.sliding_velocity.drop_dry = x[0];
+                e.sliding_velocity.drop_wet = x[1];
+                e.sliding_velocity.velocity_mps = x[2].exp();
+            }
+            Candidate::Asymmetry => {
+                e.asymmetry.peak_slip = x[0];
+                e.asymmetry.peak_friction = x[1];
+                e.asymmetry.locked_friction = x[2];
+            }
+        }
     }
+
     fn has_state(&self) -> bool {
         matches!(self, Candidate::RelaxationLag | Candidate::Thermal | Candidate::Judder)
     }

@@ -400,10 +400,3 @@ pub fn diagnose(
         base: Some(base),
     })
 }
-
-/// The gap (N) and RMSE (N) of `model` on `runs` with noise σ (N): what the JSON reports
-/// for a parameter set, for checking the loop (e.g. after `qualityrail eval`).
-pub fn held_out_gap(model: &Model, runs: &[&Run], sigma_n: f64) -> (f64, f64) {
-    let s = score(model, runs, sigma_n);
-    (s.gap_n, s.rmse_n)
-}

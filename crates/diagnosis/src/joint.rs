@@ -23,8 +23,9 @@ use std::thread;
 
 use qualityrail_campaign::Run;
 use qualityrail_fit::lm::{self, Normal, Problem};
+use qualityrail_fit::data::Condition;
+use qualityrail_fit::params::{law, set_law, Coordinate};
 use qualityrail_fit::surface::Axes;
-use qualityrail_model::params::PointLaw;
 use qualityrail_model::{Model, Params};
 
 use crate::series::{self, predict};
@@ -73,36 +74,24 @@ enum Coefficient {
     SpeedC2,
 }
 
-/// One free law coefficient: rail condition (0 dry, 1 wet), coordinate (0 x1, 1 y1, 2 y2).
+/// One free law coefficient.
 #[derive(Clone, Copy, Debug)]
 struct LawVariable {
-    condition: usize,
-    coordinate: usize,
+    condition: Condition,
+    coordinate: Coordinate,
     coefficient: Coefficient,
 }
 
-fn law_mut(p: &mut Params, condition: usize, coordinate: usize) -> &mut PointLaw {
-    let s = if condition == 0 { &mut p.dry } else { &mut p.wet };
-    match coordinate {
-        0 => &mut s.x1,
-        1 => &mut s.y1,
-        _ => &mut s.y2,
-    }
-}
-
-fn law(p: &Params, condition: usize, coordinate: usize) -> &PointLaw {
-    let s = if condition == 0 { &p.dry } else { &p.wet };
-    match coordinate {
-        0 => &s.x1,
-        1 => &s.y1,
-        _ => &s.y2,
-    }
+/// Position of `q` in [`Coordinate::ALL`] (x1 0, y1 1, y2 2): its slot among the point
+/// derivatives.
+fn slot(q: Coordinate) -> usize {
+    Coordinate::ALL.iter().position(|c| *c == q).expect("every coordinate is in ALL")
 }
 
 /// A calibration run with its rail condition and deviations.
 struct Member<'a> {
     run: &'a Run,
-    condition: usize,
+    condition: Condition,
     /// Deviations of the run's nominal (median) load and speed.
     dl: f64,
     dv: f64,
@@ -137,7 +126,7 @@ impl Joint<'_> {
         self.effect.apply(&mut p, &x[..k]);
         for (v, &value) in self.laws.iter().zip(&x[k..]) {
             let a0 = law(self.base, v.condition, v.coordinate).at_reference;
-            let l = law_mut(&mut p, v.condition, v.coordinate);
+            let mut l = law(&p, v.condition, v.coordinate).clone();
             match v.coefficient {
                 Coefficient::Level => l.at_reference = a0 * (1.0 + value),
                 Coefficient::LoadC1 => l.load.c1 += value,
@@ -145,6 +134,7 @@ impl Joint<'_> {
                 Coefficient::SpeedC1 => l.speed.c1 += value,
                 Coefficient::SpeedC2 => l.speed.c2 += value,
             }
+            set_law(&mut p, v.condition, v.coordinate, l);
         }
         p
     }
@@ -198,7 +188,7 @@ impl Joint<'_> {
 
     /// ∂ln(point)/∂(law variable `v`) for a sample of rail condition `condition` at the
     /// deviations `dl`, `dv` (0 when unrelated); `x` is the variable's value.
-    fn chain(&self, condition: usize, dl: f64, dv: f64, v: &LawVariable, x: f64, p: &Params) -> f64 {
+    fn chain(&self, condition: Condition, dl: f64, dv: f64, v: &LawVariable, x: f64, p: &Params) -> f64 {
         if v.condition != condition {
             return 0.0;
         }
@@ -240,8 +230,11 @@ impl Problem for Joint<'_> {
                 Model::new(self.params(&xa)).ok()
             } else {
                 let mut pq = p.clone();
-                for c in 0..2 {
-                    law_mut(&mut pq, c, a - k).at_reference *= h.exp();
+                for c in Condition::BOTH {
+                    let q = Coordinate::ALL[a - k];
+                    let mut l = law(&pq, c, q).clone();
+                    l.at_reference *= h.exp();
+                    set_law(&mut pq, c, q, l);
                 }
                 Model::new(pq).ok()
             }
@@ -286,12 +279,12 @@ impl Problem for Joint<'_> {
                     // The sample's own load and speed: chain this row and add it.
                     let at = s * RESIDUAL_STRIDE;
                     let (dl, dv) = self.axes.deviations(member.run.load_n[at], member.run.speed_mps[at]);
-                    for (slot, &g) in touched.iter().enumerate() {
-                        row[slot] = if g < k {
+                    for (column, &g) in touched.iter().enumerate() {
+                        row[column] = if g < k {
                             u[g]
                         } else {
                             let v = &self.laws[g - k];
-                            u[k + v.coordinate] * self.chain(member.condition, dl, dv, v, x[g], &p)
+                            u[k + slot(v.coordinate)] * self.chain(member.condition, dl, dv, v, x[g], &p)
                         };
                     }
                     for a in 0..m {
@@ -324,7 +317,7 @@ impl Problem for Joint<'_> {
                 c[j * n + j] = 1.0;
             }
             for (j, v) in self.laws.iter().enumerate() {
-                c[(k + v.coordinate) * n + k + j] = self.chain(member.condition, member.dl, member.dv, v, x[k + j], &p);
+                c[(k + slot(v.coordinate)) * n + k + j] = self.chain(member.condition, member.dl, member.dv, v, x[k + j], &p);
             }
             // JᵀJ += Cᵀ H C, Jᵀr += Cᵀ b.
             let mut hc = vec![0.0; u_len * n];
@@ -369,13 +362,7 @@ pub fn fit(effect: &dyn EffectVariables, base: &Params, runs: &[&Run], iteration
         .iter()
         .filter_map(|run| {
             let (load, speed, wet) = run.nominal()?;
-            let condition = if wet <= 0.0 {
-                0
-            } else if wet >= 1.0 {
-                1
-            } else {
-                return None;
-            };
+            let condition = Condition::of_wetness(wet)?;
             let (dl, dv) = axes.deviations(load, speed);
             let constant = (0..run.len()).step_by(RESIDUAL_STRIDE).all(|i| {
                 let (a, b) = axes.deviations(run.load_n[i], run.speed_mps[i]);
@@ -385,11 +372,11 @@ pub fn fit(effect: &dyn EffectVariables, base: &Params, runs: &[&Run], iteration
         })
         .collect();
     let mut laws = Vec::new();
-    for condition in 0..2 {
+    for condition in Condition::BOTH {
         if !members.iter().any(|m| m.condition == condition) {
             continue;
         }
-        for coordinate in 0..3 {
+        for coordinate in Coordinate::ALL {
             let l = law(base, condition, coordinate);
             let mut add = |coefficient| laws.push(LawVariable { condition, coordinate, coefficient });
             add(Coefficient::Level);
