@@ -182,8 +182,8 @@ fn time_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[
         return Ok(());
     }
     // The held-out run with the largest base gap.
-    let gap = |run: &Run| pooled_gap_sq(&units(run, &predict(base, run), d.noise_sigma_n));
-    let worst = held.iter().copied().max_by(|a, b| gap(a).total_cmp(&gap(b))).expect("held-out runs");
+    let gaps: Vec<f64> = held.iter().map(|run| pooled_gap_sq(&units(run, &predict(base, run), d.noise_sigma_n))).collect();
+    let worst = held[(0..held.len()).max_by(|&a, &b| gaps[a].total_cmp(&gaps[b])).expect("held-out runs")];
     let (phases, _) = classify(&worst.slip);
     let (bb, ba) = (bands(worst, &predict(base, worst)), bands(worst, &predict(after, worst)));
     let mut plot: Vec<Line> = Phase::ALL
@@ -236,7 +236,7 @@ fn time_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[
             counts[k] += 1;
         }
     }
-    let noise_low = d.noise_sigma_n * bands(worst, &predict(base, worst)).noise_low.sqrt();
+    let noise_low = d.noise_sigma_n * bb.noise_low.sqrt();
     let mut t = Table::new(&["phase", "samples", "RMS residual, base (N)", &format!("RMS residual, {} (N)", after_label(d))]);
     for (k, phase) in Phase::ALL.iter().enumerate() {
         let n = counts[k].max(1) as f64;
