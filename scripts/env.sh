@@ -9,14 +9,18 @@ if [ ! -x "$VENV/bin/python" ]; then
   echo "==> creating $VENV"
   python3 -m venv "$VENV"
 fi
-# Reinstall only when the requirements changed.
-STAMP="$VENV/.requirements.sha256"
-WANT="$(sha256sum "$REQ" | cut -d' ' -f1)"
-if [ ! -f "$STAMP" ] || [ "$(cat "$STAMP")" != "$WANT" ]; then
-  echo "==> installing Python packages into $VENV"
-  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -r "$REQ"
-  echo "$WANT" > "$STAMP"
-fi
+# pip_install_once REQUIREMENTS STAMP WHAT: installs REQUIREMENTS into the venv, only when
+# the file changed since the hash in STAMP was written.
+pip_install_once() {
+  local want
+  want="$(sha256sum "$1" | cut -d' ' -f1)"
+  if [ ! -f "$2" ] || [ "$(cat "$2")" != "$want" ]; then
+    echo "==> installing $3 into $VENV"
+    "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -r "$1"
+    echo "$want" > "$2"
+  fi
+}
+pip_install_once "$REQ" "$VENV/.requirements.sha256" "Python packages"
 export PATH="$VENV/bin:$PATH"
 CLANG_DIR="$("$VENV/bin/python" -c 'import clang, os; print(os.path.join(os.path.dirname(clang.__file__), "native"))')"
 export LIBCLANG_PATH="${LIBCLANG_PATH:-$CLANG_DIR}"

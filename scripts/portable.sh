@@ -40,16 +40,9 @@ if [ "${QUALITYRAIL_PORTABLE:-1}" != 0 ]; then
     DEBIAN_FRONTEND=noninteractive "${_sudo[@]}" apt-get install -y -qq --no-install-recommends --no-remove \
       "${_portable_missing[@]}" > /dev/null
   fi
-  _portable_req="$ROOT/scripts/portable-requirements.txt"
-  _portable_stamp="$VENV/.portable-requirements.sha256"
-  _portable_want="$(sha256sum "$_portable_req" | cut -d' ' -f1)"
-  if [ ! -f "$_portable_stamp" ] || [ "$(cat "$_portable_stamp")" != "$_portable_want" ]; then
-    echo "==> installing cargo-zigbuild and ziglang into $VENV"
-    "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -r "$_portable_req"
-    echo "$_portable_want" > "$_portable_stamp"
-  fi
+  pip_install_once "$ROOT/scripts/portable-requirements.txt" "$VENV/.portable-requirements.sha256" "cargo-zigbuild and ziglang"
   export FMU_BUILD_WIN64_TOOLCHAIN="${FMU_BUILD_WIN64_TOOLCHAIN:-/usr/bin}"
   FMU_PLATFORMS="linux64,win64"
-  unset _p _v _sudo _portable_pkgs _portable_missing _portable_req _portable_stamp _portable_want
+  unset _p _v _sudo _portable_pkgs _portable_missing
 fi
 export FMU_PLATFORMS
