@@ -17,7 +17,7 @@ use std::collections::BTreeMap;
 
 use qualityrail_campaign::scenario::{self, Scenario};
 use qualityrail_campaign::{Campaign, Run};
-use qualityrail_fit::{fit_campaign, FitOptions};
+use qualityrail_fit::{fit_campaign, Condition, FitOptions};
 use qualityrail_model::{Model, Params, COEFFICIENTS};
 use serde::Serialize;
 
@@ -156,9 +156,12 @@ impl Diagnosis {
 /// The default hold-out: the validation tests (`val_…`) and, per rail condition, the
 /// scenario nearest the median load and speed of that condition's matrix.
 pub fn default_holdout(scenarios: &[Scenario]) -> Vec<String> {
-    let mut out: Vec<String> = scenarios.iter().filter(|s| s.is_validation()).map(|s| s.name.clone()).collect();
-    for w in [0.0, 1.0] {
-        let members: Vec<&Scenario> = scenarios.iter().filter(|s| !s.is_validation() && s.wetness == w).collect();
+    let mut out = qualityrail_fit::default_holdout(scenarios);
+    for condition in Condition::BOTH {
+        let members: Vec<&Scenario> = scenarios
+            .iter()
+            .filter(|s| !s.is_validation() && Condition::of_wetness(s.wetness) == Some(condition))
+            .collect();
         if members.len() < 4 {
             continue;
         }
