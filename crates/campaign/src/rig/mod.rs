@@ -17,15 +17,28 @@
 //!   (4 at 4 and 8.4 km/h, 2–3 at 15 and 16.3 km/h). Each scenario has 3 repeats (runs).
 //!   With `drive`, each repeat also has a driving run: the same programme with a drive
 //!   torque, wheelspin limited by the motor at s = +1.
-//! - Measurement: sampled at 500 Hz (a load-cell rig's usual 100 Hz–1 kHz; 500 Hz puts
-//!   several samples into the 10–40 ms lock-up and spin-up transients). The force gets
-//!   white Gaussian noise of 50 N RMS (0.1 % of a 50 kN strain-gauge cell's full scale,
-//!   0.3–0.7 % of the peak forces). Slip, load, speed and wetness are written as set
-//!   (the encoder's error is far below the force noise's effect; with the
-//!   `load_oscillation` effect the load column keeps the nominal load).
+//! - Measurement ([`measurement`]): by default (the `exact` profile, today's rig) point
+//!   samples at 500 Hz (a load-cell rig's usual 100 Hz–1 kHz; 500 Hz puts several samples
+//!   into the 10–40 ms lock-up and spin-up transients) and white Gaussian force noise of
+//!   50 N RMS (0.1 % of a 50 kN strain-gauge cell's full scale, 0.3–0.7 % of the peak
+//!   forces); slip, load, speed and wetness written as set (with the `load_oscillation`
+//!   effect the load column keeps the nominal load). A [`Measurement`] adds slip, speed
+//!   and load noise, load-proportional force noise, an anti-alias filter before the
+//!   decimation, a skew of the slip channel, a rolling-radius error, a model-form
+//!   deviation of the truth curve, slip-prescribed runs and non-linear ramp shapes; the
+//!   profiles `realistic` and `harsh` ([`Profile`]) are synthetic assumptions.
+//! - Integration: max(8, ⌈2 kHz / rate⌉) sub-steps per recorded sample (8 at 500 Hz,
+//!   20 at 100 Hz), so the internal rate is an integer multiple of the recorded one and
+//!   ≥ 2 kHz.
 //! - Deterministic: each run draws from its own ChaCha8 stream, seeded from the seed and
-//!   the run's name, so a run does not change when other scenarios are added.
+//!   the run's name, so a run does not change when other scenarios are added. The
+//!   measurement's noise and its programme choices (rig type, ramp shapes) come from two
+//!   further streams of the run (other salts), the slip offset from the seed and the
+//!   scenario's name, the form deviation from the seed alone: the `exact` profile draws
+//!   nothing from them and reproduces the campaign of the rig before measurement models
+//!   bit for bit, and switching the noise off changes nothing but the noise.
 
+pub mod measurement;
 pub mod schedule;
 pub mod truth;
 pub mod wheel;
@@ -38,6 +51,7 @@ use rand_distr::{Distribution, StandardNormal};
 use crate::effects::Effects;
 use crate::format::{Campaign, Run, Sample};
 use crate::scenario::{scenario_name, VALIDATION_PREFIX};
+pub use measurement::{Decimation, Measurement, Profile, ProfileError, RampShape};
 use schedule::{Braking, Phases, Schedule};
 use truth::Truth;
 use wheel::Wheel;
@@ -99,15 +113,21 @@ pub fn test_matrix() -> Vec<ScenarioSpec> {
     out
 }
 
-/// Settings of the virtual rig. [`RigConfig::default`] is the documented rig.
+/// Settings of the virtual rig. [`RigConfig::default`] is the documented rig (the
+/// `exact` measurement profile).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RigConfig {
-    /// Sample rate of the measurement (Hz).
+    /// Recorded sample rate (Hz).
     pub sample_rate_hz: f64,
-    /// Integration sub-steps per sample (1).
+    /// Least integration sub-steps per recorded sample (1); the rig uses
+    /// [`Measurement::fine_substeps`] (at least this, and an internal rate ≥ 2 kHz).
     pub substeps: usize,
-    /// RMS of the load cell's white Gaussian force noise (N).
+    /// Constant RMS of the load cell's white Gaussian force noise (N); adds in variance
+    /// to the measurement's load-proportional part.
     pub force_noise_n: f64,
+    /// How the recorder measures beyond the sample rate and the constant force noise;
+    /// the default is today's rig.
+    pub measurement: Measurement,
     /// Repeats (runs) per scenario and direction (1).
     pub repeats: usize,
     /// Largest number of brakings per run (1).
@@ -138,6 +158,7 @@ impl Default for RigConfig {
             sample_rate_hz: 500.0,
             substeps: 8,
             force_noise_n: 50.0,
+            measurement: Measurement::default(),
             repeats: 3,
             max_brakings: 4,
             track_length_m: 80.0,
@@ -220,6 +241,7 @@ fn schedule(
             start_s: start,
             phases,
             torque_max_nm,
+            shape: RampShape::Linear,
         };
         let end = start + braking.duration_s();
         if !out.brakings.is_empty() && end * spec.speed_mps > config.track_length_m {
@@ -243,7 +265,54 @@ struct RunState {
     judder_rad: f64,
 }
 
+/// Linear interpolation in `fine` at the fractional index `x`, clamped to its ends; an
+/// integral `x` returns the sample itself.
+fn sample_at(fine: &[f64], x: f64) -> f64 {
+    let last = fine.len() - 1;
+    if x <= 0.0 {
+        return fine[0];
+    }
+    if x >= last as f64 {
+        return fine[last];
+    }
+    let i = x.floor();
+    let frac = x - i;
+    let i = i as usize;
+    if frac == 0.0 {
+        fine[i]
+    } else {
+        fine[i] + frac * (fine[i + 1] - fine[i])
+    }
+}
+
+/// The recorded value at fine index `centre` of the fine signal `fine` delayed by `delay`
+/// fine steps: a point sample, or the boxcar of `width` fine steps (one recorded period)
+/// centred there (odd width: equal taps; even: half taps at both ends).
+fn record(fine: &[f64], centre: usize, delay: f64, width: usize, decimation: Decimation) -> f64 {
+    let x = centre as f64 - delay;
+    match decimation {
+        Decimation::Point => sample_at(fine, x),
+        Decimation::MovingAverage => {
+            let half = (width / 2) as isize;
+            let mut sum = 0.0;
+            for o in -half..=half {
+                let w = if width % 2 == 0 && o.unsigned_abs() == width / 2 {
+                    0.5
+                } else {
+                    1.0
+                };
+                sum += w * sample_at(fine, x + o as f64);
+            }
+            sum / width as f64
+        }
+    }
+}
+
 /// Simulates one run of `spec` (repeat `repeat`, 0-based) in `direction`.
+///
+/// The wheel is integrated at the fine internal rate (k = [`Measurement::fine_substeps`]
+/// sub-steps per recorded sample); the fine slip and force are kept, and the recorder
+/// makes the channels of `config.measurement` from them (see [`measurement`]).
 pub fn simulate_run(
     truth: &Truth,
     config: &RigConfig,
@@ -252,15 +321,34 @@ pub fn simulate_run(
     direction: Direction,
 ) -> Run {
     let name = format!("{}/{}{}", spec.name, direction.word(), repeat + 1);
-    let mut rng = ChaCha8Rng::seed_from_u64(run_seed(config.seed, &name));
-    let plan = schedule(truth, config, spec, repeat, &mut rng);
+    let seed = run_seed(config.seed, &name);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let m = &config.measurement;
+    let mut programme = ChaCha8Rng::seed_from_u64(mix(seed ^ measurement::PROGRAMME_SALT));
+    let mut noise = ChaCha8Rng::seed_from_u64(mix(seed ^ measurement::NOISE_SALT));
+    let mut plan = schedule(truth, config, spec, repeat, &mut rng);
+    let slip_rig = match m.slip_prescribed_share {
+        s if s <= 0.0 => false,
+        s if s >= 1.0 => true,
+        s => programme.random::<f64>() < s,
+    };
+    if m.ramp_shapes.len() > 1 {
+        for b in &mut plan.brakings {
+            b.shape = m.ramp_shapes[programme.random_range(0..m.ramp_shapes.len())];
+        }
+    } else if let Some(&shape) = m.ramp_shapes.first() {
+        for b in &mut plan.brakings {
+            b.shape = shape;
+        }
+    }
+    let form = m.form(config.seed);
     let load_phase = 2.0 * std::f64::consts::PI * rng.random::<f64>();
     let effects = truth.effects();
     let wheel = config.wheel;
     let (v, w, nominal_load) = (spec.speed_mps, spec.wetness, spec.load_n);
     let sigma = truth.relaxation_length_m();
     let dt = 1.0 / config.sample_rate_hz;
-    let substeps = config.substeps.max(1);
+    let substeps = Measurement::fine_substeps(config.sample_rate_hz, config.substeps);
     let h = dt / substeps as f64;
     let samples = (plan.duration_s() * config.sample_rate_hz).round() as usize + 1;
 
@@ -270,11 +358,19 @@ pub fn simulate_run(
         thermal_j: 0.0,
         judder_rad: 2.0 * std::f64::consts::PI * rng.random::<f64>(),
     };
+    // The truth's curve with the form deviation.
+    let curve = |slip: f64, load: f64, thermal_j: f64| {
+        let mut c = truth.curve(slip, load, v, w, thermal_j);
+        if !form.is_zero() {
+            c.force_n += form.delta_n(slip, c.y1, load);
+        }
+        c
+    };
     // The force on the wheel at time t: curve (or lagged) force plus judder.
     let wheel_force = |state: &RunState, t: f64| {
         let load = effects.actual_load_n(nominal_load, t, load_phase);
         let slip = wheel.slip(state.omega, v);
-        let c = truth.curve(slip, load, v, w, state.thermal_j);
+        let c = curve(slip, load, state.thermal_j);
         let curve = if sigma > 0.0 {
             state.lagged_n
         } else {
@@ -288,30 +384,35 @@ pub fn simulate_run(
         )
     };
 
-    let mut run = Run::new(&name, &spec.name);
+    // The fine signals (slip, load-cell force without noise) at t = i·h, and the
+    // main stream's force-noise draw of each recorded sample (today's order of draws).
+    let fine_len = (samples - 1) * substeps + 1;
+    let mut fine_slip = Vec::with_capacity(fine_len);
+    let mut fine_force = Vec::with_capacity(fine_len);
+    let mut force_normal: Vec<f64> = Vec::with_capacity(samples);
     for k in 0..samples {
         let t = k as f64 * dt;
-        let (force, _, load) = wheel_force(&state, t);
-        let noise: f64 = StandardNormal.sample(&mut rng);
-        run.push(Sample {
-            time_s: t,
-            slip: wheel.slip(state.omega, v),
-            load_n: nominal_load,
-            speed_mps: v,
-            wetness: w,
-            force_n: force + effects.rolling_resistance_n(load, v) + config.force_noise_n * noise,
-        });
-        if k + 1 == samples {
-            break;
-        }
         for j in 0..substeps {
             let tj = t + j as f64 * h;
             let (force, stiffness, load) = wheel_force(&state, tj);
-            let torque = direction.sign() * plan.torque_nm(tj + 0.5 * h);
-            state.omega = wheel.step(state.omega, v, torque, force, stiffness, h);
+            let slip = wheel.slip(state.omega, v);
+            fine_slip.push(slip);
+            fine_force.push(force + effects.rolling_resistance_n(load, v));
+            if j == 0 {
+                force_normal.push(StandardNormal.sample(&mut rng));
+                if k + 1 == samples {
+                    break;
+                }
+            }
+            if slip_rig {
+                state.omega = wheel.omega(direction.sign() * plan.fraction(tj + h), v);
+            } else {
+                let torque = direction.sign() * plan.torque_nm(tj + 0.5 * h);
+                state.omega = wheel.step(state.omega, v, torque, force, stiffness, h);
+            }
             let slip = wheel.slip(state.omega, v);
             if sigma > 0.0 {
-                let steady = truth.curve(slip, load, v, w, state.thermal_j).force_n;
+                let steady = curve(slip, load, state.thermal_j).force_n;
                 let approach = -(-h * v / sigma).exp_m1();
                 state.lagged_n += (steady - state.lagged_n) * approach;
             }
@@ -321,6 +422,54 @@ pub fn simulate_run(
                 state.judder_rad = effects.judder_phase_step(state.judder_rad, h, normal);
             }
         }
+    }
+
+    // The recorder.
+    let epsilon = m.slip_offset_for(config.seed, &spec.name);
+    let delay = m.skew_s / h;
+    let force_rel_n = m.force_noise_rel * nominal_load;
+    // AR(1) coefficient of the low-passed slip noise at the recorded rate.
+    let ar = m
+        .slip_noise_cutoff_hz
+        .map(|fc| (-2.0 * std::f64::consts::PI * fc * dt).exp());
+    let mut slip_state = 0.0;
+    let mut run = Run::new(&name, &spec.name);
+    for k in 0..samples {
+        let centre = k * substeps;
+        let mut force = record(&fine_force, centre, 0.0, substeps, m.decimation)
+            + config.force_noise_n * force_normal[k];
+        let mut slip = record(&fine_slip, centre, delay, substeps, m.decimation);
+        let n: [f64; 4] = std::array::from_fn(|_| StandardNormal.sample(&mut noise));
+        if epsilon != 0.0 {
+            slip = (1.0 + epsilon) * (1.0 + slip) - 1.0;
+        }
+        if m.slip_noise > 0.0 {
+            slip_state = match ar {
+                None => n[0],
+                Some(_) if k == 0 => n[0],
+                Some(a) => a * slip_state + (1.0 - a * a).sqrt() * n[0],
+            };
+            slip += m.slip_noise * slip_state;
+        }
+        if force_rel_n > 0.0 {
+            force += force_rel_n * n[3];
+        }
+        run.push(Sample {
+            time_s: k as f64 * dt,
+            slip,
+            load_n: if m.load_noise > 0.0 {
+                nominal_load * (1.0 + m.load_noise * n[2])
+            } else {
+                nominal_load
+            },
+            speed_mps: if m.speed_noise > 0.0 {
+                v * (1.0 + m.speed_noise * n[1])
+            } else {
+                v
+            },
+            wetness: w,
+            force_n: force,
+        });
     }
     run
 }

@@ -23,6 +23,8 @@ pub struct CurveForce {
     pub stiffness_n: f64,
     /// Peak slip x1 of the curve in use (1).
     pub x1: f64,
+    /// Peak friction y1 of the curve in use (1), thermal factor included.
+    pub y1: f64,
 }
 
 impl Truth {
@@ -73,6 +75,7 @@ impl Truth {
                 force_n: 0.0,
                 stiffness_n: 0.0,
                 x1: 0.0,
+                y1: 0.0,
             };
         }
         let points = self
@@ -92,6 +95,7 @@ impl Truth {
             force_n: mu * sliding * load_n,
             stiffness_n: slope * sliding * load_n,
             x1: points.x1,
+            y1: points.y1,
         }
     }
 }
