@@ -26,7 +26,14 @@ fn spec() -> ScenarioSpec {
 fn fingerprint(c: &Campaign) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for r in &c.runs {
-        for col in [&r.time_s, &r.slip, &r.load_n, &r.speed_mps, &r.wetness, &r.force_n] {
+        for col in [
+            &r.time_s,
+            &r.slip,
+            &r.load_n,
+            &r.speed_mps,
+            &r.wetness,
+            &r.force_n,
+        ] {
             for v in col.iter() {
                 for b in v.to_bits().to_le_bytes() {
                     h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
@@ -110,14 +117,21 @@ fn realistic_slip_noise_offset_and_load_proportional_force_noise() {
             force.extend_from_slice(&run.force_n[free(&run)]);
             let (load_mean, load_std) = mean_std(&run.load_n);
             assert!((load_mean / spec.load_n - 1.0).abs() < 5e-4);
-            assert!((load_std / spec.load_n / 0.003 - 1.0).abs() < 0.1, "load {load_std}");
+            assert!(
+                (load_std / spec.load_n / 0.003 - 1.0).abs() < 0.1,
+                "load {load_std}"
+            );
             let (_, speed_std) = mean_std(&run.speed_mps);
             assert!((speed_std / spec.speed_mps / 0.002 - 1.0).abs() < 0.1);
         }
         let (mean, std) = mean_std(&slip);
         // ε shows as the free-rolling slip mean: (1 + ε)(1 + 0) − 1 = ε.
         let tol = 4.0 * 0.003 / (slip.len() as f64).sqrt();
-        assert!((mean - eps).abs() < tol, "{}: mean {mean} vs ε {eps}", spec.name);
+        assert!(
+            (mean - eps).abs() < tol,
+            "{}: mean {mean} vs ε {eps}",
+            spec.name
+        );
         slip_dev.extend(slip.iter().map(|s| s - mean));
         assert!((std / 0.003 - 1.0).abs() < 0.1, "slip noise {std}");
         // Free rolling: the truth's force is 0, so the force is noise: 0.6 % of the load.
@@ -153,7 +167,10 @@ fn low_passed_slip_noise_keeps_its_rms_and_is_correlated() {
     assert!((std / 0.005 - 1.0).abs() < 0.2, "{std}");
     let rho = lag1.0 / lag1.1;
     let want = (-2.0 * std::f64::consts::PI * 30.0 / 200.0).exp();
-    assert!((rho - want).abs() < 0.1, "lag-1 correlation {rho} vs {want}");
+    assert!(
+        (rho - want).abs() < 0.1,
+        "lag-1 correlation {rho} vs {want}"
+    );
 }
 
 #[test]
@@ -169,7 +186,13 @@ fn decimation_gives_the_requested_rate() {
             .time_s
             .windows(2)
             .all(|w| (w[1] - w[0] - 1.0 / rate).abs() < 1e-9));
-        let reference = &runs(&RigConfig { sample_rate_hz: 500.0, ..config.clone() }, &spec())[0];
+        let reference = &runs(
+            &RigConfig {
+                sample_rate_hz: 500.0,
+                ..config.clone()
+            },
+            &spec(),
+        )[0];
         let duration = |r: &Run| *r.time_s.last().unwrap();
         assert!((duration(run) - duration(reference)).abs() <= 1.0 / rate + 1e-9);
     }
@@ -185,10 +208,20 @@ fn decimation_gives_the_requested_rate() {
         },
         ..RigConfig::default()
     };
-    let jump = |r: &Run| r.slip.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max);
+    let jump = |r: &Run| {
+        r.slip
+            .windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .fold(0.0, f64::max)
+    };
     let point = &runs(&quiet(Decimation::Point), &spec())[0];
     let boxcar = &runs(&quiet(Decimation::MovingAverage), &spec())[0];
-    assert!(jump(boxcar) < jump(point), "{} vs {}", jump(boxcar), jump(point));
+    assert!(
+        jump(boxcar) < jump(point),
+        "{} vs {}",
+        jump(boxcar),
+        jump(point)
+    );
 }
 
 #[test]
@@ -209,7 +242,10 @@ fn skew_shifts_the_slip_channel() {
     let base = at(0.0);
     for (skew, want) in [(0.008, 8isize), (-0.005, -5)] {
         let shifted = at(skew);
-        assert_eq!(shifted.force_n, base.force_n, "the force channel is the reference");
+        assert_eq!(
+            shifted.force_n, base.force_n,
+            "the force channel is the reference"
+        );
         // Cross-correlation of the slip rates: its peak is at the skew.
         let d = |r: &Run| r.slip.windows(2).map(|w| w[1] - w[0]).collect::<Vec<f64>>();
         let (a, b) = (d(&base), d(&shifted));
@@ -218,7 +254,9 @@ fn skew_shifts_the_slip_channel() {
                 .map(|i| b[i] * a[(i as isize - lag) as usize])
                 .sum::<f64>()
         };
-        let best = (-20..=20).max_by(|x, y| corr(*x).total_cmp(&corr(*y))).unwrap();
+        let best = (-20..=20)
+            .max_by(|x, y| corr(*x).total_cmp(&corr(*y)))
+            .unwrap();
         assert_eq!(best, want, "skew {skew} s");
     }
 }
@@ -248,12 +286,20 @@ fn slip_prescribed_rig_reaches_lock_with_the_truths_force() {
     };
     for run in runs(&config, &s) {
         let locked = run.slip.iter().filter(|x| **x == -1.0).count();
-        assert!(locked as f64 / 500.0 > 0.7, "{}: {locked} samples at lock", run.name);
+        assert!(
+            locked as f64 / 500.0 > 0.7,
+            "{}: {locked} samples at lock",
+            run.name
+        );
         for i in 0..run.len() {
             assert!((run.force_n[i] - steady(run.slip[i])).abs() < 1e-6);
         }
         // The slip sweeps smoothly: no jump at lock-up as on the torque rig.
-        let jump = run.slip.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max);
+        let jump = run
+            .slip
+            .windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .fold(0.0, f64::max);
         assert!(jump < 0.01, "{jump}");
     }
     // Half the runs slip-prescribed: some of each kind.
@@ -268,9 +314,18 @@ fn slip_prescribed_rig_reaches_lock_with_the_truths_force() {
     };
     let kinds: Vec<bool> = runs(&mixed, &s)
         .iter()
-        .map(|r| r.slip.windows(2).map(|w| (w[1] - w[0]).abs()).fold(0.0, f64::max) < 0.01)
+        .map(|r| {
+            r.slip
+                .windows(2)
+                .map(|w| (w[1] - w[0]).abs())
+                .fold(0.0, f64::max)
+                < 0.01
+        })
         .collect();
-    assert!(kinds.iter().any(|k| *k) && kinds.iter().any(|k| !*k), "{kinds:?}");
+    assert!(
+        kinds.iter().any(|k| *k) && kinds.iter().any(|k| !*k),
+        "{kinds:?}"
+    );
 }
 
 #[test]
@@ -329,10 +384,20 @@ fn form_deviation_is_bounded_and_on_the_truth_side() {
         .collect();
     let worst = diff.iter().fold(0.0f64, |a, d| a.max(d.abs()));
     let bound = dev * y1 * s.load_n;
-    assert!(worst <= bound * (1.0 + 1e-6) && worst > 0.5 * bound, "{worst} vs {bound}");
+    assert!(
+        worst <= bound * (1.0 + 1e-6) && worst > 0.5 * bound,
+        "{worst} vs {bound}"
+    );
     assert_eq!(diff[0], 0.0, "no deviation at zero slip");
-    let other = RigConfig { seed: 2, ..config.clone() };
-    assert_ne!(runs(&other, &s)[0].force_n, run.force_n, "shape drawn per seed");
+    let other = RigConfig {
+        seed: 2,
+        ..config.clone()
+    };
+    assert_ne!(
+        runs(&other, &s)[0].force_n,
+        run.force_n,
+        "shape drawn per seed"
+    );
 }
 
 #[test]
@@ -346,11 +411,19 @@ fn noise_off_changes_only_the_noise() {
     let s = ScenarioSpec::new(30_500.0, 8.4, 0.0, false);
     for (a, b) in runs(&config, &s).iter().zip(&runs(&clean, &s)) {
         assert_eq!(a.time_s, b.time_s);
-        let residual: Vec<f64> = a.force_n.iter().zip(&b.force_n).map(|(x, y)| x - y).collect();
+        let residual: Vec<f64> = a
+            .force_n
+            .iter()
+            .zip(&b.force_n)
+            .map(|(x, y)| x - y)
+            .collect();
         let (_, std) = mean_std(&residual);
         assert!((std / (0.006 * s.load_n) - 1.0).abs() < 0.1, "{std}");
         let eps = config.measurement.slip_offset_for(config.seed, &s.name);
-        assert!(b.slip[..10].iter().all(|x| (x - eps).abs() < 1e-12), "offset kept");
+        assert!(
+            b.slip[..10].iter().all(|x| (x - eps).abs() < 1e-12),
+            "offset kept"
+        );
     }
 }
 
@@ -362,5 +435,7 @@ fn harsh_profile_runs() {
     };
     let rs = runs(&config, &spec());
     assert!(rs.iter().all(|r| r.time_s[1] == 0.01));
-    assert!(rs.iter().all(|r| r.slip.iter().all(|s| s.is_finite() && s.abs() < 1.1)));
+    assert!(rs
+        .iter()
+        .all(|r| r.slip.iter().all(|s| s.is_finite() && s.abs() < 1.1)));
 }

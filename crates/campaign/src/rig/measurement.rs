@@ -387,12 +387,13 @@ pub fn check_value(field: &str, value: f64) -> Result<(), String> {
 
 /// The 1-based line of the first `key = …` of a flat TOML text.
 fn line_of_key(text: &str, key: &str) -> Option<usize> {
-    text.lines().position(|l| {
-        let l = l.trim_start();
-        l.strip_prefix(key)
-            .is_some_and(|rest| rest.trim_start().starts_with('='))
-    })
-    .map(|i| i + 1)
+    text.lines()
+        .position(|l| {
+            let l = l.trim_start();
+            l.strip_prefix(key)
+                .is_some_and(|rest| rest.trim_start().starts_with('='))
+        })
+        .map(|i| i + 1)
 }
 
 impl Profile {
@@ -539,7 +540,10 @@ impl Profile {
             Some(b) => Profile::named(b).ok_or_else(|| {
                 err(
                     "base",
-                    format!("unknown profile {b:?} (valid: {})", Profile::NAMES.join(", ")),
+                    format!(
+                        "unknown profile {b:?} (valid: {})",
+                        Profile::NAMES.join(", ")
+                    ),
                 )
             })?,
         };
@@ -554,7 +558,11 @@ impl Profile {
         };
         set("sample_rate_hz", file.sample_rate_hz, &mut p.sample_rate_hz)?;
         set("force_noise_n", file.force_noise_n, &mut p.force_noise_n)?;
-        set("force_noise_rel", file.force_noise_rel, &mut m.force_noise_rel)?;
+        set(
+            "force_noise_rel",
+            file.force_noise_rel,
+            &mut m.force_noise_rel,
+        )?;
         set("slip_noise", file.slip_noise, &mut m.slip_noise)?;
         set("speed_noise", file.speed_noise, &mut m.speed_noise)?;
         set("load_noise", file.load_noise, &mut m.load_noise)?;
@@ -631,7 +639,12 @@ impl Profile {
         if let Some(b) = Profile::NAMES
             .iter()
             .filter_map(|n| Profile::named(n))
-            .find(|b| Profile { name: b.name.clone(), ..p.clone() } == *b)
+            .find(|b| {
+                Profile {
+                    name: b.name.clone(),
+                    ..p.clone()
+                } == *b
+            })
         {
             p.name = b.name;
         }
@@ -666,7 +679,10 @@ impl Profile {
         let rig = match m.slip_prescribed_share {
             s if s == 0.0 => "torque-ramped".to_string(),
             s if s == 1.0 => "slip-prescribed".to_string(),
-            s => format!("{} % of the runs slip-prescribed, the rest torque-ramped", s * 100.0),
+            s => format!(
+                "{} % of the runs slip-prescribed, the rest torque-ramped",
+                s * 100.0
+            ),
         };
         format!(
             "measurement profile: {} (synthetic assumptions)\n\
@@ -769,22 +785,48 @@ mod tests {
     fn profile_errors_name_file_line_and_field() {
         let e = Profile::parse("slip_noise = 0.001\nslip_nose = 0.002\n", "p.toml").unwrap_err();
         assert_eq!((e.line, e.field.as_str()), (Some(2), "slip_nose"), "{e}");
-        assert!(e.to_string().starts_with("p.toml:2: slip_nose: unknown field"), "{e}");
-        let e = Profile::parse("base = \"realistic\"\n\nslip_noise = 0.02\n", "p.toml").unwrap_err();
-        assert_eq!(e.to_string(), "p.toml:3: slip_noise: 0.02 is not in [0, 0.005]");
+        assert!(
+            e.to_string()
+                .starts_with("p.toml:2: slip_nose: unknown field"),
+            "{e}"
+        );
+        let e =
+            Profile::parse("base = \"realistic\"\n\nslip_noise = 0.02\n", "p.toml").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "p.toml:3: slip_noise: 0.02 is not in [0, 0.005]"
+        );
         let e = Profile::parse("skew_s = \"2ms\"\n", "p.toml").unwrap_err();
         assert_eq!((e.line, e.field.as_str()), (Some(1), "skew_s"), "{e}");
         let e = Profile::parse("ramp_shapes = [\"linear\", \"zigzag\"]\n", "p.toml").unwrap_err();
-        assert!(e.to_string().starts_with("p.toml:1: ramp_shapes: unknown ramp shape \"zigzag\""), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("p.toml:1: ramp_shapes: unknown ramp shape \"zigzag\""),
+            "{e}"
+        );
         let e = Profile::parse("base = \"soft\"\n", "p.toml").unwrap_err();
-        assert!(e.to_string().starts_with("p.toml:1: base: unknown profile"), "{e}");
-        let e = Profile::parse("sample_rate_hz = 100\nslip_noise_cutoff_hz = 80\n", "p.toml")
-            .unwrap_err();
-        assert_eq!((e.line, e.field.as_str()), (Some(2), "slip_noise_cutoff_hz"), "{e}");
+        assert!(
+            e.to_string().starts_with("p.toml:1: base: unknown profile"),
+            "{e}"
+        );
+        let e = Profile::parse(
+            "sample_rate_hz = 100\nslip_noise_cutoff_hz = 80\n",
+            "p.toml",
+        )
+        .unwrap_err();
+        assert_eq!(
+            (e.line, e.field.as_str()),
+            (Some(2), "slip_noise_cutoff_hz"),
+            "{e}"
+        );
         let e = Profile::parse("decimation = \"median\"\n", "p.toml").unwrap_err();
         assert_eq!(e.field, "decimation");
         // A base with overrides.
-        let p = Profile::parse("base = \"harsh\"\nname = \"mine\"\nskew_s = -0.001\nslip_noise_cutoff_hz = 0\n", "p.toml").unwrap();
+        let p = Profile::parse(
+            "base = \"harsh\"\nname = \"mine\"\nskew_s = -0.001\nslip_noise_cutoff_hz = 0\n",
+            "p.toml",
+        )
+        .unwrap();
         assert_eq!(p.name, "mine");
         assert_eq!(p.measurement.skew_s, -0.001);
         assert_eq!(p.measurement.slip_noise_cutoff_hz, None);

@@ -166,7 +166,11 @@ mod tests {
                 torque_max_nm: 100.0,
                 shape,
             };
-            (b.torque_nm(0.8 + 0.625), b.torque_nm(0.8 + 2.5 + 0.4), b.torque_nm(0.8 + 2.5 + 0.8 + 0.15))
+            (
+                b.torque_nm(0.8 + 0.625),
+                b.torque_nm(0.8 + 2.5 + 0.4),
+                b.torque_nm(0.8 + 2.5 + 0.8 + 0.15),
+            )
         };
         let (lin, cvx, ccv, s) = (
             at(RampShape::Linear),

@@ -1,15 +1,18 @@
 //! `qualityrail rig`: simulate a braked-wheel rig campaign and write it in the campaign
 //! CSV format.
 //!
-//! The rig, its choices (wheel, phases, 500 Hz, 50 N noise) and the effects are
-//! documented in `qualityrail_campaign::rig` and `qualityrail_campaign::effects`. The
+//! The rig, its choices (wheel, phases), its measurement profiles (`exact`: 500 Hz, 50 N
+//! noise; `realistic`, `harsh`, or a TOML file) and the effects are documented in
+//! `qualityrail_campaign::rig`, `qualityrail_campaign::rig::measurement` and
+//! `qualityrail_campaign::effects`. The
 //! output is deterministic for a given seed, truth and options, and is written
 //! atomically.
 
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use qualityrail_campaign::effects::{Effect, Effects};
-use qualityrail_campaign::rig::{self, test_matrix, truth::Truth, RigConfig};
+use qualityrail_campaign::rig::measurement::{check_value, parse_shapes, range_of};
+use qualityrail_campaign::rig::{self, test_matrix, truth::Truth, Profile, RigConfig};
 use qualityrail_campaign::{write::write_campaign, Campaign};
 use qualityrail_model::Params;
 use std::path::PathBuf;
@@ -27,9 +30,24 @@ ramps until the wheel locks, holds, and is released (phases: free rolling, ramp,
 release, free rolling). Ramp rates vary between repeats (x1.0, x0.6, x1.6) and brakings (+-10 %). \
 Up to 4 brakings per run (as many as fit on an 80 m track), 3 repeats per scenario. Scenarios: \
 loads 18.5/25.5/30.5 kN x speeds 4/8.4/16.3 km/h x dry/wet, plus the validation tests \
-val_dry_28kN_15kmh and val_wet_23kN_5kmh. Sampled at 500 Hz; the force has 50 N RMS white \
-Gaussian load-cell noise. The truth is the QUALITYRAIL model with --truth (default: the built-in \
-data/default.toml).
+val_dry_28kN_15kmh and val_wet_23kN_5kmh. The truth is the QUALITYRAIL model with --truth \
+(default: the built-in data/default.toml).
+
+MEASUREMENT (--profile, default exact; all profiles are synthetic assumptions):
+  exact      today's rig: 500 Hz point samples, 50 N RMS white force noise, nothing else
+  realistic  slip noise 0.003 white, load 0.3 %, speed 0.2 %, force 0.6 % of load, 200 Hz with a
+             moving-average anti-alias filter, slip skew 2 ms, slip offset eps in +-0.001 per
+             scenario, form deviation 0.3 % of the peak, torque ramps linear/convex/concave
+  harsh      slip noise 0.005 low-passed at 30 Hz, load/speed 0.5 %, force 1 % of load + 30 N,
+             100 Hz, skew 8 ms, eps in +-0.002, form 0.5 %, half the runs slip-prescribed,
+             all ramp shapes (linear, convex, concave, s_curve)
+  FILE.toml  every field of a profile (see data/profiles/); `base = \"realistic\"` starts from one
+The options --slip-noise, --slip-noise-cutoff-Hz (0 = white), --load-noise, --speed-noise, \
+--force-noise-rel, --noise-N, --sample-rate-Hz, --skew-ms, --slip-offset, --form-deviation, \
+--rig torque|slip and --ramp-shapes override single fields of the profile. Recorded slip = \
+(1 + eps)(1 + s) - 1 with the scenario's rolling-radius error eps; the force noise is \
+sqrt(noise-N^2 + (force-noise-rel x load)^2) RMS; the rig integrates at an integer multiple of \
+the recorded rate, >= 2 kHz.
 
 EFFECTS (--effect NAME=LEVEL, repeatable; LEVEL 0 = off, 1 = nominal, 0.3 = weak, or the words \
 off/weak/nominal/strong):
@@ -63,12 +81,171 @@ pub struct RigArgs {
     /// Repeats (runs) per scenario.
     #[arg(long, value_name = "N", default_value_t = 3)]
     pub repeats: usize,
-    /// RMS of the load cell's force noise (N).
-    #[arg(long = "noise-N", value_name = "N", default_value_t = 50.0)]
-    pub noise_n: f64,
-    /// Sample rate (Hz).
-    #[arg(long = "sample-rate-Hz", value_name = "HZ", default_value_t = 500.0)]
-    pub sample_rate_hz: f64,
+    /// Measurement profile: exact, realistic, harsh, or a profile file FILE.toml.
+    #[arg(long, value_name = "NAME|FILE.toml", default_value = "exact")]
+    pub profile: String,
+    /// Constant RMS of the load cell's force noise (N) [profile: exact 50].
+    #[arg(long = "noise-N", value_name = "N")]
+    pub noise_n: Option<f64>,
+    /// Recorded sample rate (Hz), 100-1000 [profile: exact 500].
+    #[arg(long = "sample-rate-Hz", value_name = "HZ")]
+    pub sample_rate_hz: Option<f64>,
+    /// Slip noise RMS (1, absolute), 0-0.005.
+    #[arg(long = "slip-noise", value_name = "RMS")]
+    pub slip_noise: Option<f64>,
+    /// Cut-off of the slip noise's first-order low-pass (Hz); 0 = white.
+    #[arg(long = "slip-noise-cutoff-Hz", value_name = "HZ")]
+    pub slip_noise_cutoff_hz: Option<f64>,
+    /// Load-channel noise RMS relative to the load (1), 0-0.005.
+    #[arg(long = "load-noise", value_name = "RMS")]
+    pub load_noise: Option<f64>,
+    /// Speed-channel noise RMS relative to the speed (1), 0-0.005.
+    #[arg(long = "speed-noise", value_name = "RMS")]
+    pub speed_noise: Option<f64>,
+    /// Load-proportional force noise RMS as a fraction of the load (1), 0-0.01.
+    #[arg(long = "force-noise-rel", value_name = "RMS")]
+    pub force_noise_rel: Option<f64>,
+    /// Skew of the slip, load and speed channels against the force (ms), -10..10; positive = late.
+    #[arg(long = "skew-ms", value_name = "MS", allow_hyphen_values = true)]
+    pub skew_ms: Option<f64>,
+    /// Half-width of the per-scenario rolling-radius error eps (1), 0-0.002.
+    #[arg(long = "slip-offset", value_name = "EPS")]
+    pub slip_offset: Option<f64>,
+    /// Model-form deviation of the truth curve, fraction of the peak force (1), 0-0.005.
+    #[arg(long = "form-deviation", value_name = "DEV")]
+    pub form_deviation: Option<f64>,
+    /// Rig type: torque (torque-ramped braked wheel) or slip (slip-prescribed).
+    #[arg(long, value_name = "torque|slip")]
+    pub rig: Option<String>,
+    /// Ramp shapes, comma-separated: linear, convex, concave, s_curve (one drawn per braking).
+    #[arg(long = "ramp-shapes", value_name = "SHAPES")]
+    pub ramp_shapes: Option<String>,
+}
+
+/// The measurement profile of the arguments: `--profile` with the per-field options
+/// applied, each range-checked with an error naming its option.
+pub fn profile(args: &RigArgs) -> Result<Profile> {
+    let mut p = Profile::resolve(&args.profile).map_err(|e| anyhow!("--profile: {e}"))?;
+    let overridden = [
+        &args.noise_n,
+        &args.sample_rate_hz,
+        &args.slip_noise,
+        &args.slip_noise_cutoff_hz,
+        &args.load_noise,
+        &args.speed_noise,
+        &args.force_noise_rel,
+        &args.skew_ms,
+        &args.slip_offset,
+        &args.form_deviation,
+    ]
+    .iter()
+    .any(|v| v.is_some())
+        || args.rig.is_some()
+        || args.ramp_shapes.is_some();
+    if let Some(n) = args.noise_n {
+        if !(n.is_finite() && n >= 0.0) {
+            bail!("--noise-N: {n} is not a noise level >= 0 N");
+        }
+    }
+    let m = &mut p.measurement;
+    let fields: [(&str, &str, Option<f64>, f64, &mut f64); 9] = [
+        (
+            "--noise-N",
+            "force_noise_n",
+            args.noise_n,
+            1.0,
+            &mut p.force_noise_n,
+        ),
+        (
+            "--sample-rate-Hz",
+            "sample_rate_hz",
+            args.sample_rate_hz,
+            1.0,
+            &mut p.sample_rate_hz,
+        ),
+        (
+            "--slip-noise",
+            "slip_noise",
+            args.slip_noise,
+            1.0,
+            &mut m.slip_noise,
+        ),
+        (
+            "--load-noise",
+            "load_noise",
+            args.load_noise,
+            1.0,
+            &mut m.load_noise,
+        ),
+        (
+            "--speed-noise",
+            "speed_noise",
+            args.speed_noise,
+            1.0,
+            &mut m.speed_noise,
+        ),
+        (
+            "--force-noise-rel",
+            "force_noise_rel",
+            args.force_noise_rel,
+            1.0,
+            &mut m.force_noise_rel,
+        ),
+        ("--skew-ms", "skew_s", args.skew_ms, 1e-3, &mut m.skew_s),
+        (
+            "--slip-offset",
+            "slip_offset",
+            args.slip_offset,
+            1.0,
+            &mut m.slip_offset,
+        ),
+        (
+            "--form-deviation",
+            "form_deviation",
+            args.form_deviation,
+            1.0,
+            &mut m.form_deviation,
+        ),
+    ];
+    for (option, field, value, scale, slot) in fields {
+        if let Some(v) = value {
+            if check_value(field, v * scale).is_err() {
+                let (lo, hi) = range_of(field).unwrap_or((0.0, 0.0));
+                bail!("{option}: {v} is not in [{}, {}]", lo / scale, hi / scale);
+            }
+            *slot = v * scale;
+        }
+    }
+    if let Some(fc) = args.slip_noise_cutoff_hz {
+        m.slip_noise_cutoff_hz = (fc != 0.0).then_some(fc);
+    }
+    if let Some(rig) = &args.rig {
+        m.slip_prescribed_share = match rig.trim() {
+            "torque" => 0.0,
+            "slip" => 1.0,
+            other => bail!("--rig: {other:?} is not a rig type (torque, slip)"),
+        };
+    }
+    if let Some(list) = &args.ramp_shapes {
+        let names: Vec<&str> = list
+            .split(',')
+            .map(str::trim)
+            .filter(|n| !n.is_empty())
+            .collect();
+        m.ramp_shapes = parse_shapes(&names).map_err(|e| anyhow!("--ramp-shapes: {e}"))?;
+    }
+    if let Err((field, e)) = p.check() {
+        let option = match field {
+            "slip_noise_cutoff_hz" => "--slip-noise-cutoff-Hz",
+            "sample_rate_hz" => "--sample-rate-Hz",
+            _ => "--profile",
+        };
+        bail!("{option}: {field}: {e}");
+    }
+    if overridden {
+        p.name = format!("{} with overrides", p.name);
+    }
+    Ok(p)
 }
 
 /// The rig configuration of the arguments (checked).
@@ -77,29 +254,20 @@ pub fn config(args: &RigArgs) -> Result<RigConfig> {
     if !(1..=100).contains(&args.repeats) {
         bail!("--repeats: {} is not in [1, 100]", args.repeats);
     }
-    if !(args.noise_n.is_finite() && args.noise_n >= 0.0) {
-        bail!("--noise-N: {} is not a noise level >= 0 N", args.noise_n);
-    }
-    if !(args.sample_rate_hz.is_finite() && (10.0..=20_000.0).contains(&args.sample_rate_hz)) {
-        bail!(
-            "--sample-rate-Hz: {} is not in [10, 20000] Hz",
-            args.sample_rate_hz
-        );
-    }
-    Ok(RigConfig {
+    let profile = profile(args)?;
+    Ok(profile.apply(RigConfig {
         seed: args.seed,
         effects,
         drive: args.drive,
         repeats: args.repeats,
-        force_noise_n: args.noise_n,
-        sample_rate_hz: args.sample_rate_hz,
         ..RigConfig::default()
-    })
+    }))
 }
 
 /// Runs `qualityrail rig`.
 pub fn run(args: &RigArgs) -> Result<()> {
     let config = config(args)?;
+    let profile_name = profile(args)?.name;
     let (truth_params, truth_name) = match &args.truth {
         Some(path) => (load_params(path)?, path.display().to_string()),
         None => (
@@ -125,16 +293,30 @@ pub fn run(args: &RigArgs) -> Result<()> {
     let spinner = progress::spinner("writing campaign");
     write_atomically(&args.out, |out| Ok(write_campaign(out, &campaign)?))?;
     spinner.finish_and_clear();
-    print!("{}", summary(&campaign, &config, &truth_name, specs.len()));
+    print!(
+        "{}",
+        summary(&campaign, &config, &truth_name, specs.len(), &profile_name)
+    );
     Ok(())
 }
 
-/// The text printed after a campaign was written.
-pub fn summary(campaign: &Campaign, config: &RigConfig, truth: &str, scenarios: usize) -> String {
+/// The text printed after a campaign was written; `profile` names the measurement
+/// profile in use (as the user chose it).
+pub fn summary(
+    campaign: &Campaign,
+    config: &RigConfig,
+    truth: &str,
+    scenarios: usize,
+    profile: &str,
+) -> String {
+    let measurement = Profile {
+        name: profile.to_string(),
+        ..Profile::of(config)
+    };
     let mut out = format!(
         "{}: {scenarios} scenarios, {} runs, {} samples (seed {})\n\
          rig: {} Hz, force noise {} N RMS, wheel R = {} m, J = {} kg·m², {} repeats{}\n\
-         truth: {truth}\n",
+         {}truth: {truth}\n",
         campaign.source,
         campaign.runs.len(),
         campaign.samples(),
@@ -149,6 +331,7 @@ pub fn summary(campaign: &Campaign, config: &RigConfig, truth: &str, scenarios: 
         } else {
             ", braking runs"
         },
+        measurement.describe(),
     );
     let active = config.effects.active();
     if active.is_empty() {
@@ -167,4 +350,145 @@ pub fn summary(campaign: &Campaign, config: &RigConfig, truth: &str, scenarios: 
         ));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+    use qualityrail_campaign::rig::{Decimation, RampShape};
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        rig: RigArgs,
+    }
+
+    fn args(extra: &[&str]) -> RigArgs {
+        let mut all = vec!["qualityrail", "--out", "c.csv"];
+        all.extend_from_slice(extra);
+        Cli::try_parse_from(all).unwrap().rig
+    }
+
+    #[test]
+    fn default_is_the_exact_rig() {
+        assert_eq!(config(&args(&[])).unwrap(), RigConfig::default());
+        assert_eq!(profile(&args(&[])).unwrap().name, "exact");
+    }
+
+    #[test]
+    fn profile_and_overrides() {
+        let c = config(&args(&["--profile", "realistic"])).unwrap();
+        assert_eq!(c.sample_rate_hz, 200.0);
+        assert_eq!(c.measurement, Profile::realistic().measurement);
+        let a = args(&[
+            "--profile",
+            "harsh",
+            "--skew-ms",
+            "-3",
+            "--rig",
+            "torque",
+            "--noise-N",
+            "10",
+            "--slip-noise-cutoff-Hz",
+            "0",
+            "--ramp-shapes",
+            "linear,s_curve",
+            "--sample-rate-Hz",
+            "1000",
+            "--slip-noise",
+            "0.001",
+            "--load-noise",
+            "0",
+            "--speed-noise",
+            "0.001",
+            "--force-noise-rel",
+            "0.002",
+            "--slip-offset",
+            "0",
+            "--form-deviation",
+            "0.001",
+        ]);
+        let c = config(&a).unwrap();
+        let m = &c.measurement;
+        assert_eq!((c.sample_rate_hz, c.force_noise_n), (1000.0, 10.0));
+        assert_eq!(m.skew_s, -0.003);
+        assert_eq!(m.slip_prescribed_share, 0.0);
+        assert_eq!(m.slip_noise_cutoff_hz, None);
+        assert_eq!(m.ramp_shapes, [RampShape::Linear, RampShape::SCurve]);
+        assert_eq!(m.decimation, Decimation::MovingAverage);
+        assert_eq!(
+            (m.slip_noise, m.load_noise, m.speed_noise),
+            (0.001, 0.0, 0.001)
+        );
+        assert_eq!(
+            (m.force_noise_rel, m.slip_offset, m.form_deviation),
+            (0.002, 0.0, 0.001)
+        );
+        assert_eq!(profile(&a).unwrap().name, "harsh with overrides");
+    }
+
+    #[test]
+    fn bad_options_name_the_option() {
+        for (extra, want) in [
+            (
+                vec!["--slip-noise", "0.01"],
+                "--slip-noise: 0.01 is not in [0, 0.005]",
+            ),
+            (vec!["--skew-ms", "11"], "--skew-ms: 11 is not in [-10, 10]"),
+            (
+                vec!["--sample-rate-Hz", "20"],
+                "--sample-rate-Hz: 20 is not in [100, 1000]",
+            ),
+            (
+                vec!["--force-noise-rel", "0.2"],
+                "--force-noise-rel: 0.2 is not in [0, 0.01]",
+            ),
+            (
+                vec!["--slip-offset=-0.001"],
+                "--slip-offset: -0.001 is not in [0, 0.002]",
+            ),
+            (
+                vec!["--form-deviation", "0.05"],
+                "--form-deviation: 0.05 is not in [0, 0.005]",
+            ),
+            (
+                vec!["--load-noise", "1"],
+                "--load-noise: 1 is not in [0, 0.005]",
+            ),
+            (
+                vec!["--speed-noise", "NaN"],
+                "--speed-noise: NaN is not in [0, 0.005]",
+            ),
+            (
+                vec!["--rig", "roller"],
+                "--rig: \"roller\" is not a rig type",
+            ),
+            (
+                vec!["--profile", "soft"],
+                "--profile: soft: not a profile name",
+            ),
+            (
+                vec!["--slip-noise-cutoff-Hz", "400"],
+                "--slip-noise-cutoff-Hz: slip_noise_cutoff_hz: 400 Hz",
+            ),
+            (
+                vec!["--noise-N=-5"],
+                "--noise-N: -5 is not a noise level >= 0 N",
+            ),
+        ] {
+            let e = config(&args(&extra)).unwrap_err().to_string();
+            assert!(e.starts_with(want), "{extra:?}: {e}");
+        }
+    }
+
+    #[test]
+    fn profile_files_in_data_profiles_match_the_built_in_ones() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/profiles");
+        for name in Profile::NAMES {
+            let path = dir.join(format!("{name}.toml"));
+            let p = Profile::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(p, Profile::named(name).unwrap(), "{}", path.display());
+        }
+    }
 }
