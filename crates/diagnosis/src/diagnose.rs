@@ -245,7 +245,7 @@ pub fn diagnose(
             let fit = fit_campaign(
                 campaign,
                 &template,
-                &FitOptions { holdout: holdout.clone(), refine: true },
+                &FitOptions { holdout: holdout.clone(), refine: true, ..Default::default() },
                 &mut |_, _, _| {},
             )
             .map_err(|e| e.to_string())?;

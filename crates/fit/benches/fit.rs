@@ -25,6 +25,7 @@ fn campaign_fit(c: &mut Criterion) {
         let options = FitOptions {
             holdout: holdout.clone(),
             refine,
+            ..Default::default()
         };
         let name = if refine {
             "points + surfaces + refinement"

@@ -2,6 +2,8 @@
 
 use qualityrail_campaign::{Campaign, Scenario};
 
+use crate::noise::RunNoise;
+
 /// The rail condition a surface set belongs to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Condition {
@@ -65,6 +67,10 @@ pub struct ScenarioData {
     pub wet: Vec<f64>,
     /// Measured forces (N).
     pub force: Vec<f64>,
+    /// Variance of each sample's slip noise (1); empty = slip recorded exactly.
+    pub slip_var: Vec<f64>,
+    /// Variance of each sample's force noise (N²); empty = unknown (ordinary fit).
+    pub force_var: Vec<f64>,
 }
 
 impl ScenarioData {
@@ -86,6 +92,44 @@ impl ScenarioData {
             d.force.extend_from_slice(&run.force_n);
         }
         d
+    }
+
+    /// Gathers the samples of `scenario` with the measurement noise of its runs
+    /// (`noise[r]` for campaign run r, `None` where it could not be estimated): each
+    /// run's slip has its rolling-radius offset undone ([`RunNoise::true_slip`]) and
+    /// every sample carries its run's slip and force noise variances. A run without a
+    /// noise estimate keeps its slip as recorded, with no slip noise and the median force
+    /// noise of the others. Without any estimate this is [`ScenarioData::gather`].
+    pub fn gather_measured(campaign: &Campaign, scenario: &Scenario, noise: &[Option<RunNoise>]) -> ScenarioData {
+        let mut d = ScenarioData::gather(campaign, scenario);
+        let known: Vec<&RunNoise> = scenario.runs.iter().filter_map(|&r| noise.get(r).and_then(|n| n.as_ref())).collect();
+        if known.is_empty() {
+            return d;
+        }
+        let mut sigmas: Vec<f64> = known.iter().map(|n| n.force_sigma_n).collect();
+        sigmas.sort_by(f64::total_cmp);
+        let fallback = sigmas[sigmas.len() / 2];
+        let mut k = 0;
+        for &r in &scenario.runs {
+            let len = campaign.runs[r].len();
+            let n = noise.get(r).and_then(|n| n.as_ref());
+            for s in &mut d.slip[k..k + len] {
+                if let Some(n) = n {
+                    *s = n.true_slip(*s);
+                }
+            }
+            let slip_var = n.map_or(0.0, |n| (n.slip_sigma / (1.0 + n.slip_offset)).powi(2));
+            let force_sigma = n.map_or(fallback, |n| n.force_sigma_n);
+            d.slip_var.extend(std::iter::repeat_n(slip_var, len));
+            d.force_var.extend(std::iter::repeat_n(force_sigma * force_sigma, len));
+            k += len;
+        }
+        d
+    }
+
+    /// Whether any sample has slip noise (then the fit treats the slip as measured).
+    pub fn noisy_slip(&self) -> bool {
+        self.slip_var.iter().any(|v| *v > 0.0) && self.force_var.len() == self.slip.len()
     }
 
     /// Number of samples.

@@ -16,14 +16,21 @@
 //! has the per-scenario errors (RMSE in N, RMSE / peak force) and a noise estimate.
 //! [`lm`] is the small Levenberg–Marquardt solver all fits use.
 //!
+//! Measured inputs: [`noise`] estimates every run's slip offset and slip and force noise
+//! from its free rolling; with a noisy slip, steps 1 and 3 fit by errors in variables
+//! ([`eiv`]: orthogonal distance with the measured variances) instead of regressing the
+//! force on the noisy slip, which would flatten the initial slope.
+//!
 //! Units: forces in N, loads in N, speeds in m/s; slips, friction coefficients and
 //! factor coefficients dimensionless. Sign convention ISO 8855 (braking negative).
 #![warn(missing_docs)]
 
 pub mod data;
+pub mod eiv;
 pub mod lm;
 pub mod magic;
 pub mod metrics;
+pub mod noise;
 pub mod params;
 pub mod pipeline;
 pub mod points;

@@ -9,6 +9,7 @@ use qualityrail_model::params::Scaling;
 use qualityrail_model::Params;
 
 use crate::data::{Condition, ScenarioData};
+use crate::noise::{estimate_all, RunNoise};
 use crate::params::{set_law, Coordinate};
 use crate::points::{extract, Extracted};
 use crate::refine::{refine, Refinement};
@@ -21,6 +22,9 @@ pub struct FitOptions {
     pub holdout: Vec<String>,
     /// Whether to refine all coefficients by direct least squares on the raw samples.
     pub refine: bool,
+    /// Whether to take the recorded slip as exact: no noise estimate from free rolling,
+    /// no offset correction, ordinary least squares (the fit before measured inputs).
+    pub exact_inputs: bool,
 }
 
 /// The stage a progress report is about.
@@ -90,6 +94,9 @@ pub struct Fit {
     pub refinements: Vec<Refinement>,
     /// Remarks for the report (scenarios left out, template values kept, …).
     pub notes: Vec<String>,
+    /// The measurement noise of every campaign run, in run order (`None` where it could
+    /// not be estimated, or with [`FitOptions::exact_inputs`]).
+    pub noise: Vec<Option<RunNoise>>,
 }
 
 impl Fit {
@@ -188,6 +195,7 @@ pub fn fit_campaign(
     }
     let mut notes = Vec::new();
     let axes = Axes::of(template);
+    let noise = run_noise(campaign, options, &mut notes);
 
     // Step 1: points per scenario.
     let mut fits = Vec::new();
@@ -201,7 +209,7 @@ pub fn fit_campaign(
             ));
             continue;
         };
-        let data = ScenarioData::gather(campaign, s);
+        let data = ScenarioData::gather_measured(campaign, s, &noise);
         match extract(&data) {
             Some(extracted) => {
                 fits.push(ScenarioFit {
@@ -361,7 +369,7 @@ pub fn fit_campaign(
                 .collect();
             match refine(&params, condition, forms, &data) {
                 Some((refined, report)) => match refined.validate() {
-                    Ok(()) if report.rmse_after_n <= report.rmse_before_n => {
+                    Ok(()) if report.cost[1] <= report.cost[0] => {
                         params = refined;
                         refinements.push(report);
                     }
@@ -390,5 +398,26 @@ pub fn fit_campaign(
         laws,
         refinements,
         notes,
+        noise,
     })
+}
+
+/// The measurement noise of every run of `campaign` (none with `exact_inputs`); a note
+/// names the runs without one and says what their samples are fitted with.
+fn run_noise(campaign: &Campaign, options: &FitOptions, notes: &mut Vec<String>) -> Vec<Option<RunNoise>> {
+    if options.exact_inputs {
+        return vec![None; campaign.runs.len()];
+    }
+    let all = estimate_all(&campaign.runs);
+    let failed: Vec<String> = all.iter().filter_map(|r| r.as_ref().err().map(|e| e.0.clone())).collect();
+    if !failed.is_empty() {
+        notes.push(format!(
+            "{} of {} runs have no noise estimate, so their slip is taken as recorded (no offset correction, no slip noise): {}{}",
+            failed.len(),
+            all.len(),
+            failed.iter().take(3).cloned().collect::<Vec<_>>().join("; "),
+            if failed.len() > 3 { "; …" } else { "" }
+        ));
+    }
+    all.into_iter().map(Result::ok).collect()
 }

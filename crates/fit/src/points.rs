@@ -14,7 +14,11 @@
 use qualityrail_model::curve::Curve;
 use qualityrail_model::DefiningPoints;
 
+use std::cell::RefCell;
+
+
 use crate::data::ScenarioData;
+use crate::eiv;
 use crate::lm::{self, Normal, Problem};
 
 /// Smallest and largest peak slip accepted during the fit (1).
@@ -40,6 +44,16 @@ struct CurveProblem<'a> {
     slip: &'a [f64],
     mu: &'a [f64],
     weight: &'a [f64],
+    /// With a measured (noisy) slip: per sample the variances of μ (a) and of the slip
+    /// (b), and the latent slips, warm-started from one evaluation to the next.
+    eiv: Option<Eiv<'a>>,
+}
+
+/// The errors-in-variables part of a [`CurveProblem`] (see [`crate::eiv`]).
+struct Eiv<'a> {
+    mu_var: &'a [f64],
+    slip_var: &'a [f64],
+    latent: RefCell<Vec<f64>>,
 }
 
 /// Whether `p` = [x1, y1, y2] is a usable point set: x1 within [`X1_RANGE`], positive
@@ -65,6 +79,19 @@ impl Problem for CurveProblem<'_> {
             y2: x[2],
         });
         let mut cost = 0.0;
+        if let Some(eiv) = &self.eiv {
+            let mut latent = eiv.latent.borrow_mut();
+            for i in 0..self.slip.len() {
+                let l = eiv::latent(&curve, self.slip[i], self.mu[i], 1.0, eiv.mu_var[i], eiv.slip_var[i], latent[i]);
+                latent[i] = l.slip;
+                let w = self.weight[i];
+                cost += 0.5 * w * l.cost;
+                if let Some(n) = normal.as_deref_mut() {
+                    n.add(&curve.sensitivity(l.slip).mu, l.residual, w * l.weight);
+                }
+            }
+            return cost;
+        }
         for i in 0..self.slip.len() {
             let s = self.slip[i];
             let r = curve.mu_and_slope(s).0 - self.mu[i];
@@ -138,8 +165,66 @@ fn initial_guess(slip: &[f64], mu: &[f64]) -> [f64; 3] {
     }
 }
 
+/// The robust curve fit of `slip`, `mu` from the start `x0`: least squares, then
+/// [`REWEIGHTING_ROUNDS`] rounds of Huber reweighting. With `mu_var` (variance of μ per
+/// sample) and `slip_var` (of the slip) non-empty, by errors in variables
+/// ([`crate::eiv`]). Returns the points [x1, y1, y2].
+fn robust_fit(slip: &[f64], mu: &[f64], mu_var: &[f64], slip_var: &[f64], x0: &[f64]) -> Vec<f64> {
+    let mut weight = vec![1.0; mu.len()];
+    let mut x = x0.to_vec();
+    let options = lm::Options::default();
+    let latent = RefCell::new(slip.to_vec());
+    for round in 0..=REWEIGHTING_ROUNDS {
+        let problem = CurveProblem {
+            slip,
+            mu,
+            weight: &weight,
+            eiv: (!mu_var.is_empty()).then(|| Eiv {
+                mu_var,
+                slip_var,
+                latent: RefCell::new(latent.borrow().clone()),
+            }),
+        };
+        x = lm::minimize(&problem, &x, &options).x;
+        if let Some(e) = &problem.eiv {
+            *latent.borrow_mut() = e.latent.borrow().clone();
+        }
+        if round == REWEIGHTING_ROUNDS {
+            break;
+        }
+        let curve = Curve::new(DefiningPoints {
+            x1: x[0],
+            y1: x[1],
+            y2: x[2],
+        });
+        let residuals: Vec<f64> = if mu_var.is_empty() {
+            slip.iter()
+                .zip(mu)
+                .map(|(&s, &m)| curve.mu_and_slope(s).0 - m)
+                .collect()
+        } else {
+            let latent = latent.borrow();
+            (0..mu.len())
+                .map(|i| eiv::latent(&curve, slip[i], mu[i], 1.0, mu_var[i], slip_var[i], latent[i]).standardised)
+                .collect()
+        };
+        let mut abs: Vec<f64> = residuals.iter().map(|r| r.abs()).collect();
+        let scale = 1.4826 * median_in_place(&mut abs);
+        if scale <= 0.0 {
+            break;
+        }
+        let c = HUBER_K * scale;
+        for (w, r) in weight.iter_mut().zip(&residuals) {
+            *w = if r.abs() <= c { 1.0 } else { c / r.abs() };
+        }
+    }
+    x
+}
+
 /// Fits the defining points to the samples of one scenario (see the module
-/// documentation). `None` if the scenario has too few samples off zero slip (< 10).
+/// documentation). With a measured slip ([`ScenarioData::noisy_slip`]) the fit is by
+/// errors in variables ([`crate::eiv`]). `None` if the scenario has
+/// too few samples off zero slip (< 10).
 pub fn extract(data: &ScenarioData) -> Option<Extracted> {
     let useful = data.slip.iter().filter(|s| s.abs() > 1e-4).count();
     if useful < 10 {
@@ -151,40 +236,14 @@ pub fn extract(data: &ScenarioData) -> Option<Extracted> {
         .zip(&data.load)
         .map(|(f, l)| f / l)
         .collect();
-    let mut weight = vec![1.0; mu.len()];
-    let mut x = initial_guess(&data.slip, &mu).to_vec();
-    let options = lm::Options::default();
-    for round in 0..=REWEIGHTING_ROUNDS {
-        let problem = CurveProblem {
-            slip: &data.slip,
-            mu: &mu,
-            weight: &weight,
-        };
-        x = lm::minimize(&problem, &x, &options).x;
-        if round == REWEIGHTING_ROUNDS {
-            break;
-        }
-        let curve = Curve::new(DefiningPoints {
-            x1: x[0],
-            y1: x[1],
-            y2: x[2],
-        });
-        let residuals: Vec<f64> = data
-            .slip
-            .iter()
-            .zip(&mu)
-            .map(|(&s, &m)| curve.mu_and_slope(s).0 - m)
-            .collect();
-        let mut abs: Vec<f64> = residuals.iter().map(|r| r.abs()).collect();
-        let scale = 1.4826 * median_in_place(&mut abs);
-        if scale <= 0.0 {
-            break;
-        }
-        let c = HUBER_K * scale;
-        for (w, r) in weight.iter_mut().zip(&residuals) {
-            *w = if r.abs() <= c { 1.0 } else { c / r.abs() };
-        }
-    }
+    let x0 = initial_guess(&data.slip, &mu);
+    // With a measured slip: errors in variables, μ's variance from the force's.
+    let mu_var: Vec<f64> = if data.noisy_slip() {
+        data.force_var.iter().zip(&data.load).map(|(v, l)| v / (l * l)).collect()
+    } else {
+        Vec::new()
+    };
+    let x = robust_fit(&data.slip, &mu, &mu_var, &data.slip_var, &x0);
     let points = DefiningPoints {
         x1: x[0],
         y1: x[1],

@@ -9,6 +9,7 @@
 //! matrix in (x1, y1, y2) and chained through the surfaces' gradient, which keeps an
 //! iteration at one curve evaluation per sample.
 
+use std::cell::RefCell;
 use std::collections::HashMap;
 
 use qualityrail_model::curve::Curve;
@@ -16,6 +17,7 @@ use qualityrail_model::params::PointLaw;
 use qualityrail_model::{DefiningPoints, Params};
 
 use crate::data::{Condition, ScenarioData};
+use crate::eiv;
 use crate::lm::{self, Normal, Problem};
 use crate::params::{law, set_law, Coordinate};
 use crate::points::X1_RANGE;
@@ -29,6 +31,12 @@ struct Group {
     load_n: Vec<f64>,
     slip: Vec<f64>,
     force: Vec<f64>,
+    /// Each sample's slip noise variance (1) and force noise variance (N²); used only
+    /// when the problem is an errors-in-variables one.
+    slip_var: Vec<f64>,
+    force_var: Vec<f64>,
+    /// The latent slips of the errors-in-variables fit, warm-started.
+    latent: RefCell<Vec<f64>>,
 }
 
 /// Resolution of the grouping (1): samples whose relative load and speed deviations agree
@@ -41,6 +49,8 @@ pub const GROUP_RESOLUTION: f64 = 1e-3;
 struct RawProblem {
     forms: [Forms; 3],
     groups: Vec<Group>,
+    /// Whether the slip is measured with noise: errors in variables ([`crate::eiv`]).
+    eiv: bool,
 }
 
 impl RawProblem {
@@ -83,7 +93,25 @@ impl Problem for RawProblem {
             let curve = Curve::new(p);
             let mut h = [[0.0; 3]; 3];
             let mut b = [0.0; 3];
-            for ((&s, &f), &load) in g.slip.iter().zip(&g.force).zip(&g.load_n) {
+            if self.eiv {
+                let mut latent = g.latent.borrow_mut();
+                for i in 0..g.slip.len() {
+                    let load = g.load_n[i];
+                    let l = eiv::latent(&curve, g.slip[i], g.force[i], load, g.force_var[i], g.slip_var[i], latent[i]);
+                    latent[i] = l.slip;
+                    cost += 0.5 * l.cost;
+                    if normal.is_some() {
+                        let j = curve.sensitivity(l.slip).mu.map(|d| d * load);
+                        for a in 0..3 {
+                            b[a] += l.weight * j[a] * l.residual;
+                            for c in 0..3 {
+                                h[a][c] += l.weight * j[a] * j[c];
+                            }
+                        }
+                    }
+                }
+            }
+            for ((&s, &f), &load) in g.slip.iter().zip(&g.force).zip(&g.load_n).filter(|_| !self.eiv) {
                 let r = load * curve.mu_and_slope(s).0 - f;
                 cost += 0.5 * r * r;
                 if normal.is_some() {
@@ -143,6 +171,10 @@ pub struct Refinement {
     pub rmse_before_n: f64,
     /// RMS force error after (N).
     pub rmse_after_n: f64,
+    /// The objective before and after: ½·Σ residual² in N² for an exactly recorded slip,
+    /// ½·Σ cᵢ (1, [`crate::eiv`]) for a measured one. The refinement is kept only if it
+    /// did not rise.
+    pub cost: [f64; 2],
     /// Levenberg–Marquardt iterations.
     pub iterations: usize,
 }
@@ -159,7 +191,14 @@ pub fn refine(
     let axes = Axes::of(params);
     let mut index: HashMap<(i64, i64), usize> = HashMap::new();
     let mut groups: Vec<Group> = Vec::new();
+    let eiv = data.iter().any(|d| d.noisy_slip());
+    let fallback_var = {
+        let mut v: Vec<f64> = data.iter().flat_map(|d| d.force_var.iter().copied()).collect();
+        v.sort_by(f64::total_cmp);
+        v.get(v.len() / 2).copied().unwrap_or(1.0)
+    };
     for d in data {
+        let noisy = d.noisy_slip();
         for i in 0..d.len() {
             let (dl, dv) = axes.deviations(d.load[i], d.speed[i]);
             let key = ((dl / GROUP_RESOLUTION).round() as i64, (dv / GROUP_RESOLUTION).round() as i64);
@@ -170,19 +209,27 @@ pub fn refine(
                     load_n: Vec::new(),
                     slip: Vec::new(),
                     force: Vec::new(),
+                    slip_var: Vec::new(),
+                    force_var: Vec::new(),
+                    latent: RefCell::new(Vec::new()),
                 });
                 groups.len() - 1
             });
             groups[g].load_n.push(d.load[i]);
             groups[g].slip.push(d.slip[i]);
             groups[g].force.push(d.force[i]);
+            if eiv {
+                groups[g].slip_var.push(if noisy { d.slip_var[i] } else { 0.0 });
+                groups[g].force_var.push(d.force_var.get(i).copied().unwrap_or(fallback_var));
+                groups[g].latent.get_mut().push(d.slip[i]);
+            }
         }
     }
     let samples: usize = groups.iter().map(|g| g.slip.len()).sum();
     if samples == 0 {
         return None;
     }
-    let problem = RawProblem { forms, groups };
+    let problem = RawProblem { forms, groups, eiv };
     let x0: Vec<f64> = Coordinate::ALL
         .iter()
         .zip(forms)
@@ -205,14 +252,27 @@ pub fn refine(
     for (c, l) in Coordinate::ALL.iter().zip(laws) {
         set_law(&mut refined, condition, *c, l);
     }
-    let rmse = |cost: f64| (2.0 * cost / samples as f64).sqrt();
+    // The plain RMS force error at the recorded slips, for the report.
+    let rmse = |x: &[f64]| {
+        let laws = problem.laws(x);
+        let mut sq = 0.0;
+        for g in &problem.groups {
+            let curve = Curve::new(RawProblem::points(&laws, g));
+            for ((&s, &f), &load) in g.slip.iter().zip(&g.force).zip(&g.load_n) {
+                let r = load * curve.mu_and_slope(s).0 - f;
+                sq += r * r;
+            }
+        }
+        (sq / samples as f64).sqrt()
+    };
     Some((
         refined,
         Refinement {
             condition,
             samples,
-            rmse_before_n: rmse(cost0),
-            rmse_after_n: rmse(out.cost),
+            rmse_before_n: rmse(&x0),
+            rmse_after_n: rmse(&out.x),
+            cost: [cost0, out.cost],
             iterations: out.iterations,
         },
     ))

@@ -17,7 +17,7 @@ fn fit(campaign: &Campaign, holdout: Vec<String>, refine: bool) -> Fit {
     fit_campaign(
         campaign,
         &truth(),
-        &FitOptions { holdout, refine },
+        &FitOptions { holdout, refine, ..Default::default() },
         &mut |_, _, _| {},
     )
     .expect("fit")
@@ -209,6 +209,7 @@ fn refusals_are_clear() {
     let options = FitOptions {
         holdout: vec!["dry_99kN_1kmh".into()],
         refine: false,
+        ..Default::default()
     };
     let e = fit_campaign(&two, &truth(), &options, &mut |_, _, _| {})
         .unwrap_err()
@@ -218,6 +219,7 @@ fn refusals_are_clear() {
     let options = FitOptions {
         holdout: vec!["dry_25.5kN_8.4kmh".into(), "wet_25.5kN_8.4kmh".into()],
         refine: false,
+        ..Default::default()
     };
     let e = fit_campaign(&two, &truth(), &options, &mut |_, _, _| {})
         .unwrap_err()

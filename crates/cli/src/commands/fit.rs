@@ -40,6 +40,11 @@ pub struct FitArgs {
     /// Refine all coefficients by direct least squares on the raw samples (last step).
     #[arg(long)]
     pub refine: bool,
+    /// Take the recorded slip as exact: no noise estimate from free rolling, no slip
+    /// offset correction, ordinary least squares (the default fits by errors in variables
+    /// wherever the free rolling shows slip noise).
+    #[arg(long)]
+    pub exact_inputs: bool,
     /// Also fit a pure-longitudinal Magic Formula and print both models' errors side by side.
     #[arg(long)]
     pub compare_mf: bool,
@@ -76,6 +81,7 @@ pub fn run(args: &FitArgs) -> Result<()> {
     let options = FitOptions {
         holdout,
         refine: args.refine,
+        exact_inputs: args.exact_inputs,
     };
     let bar = progress::bar(groups.len(), "fitting scenarios");
     let fit = fit_campaign(&campaign, &template, &options, &mut |stage, done, total| {

@@ -1,0 +1,337 @@
+//! The measurement noise of a run, estimated from the run's own free rolling.
+//!
+//! In free rolling the wheel carries no brake or drive torque, so its true slip is a
+//! constant (0 for a perfect rolling radius) and its true force a constant (0, or a
+//! rolling resistance). What the recorded slip and force do around those constants there
+//! is the measurement's: the slip channel's noise σ_s and offset ε (a rolling-radius
+//! error R' = R·(1 + ε) records s' = (1 + ε)·(1 + s) − 1, so s' = ε at s = 0), and the
+//! force channel's noise σ_F.
+//!
+//! Free rolling is found from the slip alone:
+//! 1. the centred moving average m of the slip over [`SMOOTHING_S`] is taken;
+//! 2. free-rolling candidates are the samples whose m lies within a band about the
+//!    run's baseline (first the median slip of the samples with |m| < 0.02, then the
+//!    mean of the free samples); the band is 4 standard deviations of m over the
+//!    current free samples (at least [`MIN_BAND`]), started from the slip's
+//!    first-difference scatter; the force's moving average must likewise stay within
+//!    4 of its standard deviations of its free-rolling level (a ramp moves the force
+//!    out of its band long before the noisy slip leaves its own);
+//! 3. only contiguous stretches of at least [`MIN_SEGMENT_S`] count, with
+//!    [`EDGE_S`] cut off both ends (the tails of a release or spin-up);
+//! 4. two rounds of 2–3 refine band and baseline.
+//!
+//! The noise is then the RMS about a straight line per stretch (so a slowly decaying
+//! tail or drift does not count as noise), pooled over the stretches with n − 2 degrees
+//! of freedom each. Both white and low-passed (coloured) noise are measured correctly:
+//! nothing here assumes independent samples except the band's start.
+
+use qualityrail_campaign::Run;
+
+/// Window of the slip's moving average that tells free rolling from a ramp (s).
+pub const SMOOTHING_S: f64 = 0.1;
+/// Smallest half-width of the free-rolling band about the baseline slip (1).
+pub const MIN_BAND: f64 = 5e-4;
+/// Shortest stretch of free rolling that counts (s), after the edges are cut.
+pub const MIN_SEGMENT_S: f64 = 0.25;
+/// Time cut off both ends of every free-rolling stretch (s).
+pub const EDGE_S: f64 = 0.15;
+/// Least total free rolling a run needs for a noise estimate (s).
+pub const MIN_FREE_S: f64 = 0.4;
+
+/// The measurement noise of one run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunNoise {
+    /// The run's name.
+    pub run: String,
+    /// Mean recorded slip in free rolling (1): the rolling-radius offset ε.
+    pub slip_offset: f64,
+    /// RMS of the recorded slip about its free-rolling level (1).
+    pub slip_sigma: f64,
+    /// Mean force in free rolling (N): 0, or a drag such as a rolling resistance.
+    pub force_offset_n: f64,
+    /// RMS of the recorded force about its free-rolling level (N).
+    pub force_sigma_n: f64,
+    /// Share of the slip noise's variance left after a moving average of
+    /// [`SMOOTHING_S`] (1): 1/window for white noise, more for low-passed noise.
+    pub slip_smoothed_share: f64,
+    /// Free-rolling samples used.
+    pub free_samples: usize,
+    /// Free rolling used (s).
+    pub free_s: f64,
+}
+
+impl RunNoise {
+    /// The true slip (1) of a recorded slip `recorded` (1): the rolling-radius offset
+    /// undone, s = (s' − ε)/(1 + ε), so that a locked wheel stays at −1.
+    pub fn true_slip(&self, recorded: f64) -> f64 {
+        (recorded - self.slip_offset) / (1.0 + self.slip_offset)
+    }
+
+    /// Whether the slip channel shows any noise or offset (exactly recorded slip: no).
+    pub fn slip_is_exact(&self) -> bool {
+        self.slip_sigma == 0.0 && self.slip_offset == 0.0
+    }
+}
+
+/// Why a run's noise cannot be estimated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NoiseError(pub String);
+
+impl std::fmt::Display for NoiseError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for NoiseError {}
+
+/// The median sample step of `time` (s); `None` with fewer than 2 samples or no
+/// positive step.
+fn sample_step(time: &[f64]) -> Option<f64> {
+    let mut d: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).collect();
+    if d.is_empty() {
+        return None;
+    }
+    let mid = d.len() / 2;
+    Some(*d.select_nth_unstable_by(mid, f64::total_cmp).1)
+}
+
+/// Centred moving average of `x` over `w` samples (shorter at the ends).
+fn moving_average(x: &[f64], w: usize) -> Vec<f64> {
+    let n = x.len();
+    let half = w / 2;
+    let mut prefix = vec![0.0; n + 1];
+    for i in 0..n {
+        prefix[i + 1] = prefix[i] + x[i];
+    }
+    (0..n)
+        .map(|i| {
+            let a = i.saturating_sub(half);
+            let b = (i + half + 1).min(n);
+            (prefix[b] - prefix[a]) / (b - a) as f64
+        })
+        .collect()
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    let mid = v.len() / 2;
+    *v.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
+/// The contiguous stretches (start, end exclusive) of `free`, each at least `min_len`
+/// samples after `edge` samples are cut from both ends.
+fn stretches(free: &[bool], edge: usize, min_len: usize) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < free.len() {
+        if !free[i] {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < free.len() && free[i] {
+            i += 1;
+        }
+        let (a, b) = (start + edge, i.saturating_sub(edge));
+        if b > a && b - a >= min_len {
+            out.push((a, b));
+        }
+    }
+    out
+}
+
+/// Sum of squares of `y` about its least-squares line over `t`, and the mean of `y`.
+fn line_residual(t: &[f64], y: &[f64]) -> (f64, f64) {
+    let n = y.len() as f64;
+    let (mt, my) = (t.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let (mut stt, mut sty, mut syy) = (0.0, 0.0, 0.0);
+    for (a, b) in t.iter().zip(y) {
+        let (dt, dy) = (a - mt, b - my);
+        stt += dt * dt;
+        sty += dt * dy;
+        syy += dy * dy;
+    }
+    let ss = if stt > 0.0 { syy - sty * sty / stt } else { syy };
+    (ss.max(0.0), my)
+}
+
+/// Estimates the measurement noise of `run` from its free rolling (see the module
+/// documentation). An error names the run when it has less than [`MIN_FREE_S`] of free
+/// rolling, non-finite values, or a force channel that is constant there.
+pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
+    let n = run.len();
+    let fail = |why: String| Err(NoiseError(format!("run '{}': {why}", run.name)));
+    if run.slip.iter().chain(&run.force_n).chain(&run.time_s).any(|v| !v.is_finite()) {
+        return fail("non-finite time, slip or force values".into());
+    }
+    let Some(dt) = sample_step(&run.time_s) else {
+        return fail(format!("{n} samples without increasing time: no noise estimate"));
+    };
+    let w = ((SMOOTHING_S / dt).round() as usize).max(3) | 1;
+    let edge = (EDGE_S / dt).round() as usize;
+    let min_len = ((MIN_SEGMENT_S / dt).round() as usize).max(5);
+    let m = moving_average(&run.slip, w);
+    let diffs: Vec<f64> = run.slip.windows(2).map(|p| (p[1] - p[0]).abs()).collect();
+    let sigma_d = 1.4826 * median(diffs) / std::f64::consts::SQRT_2;
+    let near: Vec<f64> = run.slip.iter().zip(&m).filter(|(_, m)| m.abs() < 0.02).map(|(s, _)| *s).collect();
+    if near.is_empty() {
+        return fail("no sample near zero slip: the run has no free rolling to estimate the noise from".into());
+    }
+    let mut baseline = median(near);
+    let mut band = (4.0 * 2.0 * sigma_d / (w as f64).sqrt()).max(MIN_BAND);
+    let mf = moving_average(&run.force_n, w);
+    let (mut force_level, mut force_band) = (0.0, f64::INFINITY);
+    let mut segs = Vec::new();
+    for _round in 0..4 {
+        let free: Vec<bool> = m
+            .iter()
+            .zip(&mf)
+            .map(|(v, f)| (v - baseline).abs() <= band && (f - force_level).abs() <= force_band)
+            .collect();
+        let found = stretches(&free, edge, min_len);
+        if found.is_empty() {
+            if segs.is_empty() {
+                band *= 2.0;
+                continue;
+            }
+            break;
+        }
+        segs = found;
+        let idx = || segs.iter().flat_map(|&(a, b)| a..b);
+        let count = idx().count() as f64;
+        baseline = idx().map(|i| run.slip[i]).sum::<f64>() / count;
+        let var_m = idx().map(|i| (m[i] - baseline).powi(2)).sum::<f64>() / count;
+        band = (4.0 * var_m.sqrt()).max(MIN_BAND);
+        force_level = median(idx().map(|i| run.force_n[i]).collect());
+        let mut dev: Vec<f64> = idx().map(|i| (mf[i] - force_level).abs()).collect();
+        // 4 robust standard deviations (1.4826·MAD) of the force's moving average.
+        force_band = 4.0 * 1.4826 * median(std::mem::take(&mut dev)) + f64::MIN_POSITIVE;
+    }
+    let samples: usize = segs.iter().map(|(a, b)| b - a).sum();
+    let free_s = samples as f64 * dt;
+    if free_s < MIN_FREE_S {
+        return fail(format!(
+            "only {free_s:.2} s of free rolling found (at least {MIN_FREE_S} s are needed to estimate the slip and force noise)"
+        ));
+    }
+    let (mut ss_slip, mut ss_force, mut ss_smooth, mut dof) = (0.0, 0.0, 0.0, 0usize);
+    let (mut sum_slip, mut sum_force) = (0.0, 0.0);
+    for &(a, b) in &segs {
+        let t = &run.time_s[a..b];
+        let (s_ss, s_mean) = line_residual(t, &run.slip[a..b]);
+        let (f_ss, f_mean) = line_residual(t, &run.force_n[a..b]);
+        let (m_ss, _) = line_residual(t, &m[a..b]);
+        ss_slip += s_ss;
+        ss_force += f_ss;
+        ss_smooth += m_ss;
+        sum_slip += s_mean * (b - a) as f64;
+        sum_force += f_mean * (b - a) as f64;
+        dof += b - a - 2;
+    }
+    let dof = dof.max(1) as f64;
+    let force_sigma_n = (ss_force / dof).sqrt();
+    if force_sigma_n == 0.0 {
+        return fail("the force channel is constant in free rolling: its noise cannot be estimated".into());
+    }
+    let slip_sigma = (ss_slip / dof).sqrt();
+    Ok(RunNoise {
+        run: run.name.clone(),
+        slip_offset: sum_slip / samples as f64,
+        slip_sigma,
+        force_offset_n: sum_force / samples as f64,
+        force_sigma_n,
+        slip_smoothed_share: if ss_slip > 0.0 { (ss_smooth / ss_slip).min(1.0) } else { 1.0 / w as f64 },
+        free_samples: samples,
+        free_s,
+    })
+}
+
+/// The noise of every run of a campaign, in run order: each an estimate or the reason
+/// there is none.
+pub fn estimate_all(runs: &[Run]) -> Vec<Result<RunNoise, NoiseError>> {
+    runs.iter().map(estimate_run).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use qualityrail_campaign::Sample;
+
+    /// A run at 200 Hz: 1 s free rolling, a 1 s slip ramp to −0.3, 0.5 s back, 1 s free;
+    /// recorded slip with offset `eps` and noise from `noise(i)`.
+    fn run(eps: f64, slip_noise: &dyn Fn(usize) -> f64, force_sigma: f64) -> Run {
+        let mut r = Run::new("r1", "s");
+        let dt = 0.005;
+        let mut state = 99u64;
+        let mut uniform = move || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for i in 0..700 {
+            let t = i as f64 * dt;
+            let s = if t < 1.0 {
+                0.0
+            } else if t < 2.0 {
+                -0.3 * (t - 1.0)
+            } else if t < 2.5 {
+                -0.3 * (1.0 - (t - 2.0) / 0.5)
+            } else {
+                0.0
+            };
+            let recorded = (1.0 + eps) * (1.0 + s) - 1.0 + slip_noise(i);
+            r.push(Sample {
+                time_s: t,
+                slip: recorded,
+                load_n: 20_000.0,
+                speed_mps: 2.0,
+                wetness: 0.0,
+                force_n: 100_000.0 * s + force_sigma * uniform() * 12f64.sqrt(),
+            });
+        }
+        r
+    }
+
+    #[test]
+    fn exact_slip_has_no_noise() {
+        let n = estimate_run(&run(0.0, &|_| 0.0, 50.0)).unwrap();
+        assert_eq!(n.slip_sigma, 0.0);
+        assert_eq!(n.slip_offset, 0.0);
+        assert!(n.slip_is_exact());
+        assert!((n.force_sigma_n / 50.0 - 1.0).abs() < 0.15, "{n:?}");
+        assert!(n.free_s > 1.2, "{n:?}");
+    }
+
+    #[test]
+    fn offset_and_noise_recovered() {
+        // Deterministic ±σ√3 uniform noise of RMS 0.003.
+        let mut state = 7u64;
+        let noise: Vec<f64> = (0..700)
+            .map(|_| {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                0.003 * 12f64.sqrt() * ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+            })
+            .collect();
+        let n = estimate_run(&run(0.0015, &|i| noise[i], 100.0)).unwrap();
+        assert!((n.slip_offset - 0.0015).abs() < 3e-4, "{n:?}");
+        assert!((n.slip_sigma / 0.003 - 1.0).abs() < 0.12, "{n:?}");
+        assert!((n.force_sigma_n / 100.0 - 1.0).abs() < 0.15, "{n:?}");
+        assert!((n.true_slip(-1.0) + 1.0).abs() < 1e-12);
+        assert!(n.true_slip(n.slip_offset).abs() < 1e-15);
+    }
+
+    #[test]
+    fn too_little_free_rolling_is_an_error() {
+        let mut r = run(0.0, &|_| 0.0, 50.0);
+        for s in r.slip.iter_mut() {
+            *s -= 0.2;
+        }
+        let e = estimate_run(&r).unwrap_err();
+        assert!(e.0.contains("run 'r1'"), "{e}");
+        let mut r = run(0.0, &|_| 0.0, 0.0);
+        r.force_n.iter_mut().for_each(|f| *f = 0.0);
+        assert!(estimate_run(&r).unwrap_err().0.contains("constant"));
+    }
+}

@@ -1,0 +1,84 @@
+//! The fit on campaigns whose inputs are measured: the recorded slip carries white
+//! noise and the force noise grows with the load. The noise is added here to the exact
+//! rig's channels (decimated to 125 Hz), so that this test does not depend on the rig's
+//! own measurement model; the errors-in-variables fit must recover the truth where the
+//! ordinary regression on the noisy slip cannot.
+
+use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
+use qualityrail_campaign::{scenario, Campaign};
+use qualityrail_fit::params::Coordinate;
+use qualityrail_fit::{default_holdout, fit_campaign, FitOptions};
+use qualityrail_model::{Model, Params};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// The exact rig's campaign recorded at 125 Hz with slip noise σ_s (absolute), load noise
+/// 0.3 % and force noise 0.6 % of the load, and a rolling-radius offset `eps`.
+fn measured(slip_sigma: f64, eps: f64) -> Campaign {
+    let config = RigConfig { force_noise_n: 0.0, ..RigConfig::default() };
+    let mut c = simulate(&Params::default_tyre(), &config, &test_matrix()).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut n = || -> f64 { StandardNormal.sample(&mut rng) };
+    for r in c.runs.iter_mut() {
+        let keep: Vec<usize> = (0..r.len()).step_by(4).collect();
+        for col in [&mut r.time_s, &mut r.slip, &mut r.load_n, &mut r.speed_mps, &mut r.wetness, &mut r.force_n] {
+            *col = keep.iter().map(|&i| col[i]).collect();
+        }
+        for i in 0..r.len() {
+            let load = r.load_n[i];
+            r.slip[i] = (1.0 + eps) * (1.0 + r.slip[i]) - 1.0 + slip_sigma * n();
+            r.force_n[i] += 0.006 * load * n();
+            r.load_n[i] = load * (1.0 + 0.003 * n());
+        }
+    }
+    c
+}
+
+/// Largest relative deviation (1) of the fitted x1, y1, y2 from the truth over the
+/// campaign's scenarios.
+fn worst(campaign: &Campaign, exact_inputs: bool) -> [f64; 3] {
+    let groups = scenario::group(campaign);
+    let truth = Params::default_tyre();
+    let options = FitOptions { holdout: default_holdout(&groups), refine: true, exact_inputs };
+    let fit = fit_campaign(campaign, &truth, &options, &mut |_, _, _| {}).unwrap();
+    let (want, got) = (Model::new(truth).unwrap(), Model::new(fit.params).unwrap());
+    let mut out = [0.0f64; 3];
+    for g in &groups {
+        let (a, b) = (want.points(g.load_n, g.speed_mps, g.wetness), got.points(g.load_n, g.speed_mps, g.wetness));
+        for (k, c) in Coordinate::ALL.iter().enumerate() {
+            out[k] = out[k].max((c.of(&b) / c.of(&a) - 1.0).abs());
+        }
+    }
+    out
+}
+
+#[test]
+fn errors_in_variables_recover_the_truth_from_a_noisy_slip() {
+    let campaign = measured(0.003, 0.001);
+    let ordinary = worst(&campaign, true);
+    let eiv = worst(&campaign, false);
+    eprintln!("worst deviation: ordinary {ordinary:?}, errors in variables {eiv:?}");
+    for k in 0..2 {
+        assert!(ordinary[k] > 1.5 * eiv[k], "x1 and y1 of the ordinary fit are expected to be worse here: {ordinary:?} vs {eiv:?}");
+    }
+    for (k, c) in Coordinate::ALL.iter().enumerate() {
+        assert!(eiv[k] < 0.01, "{}: worst deviation {:.2} % (ordinary {:.2} %)", c.name(), 100.0 * eiv[k], 100.0 * ordinary[k]);
+    }
+}
+
+#[test]
+fn the_slip_offset_and_noise_are_measured_from_free_rolling() {
+    let campaign = measured(0.003, 0.0015);
+    let groups = scenario::group(&campaign);
+    let options = FitOptions { holdout: default_holdout(&groups), ..Default::default() };
+    let fit = fit_campaign(&campaign, &Params::default_tyre(), &options, &mut |_, _, _| {}).unwrap();
+    assert_eq!(fit.noise.len(), campaign.runs.len());
+    for (run, noise) in campaign.runs.iter().zip(&fit.noise) {
+        let n = noise.as_ref().unwrap_or_else(|| panic!("{}: no noise estimate", run.name));
+        assert!((n.slip_offset - 0.0015).abs() < 4e-4, "{}: {n:?}", run.name);
+        assert!((n.slip_sigma / 0.003 - 1.0).abs() < 0.1, "{}: {n:?}", run.name);
+        let load = run.load_n.iter().sum::<f64>() / run.len() as f64;
+        assert!((n.force_sigma_n / (0.006 * load) - 1.0).abs() < 0.15, "{}: {n:?}", run.name);
+    }
+}
