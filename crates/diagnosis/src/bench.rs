@@ -7,11 +7,16 @@
 //!
 //! The oracle ("refitting with the true effect's form") is the rig's own truth without
 //! noise: its held-out gap is the best any refit of the true form can reach, so
-//! `oracle_shrink` bounds the achievable shrink from above.
+//! `oracle_shrink` bounds the achievable shrink from above. With a measurement profile
+//! the oracle is the same rig run with every noise off ([`Measurement::without_noise`] and
+//! no constant force noise): it keeps what is truth- or recorder-side and deterministic —
+//! the form deviation, the anti-alias filter and decimation, the skew, the slip offset,
+//! the rig type and ramp shapes — so its force channel is exactly the recorded force
+//! without noise.
 
 use std::time::Instant;
 
-use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
+use qualityrail_campaign::rig::{simulate, test_matrix, Measurement, Profile, RigConfig};
 use qualityrail_campaign::scenario;
 use qualityrail_campaign::{effects, Effect, Effects, Run};
 use qualityrail_model::Params;
@@ -80,12 +85,26 @@ pub fn localised(effect: Option<Effect>, d: &Diagnosis) -> bool {
 /// not lean on one rig's fingerprints).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RigVariant {
-    /// Sample rate (Hz); `None` = the rig's default.
+    /// Measurement profile (sample rate, constant force noise, [`Measurement`]); `None` =
+    /// the default rig (`exact`).
+    pub profile: Option<Profile>,
+    /// Sample rate (Hz), overriding the profile's; `None` = the profile's.
     pub sample_rate_hz: Option<f64>,
-    /// Force noise RMS (N); `None` = the rig's default.
+    /// Constant force noise RMS (N), overriding the profile's; `None` = the profile's.
     pub force_noise_n: Option<f64>,
     /// Driving runs in every campaign, not only in the asymmetry cases.
     pub drive_always: bool,
+}
+
+/// The oracle's rig: `config` with every noise off (constant and load-proportional force
+/// noise, slip, speed and load noise) and everything else kept, so that its force
+/// channel is the data's recorded force without the noise.
+pub fn oracle_config(config: &RigConfig) -> RigConfig {
+    RigConfig {
+        force_noise_n: 0.0,
+        measurement: Measurement::without_noise(&config.measurement),
+        ..config.clone()
+    }
 }
 
 /// Runs one case: `effect` (None = clean) at `level` with rig seed `seed` on the default
@@ -100,7 +119,10 @@ pub fn run_case_on(effect: Option<Effect>, level: f64, seed: u64, variant: &RigV
     if let Some(e) = effect {
         fx.set(e, level);
     }
-    let default = RigConfig::default();
+    let default = match &variant.profile {
+        Some(p) => p.apply(RigConfig::default()),
+        None => RigConfig::default(),
+    };
     let config = RigConfig {
         seed,
         effects: fx,
@@ -115,8 +137,8 @@ pub fn run_case_on(effect: Option<Effect>, level: f64, seed: u64, variant: &RigV
     let start = Instant::now();
     let d = diagnose(&campaign, &Options::default(), &mut |_, _, _| {})?;
     let seconds = start.elapsed().as_secs_f64();
-    // Oracle: the noiseless truth on the held-out runs.
-    let clean = simulate(&truth, &RigConfig { force_noise_n: 0.0, ..config.clone() }, &specs).map_err(|e| e.to_string())?;
+    // Oracle: the noiseless truth on the held-out runs, recorded as the data were.
+    let clean = simulate(&truth, &oracle_config(&config), &specs).map_err(|e| e.to_string())?;
     let groups = scenario::group(&campaign);
     let held = scenario::select(&groups, &d.holdout, "bench").map_err(|e| e.to_string())?;
     let runs: Vec<(&Run, &Run)> = held
@@ -221,4 +243,35 @@ pub fn table(results: &[CaseResult]) -> Vec<Row> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use qualityrail_campaign::rig::ScenarioSpec;
+
+    /// The oracle's force is the data's force less exactly the noise: on `harsh` the
+    /// difference has the profile's force-noise RMS and the same time grid.
+    #[test]
+    fn oracle_is_the_recorded_force_without_noise() {
+        let config = RigConfig {
+            repeats: 1,
+            effects: {
+                let mut fx = Effects::default();
+                fx.set(Effect::Judder, 1.0);
+                fx
+            },
+            ..Profile::harsh().apply(RigConfig::default())
+        };
+        let spec = [ScenarioSpec::new(25_500.0, 8.4, 0.0, false)];
+        let truth = Params::default_tyre();
+        let data = simulate(&truth, &config, &spec).unwrap();
+        let oracle = simulate(&truth, &oracle_config(&config), &spec).unwrap();
+        let (a, b) = (&data.runs[0], &oracle.runs[0]);
+        assert_eq!(a.time_s, b.time_s);
+        let d: Vec<f64> = a.force_n.iter().zip(&b.force_n).map(|(x, y)| x - y).collect();
+        let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
+        let want = (30.0f64.powi(2) + (0.01 * 25_500.0f64).powi(2)).sqrt();
+        assert!((rms / want - 1.0).abs() < 0.1, "{rms} vs {want}");
+    }
 }

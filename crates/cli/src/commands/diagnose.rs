@@ -108,10 +108,13 @@ pub struct BenchArgs {
     /// Writes every case as JSON.
     #[arg(long, value_name = "out.json")]
     pub json: Option<PathBuf>,
-    /// Rig variation: sample rate (Hz) instead of the rig's 500 Hz.
+    /// Rig variation: measurement profile (exact, realistic, harsh or FILE.toml); default exact.
+    #[arg(long, value_name = "NAME|FILE.toml")]
+    pub profile: Option<String>,
+    /// Rig variation: sample rate (Hz) instead of the profile's (exact: 500 Hz).
     #[arg(long, value_name = "HZ")]
     pub sample_rate: Option<f64>,
-    /// Rig variation: force noise RMS (N) instead of the rig's 50 N.
+    /// Rig variation: constant force noise RMS (N) instead of the profile's (exact: 50 N).
     #[arg(long, value_name = "N")]
     pub noise: Option<f64>,
     /// Rig variation: driving runs in every campaign, not only for asymmetry.
@@ -144,7 +147,12 @@ pub fn run_bench(args: &BenchArgs) -> Result<()> {
             }
         }
     }
-    let variant = RigVariant { sample_rate_hz: args.sample_rate, force_noise_n: args.noise, drive_always: args.drive_always };
+    let profile = args
+        .profile
+        .as_deref()
+        .map(|p| qualityrail_campaign::rig::Profile::resolve(p).map_err(|e| anyhow!("--profile: {e}")))
+        .transpose()?;
+    let variant = RigVariant { profile, sample_rate_hz: args.sample_rate, force_noise_n: args.noise, drive_always: args.drive_always };
     let bar = progress::bar(cases.len(), "bench cases");
     let mut results: Vec<CaseResult> = Vec::new();
     for (e, l, s) in cases {
