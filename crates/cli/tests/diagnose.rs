@@ -8,6 +8,7 @@ use std::process::Command;
 
 use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
 use qualityrail_campaign::{write, Effect, Effects, Run};
+use qualityrail_diagnosis::noise::RunWeights;
 use qualityrail_diagnosis::metric::{pooled_gap_sq, units};
 use qualityrail_diagnosis::series::Prediction;
 use qualityrail_model::Params;
@@ -55,7 +56,9 @@ fn close_loop(effect: Effect, seed: u64) {
         let rec = rec.unwrap();
         model.entry(rec[run_c].to_string()).or_default().push(rec[model_c].parse().unwrap());
     }
-    let sigma = d["noise_sigma_n"].as_f64().unwrap();
+    // Each run's own force noise from its free rolling, as the diagnosis measures it
+    // (the slip is exact here, so every whitening gain is 1).
+    let sigma_of = |run: &Run| qualityrail_fit::noise::estimate_run(run).unwrap().force_sigma_n;
     let (mut sq, mut n, mut all) = (0.0, 0usize, Vec::new());
     for run in &held.runs {
         let m = &model[&run.name];
@@ -64,7 +67,7 @@ fn close_loop(effect: Effect, seed: u64) {
             n += 1;
         }
         let pred = Prediction { smooth_n: m.clone(), oscillation_n: vec![0.0; run.len()] };
-        all.extend(units(run as &Run, &pred, sigma));
+        all.extend(units(run as &Run, &pred, &RunWeights::white(sigma_of(run), run.len())));
     }
     let rmse = (sq / n as f64).sqrt();
     let gap = pooled_gap_sq(&all).sqrt();

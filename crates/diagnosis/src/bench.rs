@@ -23,7 +23,7 @@ use qualityrail_model::Params;
 use serde::Serialize;
 
 use crate::diagnose::{diagnose, Diagnosis, Options};
-use crate::metric::{noise_floor, pooled_gap_sq, units};
+use crate::metric::{pooled_gap_sq, units};
 use crate::phases::Phase;
 use crate::series::Prediction;
 
@@ -148,11 +148,10 @@ pub fn run_case_on(effect: Option<Effect>, level: f64, seed: u64, variant: &RigV
     let mut all = Vec::new();
     for (data, truth_run) in &runs {
         let pred = Prediction { smooth_n: truth_run.force_n.clone(), oscillation_n: vec![0.0; data.len()] };
-        all.extend(units(data, &pred, d.noise_sigma_n));
+        all.extend(units(data, &pred, &d.weights_of(data)));
     }
     let oracle_gap = pooled_gap_sq(&all).sqrt();
-    let data_runs: Vec<&Run> = runs.iter().map(|(a, _)| *a).collect();
-    let floor = noise_floor(&data_runs, d.noise_sigma_n);
+    let floor = d.noise_floor_n;
     let ex = |g: f64| (g * g - floor * floor).max(0.0).sqrt();
     let ex_before = ex(d.gap_before_n);
     let oracle_shrink = if ex_before > 0.0 { 1.0 - ex(oracle_gap) / ex_before } else { 0.0 };

@@ -9,6 +9,9 @@
 //! least-squares match of the model's own windowed oscillation power to the measured one
 //! (the quantity the gap metric scores), over a grid of onsets.
 
+use std::collections::HashMap;
+
+use crate::noise::RunWeights;
 use qualityrail_campaign::Run;
 use qualityrail_fit::data::Condition;
 use qualityrail_model::{Model, Params};
@@ -224,19 +227,21 @@ pub const FIT_ITERATIONS: usize = 25;
 /// Fits `candidate` together with the base laws ([`crate::joint`]) to the calibration
 /// `runs`, starting from `base`; returns the fitted parameter set, or why there is none.
 /// `sigma_n` is the force noise (N), used by the judder fit (which keeps `base`'s laws).
-pub fn fit(candidate: Candidate, base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, String> {
+/// `weights` are the runs' whitening gains ([`crate::noise`]), the residuals' weights.
+pub fn fit(candidate: Candidate, base: &Params, runs: &[&Run], sigma_n: f64, weights: &HashMap<String, RunWeights>) -> Result<Params, String> {
     if candidate == Candidate::Judder {
         return fit_judder(base, runs, sigma_n);
     }
-    joint::fit(&candidate, base, runs, FIT_ITERATIONS)
+    joint::fit_weighted(&candidate, base, runs, weights, FIT_ITERATIONS)
         .ok_or_else(|| "the effect's start values make the base parameter set invalid; not fitted".to_string())
 }
 
 /// The base laws refitted in the time domain without any effect: the reference that
 /// tells an effect's gain from the gain of refitting alone (`base` itself if it cannot
 /// be refitted).
-pub fn refit_base(base: &Params, runs: &[&Run]) -> Params {
-    joint::fit(&NoEffect, base, runs, FIT_ITERATIONS).unwrap_or_else(|| base.clone())
+/// `weights` as for [`fit`].
+pub fn refit_base(base: &Params, runs: &[&Run], weights: &HashMap<String, RunWeights>) -> Params {
+    joint::fit_weighted(&NoEffect, base, runs, weights, FIT_ITERATIONS).unwrap_or_else(|| base.clone())
 }
 
 /// The judder fit (see the module documentation).

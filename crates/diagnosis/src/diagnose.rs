@@ -2,8 +2,10 @@
 //! candidate fitted on calibration and scored on held-out scenarios, the verdict.
 //!
 //! Verdict rules (t = one-sided paired t statistic over held-out braking units):
-//! - `none` when the base model's held-out gap is within the noise floor: gap ≤
-//!   [`NONE_RATIO`] × floor, or the units' gap² does not exceed the floor² with t ≥ [`T_SIGNIFICANT`];
+//! - `none` when the base model's held-out gap is within the noise floor, and only then:
+//!   the units' gap² does not exceed ([`NONE_RATIO`] × floor)² with t ≥ [`T_SIGNIFICANT`],
+//!   and the gap is at most [`MAX_NONE_RATIO`] × floor (a gap above that is never
+//!   `none`, however few units there are); `gap_ratio` = gap/floor is reported;
 //! - a candidate is significant when its improvement has t ≥ [`T_SIGNIFICANT`] both over
 //!   the base and over the base refitted without an effect (the same joint time-domain
 //!   fit of the laws, [`candidates::refit_base`]), and its shrink is at least [`MIN_SHRINK`];
@@ -13,7 +15,7 @@
 //!   verdict's advantage over it has t < [`T_DISTINCT`] and its own shrink is at least
 //!   [`EXPLAINED_SHRINK`].
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 use qualityrail_campaign::scenario::{self, Scenario};
 use qualityrail_campaign::{Campaign, Run};
@@ -24,10 +26,20 @@ use serde::Serialize;
 use crate::candidates::{self, Candidate};
 use crate::locate::{locate, residual_map, Bin, Where};
 use crate::metric::{noise_floor, noise_sigma, paired_t, pooled_gap_sq, units, Unit};
+use crate::noise::{NoiseModel, RunWeights};
 use crate::series::predict;
 
-/// Base gap within this multiple of the noise floor is `none` (1).
+/// The base gap counts as within the floor unless its units exceed this multiple of the
+/// floor significantly (1): room for a model-form deviation of a few tenths of a percent
+/// and for the floor's own estimate.
 pub const NONE_RATIO: f64 = 1.1;
+/// A base gap above this multiple of the floor is never `none` (1).
+pub const MAX_NONE_RATIO: f64 = 2.0;
+/// The model-form allowance of the verdict's floor (1, of the held-out peak force, in the
+/// gap metric): a deviation of the curve's shape this small is not an effect worth
+/// naming. It adds in quadrature to the noise floor for `none` and for `gap_ratio`;
+/// shrinks are computed against the noise floor alone.
+pub const FORM_ALLOWANCE: f64 = 0.003;
 /// t statistic of a significant improvement (1).
 pub const T_SIGNIFICANT: f64 = 3.0;
 /// t statistic below which two candidates are indistinguishable (1).
@@ -101,6 +113,10 @@ pub struct Diagnosis {
     pub gap_after: f64,
     /// Noise floor of the gap (1).
     pub noise_floor: f64,
+    /// The base gap over the verdict's floor, the noise floor with the model-form
+    /// allowance [`FORM_ALLOWANCE`] (1): `none` needs it near 1, never above
+    /// [`MAX_NONE_RATIO`].
+    pub gap_ratio: f64,
     /// Shrink of the verdict's effect (1); 0 for none/unexplained.
     pub shrink: f64,
     /// Held-out scenarios.
@@ -120,10 +136,15 @@ pub struct Diagnosis {
     pub rmse_before_n: f64,
     /// Held-out RMSE with the verdict's effect (N).
     pub rmse_after_n: f64,
-    /// Force noise σ from the repeated runs' free rolling (N).
+    /// Force noise σ from the runs' free rolling (N): the median over the runs.
     pub noise_sigma_n: f64,
     /// Spread of the per-run σ (N): smallest and largest.
     pub noise_sigma_range_n: [f64; 2],
+    /// Slip noise σ_s from the runs' free rolling (1): the median over the runs.
+    pub slip_noise_sigma: f64,
+    /// Largest |slip offset| ε (rolling-radius error) found in a run's free rolling and
+    /// undone before the fit and the scoring (1).
+    pub slip_offset_max: f64,
     /// The 99.5 % quantile of |F| on the held-out scenarios, the "peak force" that
     /// normalises the relative gaps (N).
     pub peak_force_n: f64,
@@ -140,6 +161,9 @@ pub struct Diagnosis {
     /// The base parameters, not in the JSON.
     #[serde(skip)]
     pub base: Option<Params>,
+    /// The metric's weights of every run (by name), not in the JSON.
+    #[serde(skip)]
+    pub weights: HashMap<String, RunWeights>,
 }
 
 impl Diagnosis {
@@ -150,6 +174,12 @@ impl Diagnosis {
             .find(|c| c.effect.name() == self.verdict)
             .and_then(|c| c.fitted.as_ref())
             .or(self.base.as_ref())
+    }
+
+    /// The metric's weights of `run` (unit gains and the median σ for a run the
+    /// diagnosis did not see).
+    pub fn weights_of(&self, run: &Run) -> RunWeights {
+        self.weights.get(&run.name).cloned().unwrap_or_else(|| RunWeights::white(self.noise_sigma_n, run.len()))
     }
 }
 
@@ -189,7 +219,7 @@ struct Scored {
     rmse_n: f64,
 }
 
-fn score(model: &Model, runs: &[&Run], sigma: f64) -> Scored {
+fn score(model: &Model, runs: &[&Run], weights: &HashMap<String, RunWeights>) -> Scored {
     let mut all: Vec<Unit> = Vec::new();
     let (mut sq, mut n) = (0.0, 0usize);
     for run in runs {
@@ -198,7 +228,7 @@ fn score(model: &Model, runs: &[&Run], sigma: f64) -> Scored {
             sq += (f - m) * (f - m);
             n += 1;
         }
-        all.extend(units(run, &pred, sigma));
+        all.extend(units(run, &pred, &weights[&run.name]));
     }
     Scored {
         units_sq: all.iter().map(|u| u.gap_sq()).collect(),
@@ -217,6 +247,12 @@ pub fn diagnose(
     options: &Options,
     progress: &mut dyn FnMut(&str, usize, usize),
 ) -> Result<Diagnosis, String> {
+    let mut notes = Vec::new();
+    // The measurement noise of every run from its free rolling; the slip offsets undone.
+    let recorded: Vec<&Run> = campaign.runs.iter().collect();
+    let noise = measurement_noise(&recorded, &campaign.source, &mut notes)?;
+    let corrected = Campaign { runs: campaign.runs.iter().map(|r| noise.corrected(r)).collect(), ..campaign.clone() };
+    let campaign = &corrected;
     let scenarios = scenario::group(campaign);
     let holdout = options.holdout.clone().unwrap_or_else(|| default_holdout(&scenarios));
     if holdout.is_empty() {
@@ -234,7 +270,6 @@ pub fn diagnose(
     if calib.is_empty() {
         return Err(format!("{}: every scenario is held out; nothing is left to calibrate on", campaign.source));
     }
-    let mut notes = Vec::new();
     let candidates: Vec<Candidate> = if options.candidates.is_empty() { Candidate::ALL.to_vec() } else { options.candidates.clone() };
     let total = candidates.len() + 4;
     progress("base fit", 0, total);
@@ -256,27 +291,30 @@ pub fn diagnose(
     let base_model = Model::new(base.clone()).map_err(|e| e.to_string())?;
     progress("noise floor", 1, total);
     let all_runs: Vec<&Run> = campaign.runs.iter().collect();
-    let (sigma, per_run) = noise_sigma(&all_runs).ok_or_else(|| format!("{}: cannot estimate the force noise σ: no run has at least 10 samples with varying force", campaign.source))?;
-    let floor_n = noise_floor(&held, sigma);
+    let sigma = noise.median_sigma_n;
+    let weights: HashMap<String, RunWeights> = all_runs.iter().map(|r| (r.name.clone(), noise.weights(r, &base_model))).collect();
+    let held_weights: Vec<RunWeights> = held.iter().map(|r| weights[&r.name].clone()).collect();
+    let floor_n = noise_floor(&held, &held_weights);
     let mut mags: Vec<f64> = held.iter().flat_map(|r| r.force_n.iter().map(|f| f.abs())).collect();
     mags.sort_by(f64::total_cmp);
     let peak = mags.get(((mags.len() as f64 - 1.0) * 0.995) as usize).copied().unwrap_or(1.0).max(1.0);
-    let before = score(&base_model, &held, sigma);
+    let before = score(&base_model, &held, &weights);
     if before.units_sq.len() < 3 {
         notes.push(format!(
             "only {} held-out braking unit(s): no paired t statistic can be formed (3 are needed), so no gap or improvement can be significant; hold out more scenarios",
             before.units_sq.len()
         ));
     }
-    let floor_sq_units: Vec<f64> = vec![floor_n * floor_n; before.units_sq.len()];
-    let gap_t = paired_t(&before.units_sq, &floor_sq_units);
+    let verdict_floor_n = floor_n.hypot(FORM_ALLOWANCE * peak);
+    let allowed_sq_units: Vec<f64> = vec![(NONE_RATIO * verdict_floor_n).powi(2); before.units_sq.len()];
+    let gap_t = paired_t(&before.units_sq, &allowed_sq_units);
     progress("where", 2, total);
-    let map = residual_map(&base_model, &all_runs, sigma);
+    let map = residual_map(&base_model, &all_runs, &weights);
     let where_ = locate(&base_model, &all_runs, &map, sigma);
     let ex_before = excess(before.gap_n, floor_n);
     progress("refit without an effect", 3, total);
-    let refit = candidates::refit_base(&base, &calib);
-    let refit_scored = Model::new(refit.clone()).ok().map(|m| score(&m, &held, sigma));
+    let refit = candidates::refit_base(&base, &calib, &weights);
+    let refit_scored = Model::new(refit.clone()).ok().map(|m| score(&m, &held, &weights));
     let (refit_gap_n, refit_units) = match &refit_scored {
         Some(s) => (s.gap_n, s.units_sq.clone()),
         None => (before.gap_n, before.units_sq.clone()),
@@ -307,7 +345,7 @@ pub fn diagnose(
         }
         // Every candidate starts from the refitted base, so its gain over the refit is
         // the effect's own (judder keeps those laws and adds the oscillation).
-        let fitted = match candidates::fit(c, &refit, &calib, sigma) {
+        let fitted = match candidates::fit(c, &refit, &calib, sigma, &weights) {
             Ok(p) => p,
             Err(why) => {
                 result.note = Some(why);
@@ -320,7 +358,7 @@ pub fn diagnose(
             results.push(result);
             continue;
         };
-        let after = score(&model, &held, sigma);
+        let after = score(&model, &held, &weights);
         result.gap_after = after.gap_n / peak;
         result.gap_after_n = after.gap_n;
         result.rmse_after_n = after.rmse_n;
@@ -341,7 +379,8 @@ pub fn diagnose(
     }
     progress("verdict", total, total);
     results.sort_by(|a, b| b.significant.cmp(&a.significant).then(b.shrink.total_cmp(&a.shrink)));
-    let within_floor = before.gap_n <= NONE_RATIO * floor_n || gap_t < T_SIGNIFICANT;
+    let gap_ratio = before.gap_n / verdict_floor_n;
+    let within_floor = gap_t < T_SIGNIFICANT && gap_ratio <= MAX_NONE_RATIO;
     let verdict = if within_floor {
         "none".to_string()
     } else {
@@ -375,14 +414,14 @@ pub fn diagnose(
         Some(c) => (c.gap_after_n, c.rmse_after_n, c.shrink),
         None => (before.gap_n, before.rmse_n, 0.0),
     };
-    let mut range = per_run.clone();
-    range.sort_by(f64::total_cmp);
+    let slip_offset_max = all_runs.iter().map(|r| noise.slip_offset(r).abs()).fold(0.0, f64::max);
     Ok(Diagnosis {
         verdict,
         where_,
         gap_before: before.gap_n / peak,
         gap_after: gap_after_n / peak,
         noise_floor: floor_n / peak,
+        gap_ratio,
         shrink,
         holdout,
         gap_refit_base: refit_gap_n / peak,
@@ -393,7 +432,9 @@ pub fn diagnose(
         rmse_before_n: before.rmse_n,
         rmse_after_n,
         noise_sigma_n: sigma,
-        noise_sigma_range_n: [range[0], range[range.len() - 1]],
+        noise_sigma_range_n: noise.sigma_range_n,
+        slip_noise_sigma: noise.median_slip_sigma,
+        slip_offset_max,
         peak_force_n: peak,
         gap_t_statistic: gap_t,
         calibration,
@@ -401,5 +442,40 @@ pub fn diagnose(
         residual_map: map,
         notes,
         base: Some(base),
+        weights,
+    })
+}
+
+/// The measurement noise of `runs` from their free rolling ([`NoiseModel`]); runs without
+/// enough free rolling get a note. Without any estimate, the force noise of the runs'
+/// first differences ([`noise_sigma`]) stands for every run, with no slip noise, and a
+/// note says so; without that either, an error.
+fn measurement_noise(runs: &[&Run], source: &str, notes: &mut Vec<String>) -> Result<NoiseModel, String> {
+    if let Some(model) = NoiseModel::estimate(runs) {
+        if !model.notes.is_empty() {
+            notes.push(format!(
+                "{} of {} runs have no noise estimate of their own (the median force noise stands for theirs, their slip is taken as exact): {}{}",
+                model.notes.len(),
+                runs.len(),
+                model.notes.iter().take(3).cloned().collect::<Vec<_>>().join("; "),
+                if model.notes.len() > 3 { "; …" } else { "" }
+            ));
+        }
+        return Ok(model);
+    }
+    let (sigma, per_run) = noise_sigma(runs).ok_or_else(|| {
+        format!("{source}: cannot estimate the measurement noise: no run has free rolling (at least 0.4 s at constant slip) nor a force that varies")
+    })?;
+    notes.push(format!(
+        "no run has enough free rolling (0.4 s) to measure its noise: the force noise {sigma:.1} N of the first differences stands for every run and the slip is taken as exact, so the noise floor may be too low"
+    ));
+    let mut range = per_run;
+    range.sort_by(f64::total_cmp);
+    Ok(NoiseModel {
+        runs: HashMap::new(),
+        median_sigma_n: sigma,
+        sigma_range_n: [range[0], range[range.len() - 1]],
+        median_slip_sigma: 0.0,
+        notes: Vec::new(),
     })
 }

@@ -18,6 +18,7 @@
 //! [`CONSTANT_SPREAD`]; summed as Cᵀ·H·C), per sample where they vary. One iteration costs 4 + (effect parameters)
 //! predictions of the calibration runs, whatever the number of law coefficients (up to 30).
 
+use std::collections::HashMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::thread;
 
@@ -28,6 +29,7 @@ use qualityrail_fit::params::{law, set_law, Coordinate};
 use qualityrail_fit::surface::Axes;
 use qualityrail_model::{Model, Params};
 
+use crate::noise::RunWeights;
 use crate::series::{self, predict};
 
 /// Residual stride of the least-squares fits (1 = every sample).
@@ -98,6 +100,10 @@ struct Member<'a> {
     /// Whether the run's load and speed stay within [`CONSTANT_SPREAD`] of the nominal
     /// (then the chain is taken once per run); otherwise it is taken per sample.
     constant: bool,
+    /// Per sample, the residual's weight: the metric's whitening gain
+    /// ([`crate::noise`]), so that samples whose force the slip noise hides (the steep
+    /// low-slip branch) count as little as their noise allows; `None` = 1.
+    gain: Option<&'a [f64]>,
 }
 
 /// Largest deviation of a sample's relative load or speed deviation from the run's nominal
@@ -141,6 +147,15 @@ impl Joint<'_> {
 
     /// The residuals (data − model) of one run at the strided samples.
     fn run_residuals(&self, model: &Model, run: &Run) -> Vec<f64> {
+        let out = self.unweighted_residuals(model, run);
+        match self.members.iter().find(|m| std::ptr::eq(m.run, run)).and_then(|m| m.gain) {
+            Some(gain) => out.iter().zip((0..run.len()).step_by(RESIDUAL_STRIDE)).map(|(r, i)| r * gain[i]).collect(),
+            None => out,
+        }
+    }
+
+    /// The plain residuals (data − model) of one run at the strided samples.
+    fn unweighted_residuals(&self, model: &Model, run: &Run) -> Vec<f64> {
         let mut out = Vec::with_capacity(run.len() / RESIDUAL_STRIDE + 1);
         if self.stateless {
             for i in (0..run.len()).step_by(RESIDUAL_STRIDE) {
@@ -357,6 +372,19 @@ impl Problem for Joint<'_> {
 /// present in `runs`) to the calibration `runs`; returns the fitted parameter set, or
 /// `None` if the effect's start values added to `base` are not admissible.
 pub fn fit(effect: &dyn EffectVariables, base: &Params, runs: &[&Run], iterations: usize) -> Option<Params> {
+    fit_weighted(effect, base, runs, &HashMap::new(), iterations)
+}
+
+/// [`fit`] with every run's residuals weighted by its whitening gains
+/// (`weights[run name]`; a run not in the map has weight 1): weighted least squares for
+/// a measured slip, whose noise the curve's slope turns into force noise.
+pub fn fit_weighted(
+    effect: &dyn EffectVariables,
+    base: &Params,
+    runs: &[&Run],
+    weights: &HashMap<String, RunWeights>,
+    iterations: usize,
+) -> Option<Params> {
     let axes = Axes::of(base);
     let members: Vec<Member> = runs
         .iter()
@@ -368,7 +396,8 @@ pub fn fit(effect: &dyn EffectVariables, base: &Params, runs: &[&Run], iteration
                 let (a, b) = axes.deviations(run.load_n[i], run.speed_mps[i]);
                 (a - dl).abs() <= CONSTANT_SPREAD && (b - dv).abs() <= CONSTANT_SPREAD
             });
-            Some(Member { run, condition, dl, dv, constant })
+            let gain = weights.get(&run.name).filter(|w| w.gain.len() == run.len()).map(|w| w.gain.as_slice());
+            Some(Member { run, condition, dl, dv, constant, gain })
         })
         .collect();
     let mut laws = Vec::new();

@@ -7,6 +7,8 @@
 //!   sample, from the campaign's time structure.
 //! - [`metric`]: the gap metric (time-domain low band + phase-independent high-band
 //!   power), per braking unit and pooled, and the noise floor.
+//! - [`noise`]: every run's measurement noise (force, slip through the curve's slope)
+//!   from its free rolling, and the whitening of the residual it gives the metric.
 //! - [`spectrum`]: residual spectra and spectral lines.
 //! - [`locate`]: WHERE the gap lies: binned residual maps judged against the noise.
 //! - [`candidates`]: the effect library on the model side and the fit of each candidate.
@@ -24,6 +26,7 @@ pub mod diagnose;
 pub mod joint;
 pub mod locate;
 pub mod metric;
+pub mod noise;
 pub mod phases;
 pub mod series;
 pub mod spectrum;

@@ -11,14 +11,15 @@
 //! (excess × samples), largest mass first: where most of the gap is, not merely the bins
 //! with the highest mean (a few samples near the peak can have a high mean excess).
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 use qualityrail_campaign::Run;
 use qualityrail_model::Model;
 use serde::Serialize;
 
 use crate::spectrum;
-use crate::metric::bands;
+use crate::metric::whitened_bands;
+use crate::noise::RunWeights;
 use crate::phases::{classify, Phase, FREE_SLIP};
 use crate::series::predict;
 
@@ -104,16 +105,18 @@ fn condition_word(w: f64) -> &'static str {
     }
 }
 
-/// The residual map of `runs` against `model` with noise σ (N).
-pub fn residual_map(model: &Model, runs: &[&Run], sigma_n: f64) -> Vec<Bin> {
+/// The residual map of `runs` against `model`, on the residual whitened by each run's
+/// weights (`weights[run name]`, [`crate::noise`]).
+pub fn residual_map(model: &Model, runs: &[&Run], weights: &HashMap<String, RunWeights>) -> Vec<Bin> {
     let mut acc: BTreeMap<(u8, u8, usize, u64, u64, Phase), Acc> = BTreeMap::new();
     for run in runs {
         let Some((load, speed, wet)) = run.nominal() else { continue };
         let pred = predict(model, run);
-        let b = bands(run, &pred);
+        let w = &weights[&run.name];
+        let b = whitened_bands(run, &pred, w);
         let (low, high) = (&b.low, &b.high);
         let (phases, _) = classify(&run.slip);
-        let s2 = sigma_n * sigma_n;
+        let s2 = w.sigma_n * w.sigma_n;
         for i in 0..run.len() {
             let s = run.slip[i];
             let dir = if s.abs() < FREE_SLIP { 2u8 } else if s > 0.0 { 1 } else { 0 };

@@ -22,6 +22,7 @@
 
 use qualityrail_campaign::Run;
 
+use crate::noise::RunWeights;
 use crate::phases::classify;
 use crate::series::{low_band_samples, noise_shares, sample_step, split, Prediction};
 
@@ -84,6 +85,19 @@ pub fn bands(run: &Run, pred: &Prediction) -> Bands {
     bands_of(&r, sample_step(run))
 }
 
+/// The bands of the whitened residual gᵢ·(F − M) of `run` against `pred`
+/// ([`crate::noise`]): noise of the run's force-noise level at every sample.
+pub fn whitened_bands(run: &Run, pred: &Prediction, weights: &RunWeights) -> Bands {
+    let r: Vec<f64> = run
+        .force_n
+        .iter()
+        .zip(&pred.smooth_n)
+        .zip(&weights.gain)
+        .map(|((f, m), g)| g * (f - m))
+        .collect();
+    bands_of(&r, sample_step(run))
+}
+
 /// The bands of a residual `r` sampled at `dt_s` (s).
 pub fn bands_of(r: &[f64], dt_s: f64) -> Bands {
     let w = low_band_samples(dt_s);
@@ -119,9 +133,11 @@ pub fn window_powers(x: &[f64], win: usize) -> Vec<(usize, f64)> {
     out
 }
 
-/// The metric's units of one run (one per braking) for noise σ (N).
-pub fn units(run: &Run, pred: &Prediction, sigma_n: f64) -> Vec<Unit> {
-    let b = bands(run, pred);
+/// The metric's units of one run (one per braking), on the residual whitened by
+/// `weights` ([`crate::noise`]).
+pub fn units(run: &Run, pred: &Prediction, weights: &RunWeights) -> Vec<Unit> {
+    let sigma_n = weights.sigma_n;
+    let b = whitened_bands(run, pred, weights);
     let (_, braking) = classify(&run.slip);
     let count = braking.last().map_or(0, |b| b + 1).max(1);
     let unit_of = |i: usize| braking[i].min(count - 1);
@@ -133,7 +149,8 @@ pub fn units(run: &Run, pred: &Prediction, sigma_n: f64) -> Vec<Unit> {
     }
     let has_osc = pred.oscillation_n.iter().any(|v| *v != 0.0);
     let osc = if has_osc {
-        let (_, high) = split(&pred.oscillation_n, low_band_samples(sample_step(run)));
+        let weighted: Vec<f64> = pred.oscillation_n.iter().zip(&weights.gain).map(|(o, g)| o * g).collect();
+        let (_, high) = split(&weighted, low_band_samples(sample_step(run)));
         window_powers(&high, b.window)
     } else {
         Vec::new()
@@ -170,23 +187,49 @@ impl Normal {
     }
 }
 
-/// The noise floor (N): the metric of an exact model on `runs` with white force noise of
-/// σ (N), i.e. the metric evaluated on pure noise with the runs' lengths and slips.
-pub fn noise_floor(runs: &[&Run], sigma_n: f64) -> f64 {
+/// Realisations of the noise of [`noise_floor`]: more average out its scatter.
+pub const FLOOR_REALISATIONS: usize = 4;
+
+/// One realisation (N) of the whitened residual's noise of a run with `weights`: white
+/// force noise σ_F plus the slip noise (white or AR(1)) through the base model's slope,
+/// times the gains.
+pub fn realise_noise(weights: &RunWeights, rng: &mut Normal) -> Vec<f64> {
+    let phi = weights.slip_ar;
+    let innovation = (1.0 - phi * phi).sqrt();
+    let mut e = rng.sample();
+    (0..weights.gain.len())
+        .map(|i| {
+            if i > 0 {
+                e = phi * e + innovation * rng.sample();
+            }
+            let slip_part = weights.slope_n[i] * weights.slip_sigma * e;
+            weights.gain[i] * (weights.sigma_n * rng.sample() - slip_part)
+        })
+        .collect()
+}
+
+/// The noise floor (N): the metric of an exact model on `runs`, i.e. the metric evaluated
+/// on realised measurement noise ([`realise_noise`]) with the runs' lengths, slips and
+/// weights (`weights[k]` for `runs[k]`), pooled gap² averaged over
+/// [`FLOOR_REALISATIONS`].
+pub fn noise_floor(runs: &[&Run], weights: &[RunWeights]) -> f64 {
     let mut rng = Normal::new(0x5EED);
-    let mut all = Vec::new();
-    for run in runs {
-        let mut noisy = (*run).clone();
-        for f in noisy.force_n.iter_mut() {
-            *f = sigma_n * rng.sample();
+    let mut total = 0.0;
+    for _ in 0..FLOOR_REALISATIONS {
+        let mut all = Vec::new();
+        for (run, w) in runs.iter().zip(weights) {
+            let mut noisy = (*run).clone();
+            noisy.force_n = realise_noise(w, &mut rng);
+            let pred = Prediction {
+                smooth_n: vec![0.0; run.len()],
+                oscillation_n: vec![0.0; run.len()],
+            };
+            // The realisation is already whitened: score it with unit gains.
+            all.extend(units(&noisy, &pred, &RunWeights { gain: vec![1.0; run.len()], ..w.clone() }));
         }
-        let pred = Prediction {
-            smooth_n: vec![0.0; run.len()],
-            oscillation_n: vec![0.0; run.len()],
-        };
-        all.extend(units(&noisy, &pred, sigma_n));
+        total += pooled_gap_sq(&all);
     }
-    pooled_gap_sq(&all).sqrt()
+    (total / FLOOR_REALISATIONS as f64).sqrt()
 }
 
 /// The force noise σ (N) from repeated runs: over every run, the free-rolling samples'

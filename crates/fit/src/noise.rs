@@ -58,6 +58,8 @@ pub struct RunNoise {
     pub free_samples: usize,
     /// Free rolling used (s).
     pub free_s: f64,
+    /// The free-rolling stretches used, as sample ranges (start, end exclusive).
+    pub stretches: Vec<(usize, usize)>,
 }
 
 impl RunNoise {
@@ -84,6 +86,12 @@ impl std::fmt::Display for NoiseError {
 }
 
 impl std::error::Error for NoiseError {}
+
+/// The moving-average window (samples, odd, ≥ 3) of [`SMOOTHING_S`] at sample step
+/// `dt_s` (s).
+pub fn smoothing_window(dt_s: f64) -> usize {
+    ((SMOOTHING_S / dt_s).round() as usize).max(3) | 1
+}
 
 /// The median sample step of `time` (s); `None` with fewer than 2 samples or no
 /// positive step.
@@ -170,7 +178,7 @@ pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
     let Some(dt) = sample_step(&run.time_s) else {
         return fail(format!("{n} samples without increasing time: no noise estimate"));
     };
-    let w = ((SMOOTHING_S / dt).round() as usize).max(3) | 1;
+    let w = smoothing_window(dt);
     let edge = (EDGE_S / dt).round() as usize;
     let min_len = ((MIN_SEGMENT_S / dt).round() as usize).max(5);
     let m = moving_average(&run.slip, w);
@@ -246,6 +254,7 @@ pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
         slip_smoothed_share: if ss_slip > 0.0 { (ss_smooth / ss_slip).min(1.0) } else { 1.0 / w as f64 },
         free_samples: samples,
         free_s,
+        stretches: segs,
     })
 }
 

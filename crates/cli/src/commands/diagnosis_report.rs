@@ -182,7 +182,7 @@ fn time_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[
         return Ok(());
     }
     // The held-out run with the largest base gap.
-    let gaps: Vec<f64> = held.iter().map(|run| pooled_gap_sq(&units(run, &predict(base, run), d.noise_sigma_n))).collect();
+    let gaps: Vec<f64> = held.iter().map(|run| pooled_gap_sq(&units(run, &predict(base, run), &d.weights_of(run)))).collect();
     let worst = held[(0..held.len()).max_by(|&a, &b| gaps[a].total_cmp(&gaps[b])).expect("held-out runs")];
     let (phases, _) = classify(&worst.slip);
     let (bb, ba) = (bands(worst, &predict(base, worst)), bands(worst, &predict(after, worst)));

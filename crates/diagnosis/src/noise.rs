@@ -1,0 +1,224 @@
+//! The measurement noise of every run, as the gap metric needs it.
+//!
+//! A measured run's residual r = F − M(s') holds the force channel's noise σ_F and the
+//! slip channel's noise σ_s seen through the curve's slope: M(s') − M(s) ≈ (∂F/∂s)·e_s.
+//! Where the curve is steep (near zero slip, 2·y1/x1·Fz ≈ 8·Fz per unit slip) this slip
+//! part dominates: σ_s = 0.003 at 25 kN gives 600 N against a force noise of 150 N.
+//!
+//! The metric therefore works on the residual *whitened* per sample to the run's force
+//! noise level: r̃ᵢ = gᵢ·rᵢ with gᵢ = σ_F/√(σ_F² + (∂F/∂s)ᵢ²·σ_s²) ≤ 1, the slope that of
+//! the base model at the sample. An exact model leaves noise of variance σ_F² in r̃ at
+//! every sample, so the floor and the high-band noise power are those of white noise of
+//! σ_F (the run's own, which grows with the load where the load cell's noise does), and
+//! a systematic error counts where the data can show it (at lock, past the peak) rather
+//! than where slip noise hides it. The gains are fixed per run from the base model, so
+//! every candidate is scored with the same weights. The floor is computed from noise
+//! realised the same way (white force noise, slip noise white or AR(1) as measured), so a
+//! low-passed slip noise is in it too.
+//!
+//! Each run's σ_F, σ_s, slip offset and slip-noise colour come from its own free rolling
+//! ([`qualityrail_fit::noise`]); a run without enough free rolling gets the median force
+//! noise of the others, no slip noise, and a note.
+
+use std::collections::HashMap;
+
+use qualityrail_campaign::Run;
+use qualityrail_fit::noise::{estimate_run, smoothing_window, RunNoise};
+use qualityrail_model::Model;
+
+use crate::series::{operating, sample_step};
+
+/// The noise of one run for the metric.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunWeights {
+    /// Force-channel noise σ_F (N): the level of the whitened residual's noise.
+    pub sigma_n: f64,
+    /// Slip-channel noise σ_s (1).
+    pub slip_sigma: f64,
+    /// Lag-1 correlation of the slip noise (1): 0 white, > 0 low-passed (AR(1)).
+    pub slip_ar: f64,
+    /// Per sample, the slope ∂F/∂s of the base model (N).
+    pub slope_n: Vec<f64>,
+    /// Per sample, the whitening gain gᵢ (1).
+    pub gain: Vec<f64>,
+}
+
+impl RunWeights {
+    /// White force noise σ (N) and an exactly recorded slip: every gain 1.
+    pub fn white(sigma_n: f64, samples: usize) -> RunWeights {
+        RunWeights { sigma_n, slip_sigma: 0.0, slip_ar: 0.0, slope_n: vec![0.0; samples], gain: vec![1.0; samples] }
+    }
+
+    /// The weights of `run` with force noise σ_F (N), slip noise σ_s (1) of lag-1
+    /// correlation `slip_ar`, gains from the slopes of `base` along the run.
+    pub fn of(run: &Run, base: &Model, sigma_n: f64, slip_sigma: f64, slip_ar: f64) -> RunWeights {
+        let slope_n: Vec<f64> = (0..run.len())
+            .map(|i| {
+                let op = operating(run, i);
+                base.steady(&op).slip_stiffness_n
+            })
+            .collect();
+        let s2 = sigma_n * sigma_n;
+        let gain = slope_n
+            .iter()
+            .map(|k| if s2 > 0.0 { (s2 / (s2 + k * k * slip_sigma * slip_sigma)).sqrt() } else { 1.0 })
+            .collect();
+        RunWeights { sigma_n, slip_sigma, slip_ar, slope_n, gain }
+    }
+}
+
+/// The measurement noise of a campaign's runs (by run name) and what could not be
+/// estimated.
+#[derive(Clone, Debug, Default)]
+pub struct NoiseModel {
+    /// Per run name, its free-rolling estimate (`None`: not estimable).
+    pub runs: HashMap<String, Option<RunNoise>>,
+    /// Median force noise over the estimated runs (N): the fallback.
+    pub median_sigma_n: f64,
+    /// Smallest and largest per-run force noise (N).
+    pub sigma_range_n: [f64; 2],
+    /// Median slip noise over the estimated runs (1).
+    pub median_slip_sigma: f64,
+    /// Messages for the runs without an estimate.
+    pub notes: Vec<String>,
+}
+
+/// The lag-1 correlation φ of an AR(1) noise whose share of variance left after a
+/// centred moving average of `w` samples is `share` (1): 0 where the share is that of
+/// white noise (up to 1.5/w, the estimate's own scatter), else by bisection on
+/// (1/w)·[1 + 2·Σₖ (1 − k/w)·φᵏ].
+pub fn ar_of_smoothed_share(share: f64, w: usize) -> f64 {
+    let wf = w as f64;
+    if share <= 1.5 / wf {
+        return 0.0;
+    }
+    let of = |phi: f64| {
+        let mut s = 1.0;
+        let mut p = 1.0;
+        for k in 1..w {
+            p *= phi;
+            s += 2.0 * (1.0 - k as f64 / wf) * p;
+        }
+        s / wf
+    };
+    let (mut lo, mut hi) = (0.0, 0.999);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if of(mid) < share {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+impl NoiseModel {
+    /// Estimates every run's noise from its free rolling. `None` if no run has an
+    /// estimate (then the metric cannot be calibrated).
+    pub fn estimate(runs: &[&Run]) -> Option<NoiseModel> {
+        let mut out = NoiseModel::default();
+        let mut sigmas = Vec::new();
+        let mut slips = Vec::new();
+        for run in runs {
+            match estimate_run(run) {
+                Ok(n) => {
+                    sigmas.push(n.force_sigma_n);
+                    slips.push(n.slip_sigma);
+                    out.runs.insert(run.name.clone(), Some(n));
+                }
+                Err(e) => {
+                    out.notes.push(e.0);
+                    out.runs.insert(run.name.clone(), None);
+                }
+            }
+        }
+        if sigmas.is_empty() {
+            return None;
+        }
+        sigmas.sort_by(f64::total_cmp);
+        slips.sort_by(f64::total_cmp);
+        out.median_sigma_n = sigmas[sigmas.len() / 2];
+        out.sigma_range_n = [sigmas[0], sigmas[sigmas.len() - 1]];
+        out.median_slip_sigma = slips[slips.len() / 2];
+        Some(out)
+    }
+
+    /// The slip offset ε of `run` (1), 0 without an estimate.
+    pub fn slip_offset(&self, run: &Run) -> f64 {
+        self.runs.get(&run.name).and_then(|n| n.as_ref()).map_or(0.0, |n| n.slip_offset)
+    }
+
+    /// A copy of `run` with its slip offset undone (s = (s' − ε)/(1 + ε)) and, within
+    /// the free-rolling stretches its noise was measured on, the slip set to its true
+    /// value there, 0: the wheel carries no torque, so the scatter of the recorded slip
+    /// is the sensor's alone and must not reach the model's force.
+    pub fn corrected(&self, run: &Run) -> Run {
+        let mut out = run.clone();
+        if let Some(Some(n)) = self.runs.get(&run.name) {
+            for s in out.slip.iter_mut() {
+                *s = n.true_slip(*s);
+            }
+            if n.slip_sigma > 0.0 {
+                for &(a, b) in &n.stretches {
+                    out.slip[a..b].iter_mut().for_each(|s| *s = 0.0);
+                }
+            }
+        }
+        out
+    }
+
+    /// The samples of `run` whose slip [`NoiseModel::corrected`] set to its free-rolling
+    /// value (no slip noise left there).
+    fn pinned(&self, run: &Run) -> Vec<bool> {
+        let mut out = vec![false; run.len()];
+        if let Some(Some(n)) = self.runs.get(&run.name) {
+            if n.slip_sigma > 0.0 {
+                for &(a, b) in &n.stretches {
+                    out[a..b.min(run.len())].iter_mut().for_each(|p| *p = true);
+                }
+            }
+        }
+        out
+    }
+
+    /// The metric's weights for `run` against the base model `base`.
+    pub fn weights(&self, run: &Run, base: &Model) -> RunWeights {
+        match self.runs.get(&run.name).and_then(|n| n.as_ref()) {
+            Some(n) => {
+                let w = smoothing_window(sample_step(run));
+                let ar = ar_of_smoothed_share(n.slip_smoothed_share, w);
+                let mut out = RunWeights::of(run, base, n.force_sigma_n, n.slip_sigma / (1.0 + n.slip_offset), ar);
+                for (i, pinned) in self.pinned(run).into_iter().enumerate() {
+                    if pinned {
+                        out.gain[i] = 1.0;
+                        out.slope_n[i] = 0.0;
+                    }
+                }
+                out
+            }
+            None => RunWeights::of(run, base, self.median_sigma_n, 0.0, 0.0),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ar_share_round_trip() {
+        let w = 21;
+        assert_eq!(ar_of_smoothed_share(1.0 / w as f64, w), 0.0);
+        for phi in [0.5f64, 0.8, 0.95] {
+            let mut s = 1.0;
+            let mut p = 1.0;
+            for k in 1..w {
+                p *= phi;
+                s += 2.0 * (1.0 - k as f64 / w as f64) * p;
+            }
+            let got = ar_of_smoothed_share(s / w as f64, w);
+            assert!((got - phi).abs() < 1e-6, "{phi}: {got}");
+        }
+    }
+}
