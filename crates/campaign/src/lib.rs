@@ -25,7 +25,7 @@ pub mod rig;
 pub mod scenario;
 pub mod write;
 
-pub use effects::{Effect, Effects};
+pub use effects::{Effect, Effects, Form, FormPool, RigEffect};
 pub use error::CampaignError;
 pub use format::{Campaign, Run, Sample, SkippedRow, SkippedRows};
 pub use rig::{RigConfig, ScenarioSpec};

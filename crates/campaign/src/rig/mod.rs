@@ -259,7 +259,10 @@ struct RunState {
     omega: f64,
     /// Lagged curve force (N), used when there is a relaxation length.
     lagged_n: f64,
-    /// Accumulated sliding work (J).
+    /// Lagged slip seen by the curve (1), used by `relaxation_lag@slip_lag`.
+    lagged_slip: f64,
+    /// Thermal state: accumulated sliding work (J), or the sliding distance (m) with
+    /// `thermal@distance_drift`.
     thermal_j: f64,
     /// Judder oscillator phase (rad).
     judder_rad: f64,
@@ -343,10 +346,12 @@ pub fn simulate_run(
     }
     let form = m.form(config.seed);
     let load_phase = 2.0 * std::f64::consts::PI * rng.random::<f64>();
-    let effects = truth.effects();
+    let effects = truth.effects().for_run(seed);
+    let effects = &effects;
     let wheel = config.wheel;
     let (v, w, nominal_load) = (spec.speed_mps, spec.wetness, spec.load_n);
-    let sigma = truth.relaxation_length_m();
+    let sigma = truth.force_lag_length_m(nominal_load);
+    let sigma_slip = truth.slip_lag_length_m();
     let dt = 1.0 / config.sample_rate_hz;
     let substeps = Measurement::fine_substeps(config.sample_rate_hz, config.substeps);
     let h = dt / substeps as f64;
@@ -355,6 +360,7 @@ pub fn simulate_run(
     let mut state = RunState {
         omega: wheel.omega(0.0, v),
         lagged_n: 0.0,
+        lagged_slip: wheel.slip(wheel.omega(0.0, v), v),
         thermal_j: 0.0,
         judder_rad: 2.0 * std::f64::consts::PI * rng.random::<f64>(),
     };
@@ -370,7 +376,12 @@ pub fn simulate_run(
     let wheel_force = |state: &RunState, t: f64| {
         let load = effects.actual_load_n(nominal_load, t, load_phase);
         let slip = wheel.slip(state.omega, v);
-        let c = curve(slip, load, state.thermal_j);
+        let seen = if sigma_slip > 0.0 {
+            state.lagged_slip
+        } else {
+            slip
+        };
+        let c = curve(seen, load, state.thermal_j);
         let curve = if sigma > 0.0 {
             state.lagged_n
         } else {
@@ -379,7 +390,11 @@ pub fn simulate_run(
         let judder = effects.judder_n(slip, c.x1, load, w, state.judder_rad);
         (
             curve + judder,
-            if sigma > 0.0 { 0.0 } else { c.stiffness_n },
+            if sigma > 0.0 || sigma_slip > 0.0 {
+                0.0
+            } else {
+                c.stiffness_n
+            },
             load,
         )
     };
@@ -411,15 +426,24 @@ pub fn simulate_run(
                 state.omega = wheel.step(state.omega, v, torque, force, stiffness, h);
             }
             let slip = wheel.slip(state.omega, v);
+            if sigma_slip > 0.0 {
+                let approach = -(-h * v / sigma_slip).exp_m1();
+                state.lagged_slip += (slip - state.lagged_slip) * approach;
+            }
             if sigma > 0.0 {
-                let steady = curve(slip, load, state.thermal_j).force_n;
+                let seen = if sigma_slip > 0.0 {
+                    state.lagged_slip
+                } else {
+                    slip
+                };
+                let steady = curve(seen, load, state.thermal_j).force_n;
                 let approach = -(-h * v / sigma).exp_m1();
                 state.lagged_n += (steady - state.lagged_n) * approach;
             }
-            state.thermal_j = effects.thermal_step(state.thermal_j, (force * slip * v).abs(), h);
+            state.thermal_j = effects.thermal_advance(state.thermal_j, force, slip, v, h);
             if effects.level(crate::Effect::Judder) > 0.0 {
                 let normal: f64 = StandardNormal.sample(&mut rng);
-                state.judder_rad = effects.judder_phase_step(state.judder_rad, h, normal);
+                state.judder_rad = effects.judder_step(state.judder_rad, h, v, normal);
             }
         }
     }
@@ -427,6 +451,8 @@ pub fn simulate_run(
     // The recorder.
     let epsilon = m.slip_offset_for(config.seed, &spec.name);
     let delay = m.skew_s / h;
+    // The channel_delay effect: the force column at t shows the force of t − d.
+    let force_delay = effects.channel_delay_s() / h;
     let force_rel_n = m.force_noise_rel * nominal_load;
     // AR(1) coefficient of the low-passed slip noise at the recorded rate.
     let ar = m
@@ -436,7 +462,7 @@ pub fn simulate_run(
     let mut run = Run::new(&name, &spec.name);
     for k in 0..samples {
         let centre = k * substeps;
-        let mut force = record(&fine_force, centre, 0.0, substeps, m.decimation)
+        let mut force = record(&fine_force, centre, force_delay, substeps, m.decimation)
             + config.force_noise_n * force_normal[k];
         let mut slip = record(&fine_slip, centre, delay, substeps, m.decimation);
         let n: [f64; 4] = std::array::from_fn(|_| StandardNormal.sample(&mut noise));
@@ -492,7 +518,7 @@ pub fn simulate(
     config: &RigConfig,
     specs: &[ScenarioSpec],
 ) -> Result<Campaign, ParamError> {
-    let truth = Truth::new(truth.clone(), config.effects)?;
+    let truth = Truth::drawn(truth.clone(), config.effects, config.seed)?;
     let runs = specs
         .iter()
         .flat_map(|s| simulate_scenario(&truth, config, s))

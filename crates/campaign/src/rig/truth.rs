@@ -28,12 +28,20 @@ pub struct CurveForce {
 }
 
 impl Truth {
-    /// Validates `params` (the truth parameter set) and combines it with `effects`.
+    /// Validates `params` (the truth parameter set) and combines it with `effects` as
+    /// given (forms' parameters not drawn: see [`Effects::drawn`] and [`Truth::drawn`]).
     pub fn new(params: Params, effects: Effects) -> Result<Truth, ParamError> {
         Ok(Truth {
             model: Model::new(params)?,
             effects,
         })
+    }
+
+    /// Validates `params` and combines it with `effects` whose per-campaign form
+    /// parameters are drawn from the campaign seed `seed` ([`Effects::drawn`]), as
+    /// [`simulate`](super::simulate) does.
+    pub fn drawn(params: Params, effects: Effects, seed: u64) -> Result<Truth, ParamError> {
+        Truth::new(params, effects.drawn(seed))
     }
 
     /// The truth model (without effects).
@@ -47,17 +55,36 @@ impl Truth {
     }
 
     /// Relaxation length of the force lag (m): the truth set's own plus the
-    /// `relaxation_lag` effect's; 0 = no lag.
+    /// `relaxation_lag` effect's at the reference load 25 kN; 0 = no lag.
     pub fn relaxation_length_m(&self) -> f64 {
         self.model.relaxation_length_m() + self.effects.relaxation_length_m()
     }
 
+    /// Relaxation length of the force lag (m) at the run's nominal vertical load
+    /// `load_n` (N): the truth set's own plus the `relaxation_lag` effect's force lag
+    /// (0 with its `slip_lag` form); 0 = no lag.
+    pub fn force_lag_length_m(&self, load_n: f64) -> f64 {
+        self.model.relaxation_length_m() + self.effects.force_lag_length_m(load_n)
+    }
+
+    /// Relaxation length of the slip lag (m) of `relaxation_lag@slip_lag`; 0 otherwise.
+    pub fn slip_lag_length_m(&self) -> f64 {
+        self.effects.slip_lag_length_m()
+    }
+
     /// Largest friction coefficient of the curve at these conditions over both
-    /// directions (1): max(y1, y2) of the braking and of the driving curve.
+    /// directions (1): max(y1, y2) of the braking and of the driving curve, times the
+    /// largest thermal factor (1 unless a thermal form can raise friction).
     pub fn max_friction(&self, load_n: f64, speed_mps: f64, wetness: f64) -> f64 {
         let p = self.model.points(load_n, speed_mps, wetness);
         let d = self.effects.points_at(p, 1.0);
-        p.y1.max(p.y2).max(d.y1).max(d.y2)
+        let mu = p.y1.max(p.y2).max(d.y1).max(d.y2);
+        let k = self.effects.max_thermal_factor();
+        if k > 1.0 {
+            mu * k
+        } else {
+            mu
+        }
     }
 
     /// The steady curve force at slip (1), actual vertical load (N), speed (m/s),
