@@ -299,6 +299,9 @@ pub struct Effects {
     levels: [f64; 8],
     forms: [Form; 8],
     params: [[f64; MAX_PARAMS]; 8],
+    /// Bit i set: parameter i of the effect was set by [`Effects::set_parameter`] and is
+    /// not drawn.
+    pinned: [u8; 8],
 }
 
 impl Default for Effects {
@@ -308,6 +311,7 @@ impl Default for Effects {
             levels: [0.0; 8],
             forms,
             params: forms.map(Form::nominal_params),
+            pinned: [0; 8],
         }
     }
 }
@@ -400,6 +404,34 @@ impl Effects {
         }
         self.forms[slot(effect)] = form;
         self.params[slot(effect)] = form.nominal_params();
+        self.pinned[slot(effect)] = 0;
+        Ok(())
+    }
+
+    /// Sets parameter `name` of `effect`'s current form to `value` (unit as in
+    /// [`Form::params`], sign included) and pins it: [`Effects::drawn`] and
+    /// [`Effects::for_run`] keep it. Errors name the effect and list its form's parameters;
+    /// the value must be finite (it is not range-checked).
+    pub fn set_parameter(
+        &mut self,
+        effect: impl Into<RigEffect>,
+        name: &str,
+        value: f64,
+    ) -> Result<(), String> {
+        let effect = effect.into();
+        let form = self.form(effect);
+        let specs = form.params();
+        let i = specs.iter().position(|p| p.name == name).ok_or_else(|| {
+            format!(
+                "{form} has no parameter '{name}' (valid: {})",
+                specs.iter().map(|p| p.name).collect::<Vec<_>>().join(", ")
+            )
+        })?;
+        if !value.is_finite() {
+            return Err(format!("{form}: parameter {name} = {value} is not finite"));
+        }
+        self.params[slot(effect)][i] = value;
+        self.pinned[slot(effect)] |= 1 << i;
         Ok(())
     }
 
@@ -433,7 +465,8 @@ impl Effects {
 
     /// A copy with every per-campaign parameter of every effect that is on drawn from
     /// the campaign `seed` and the effect (uniform in the ranges of [`Form::params`]);
-    /// per-run parameters stay nominal, fixed ones and default forms unchanged. The rig's
+    /// per-run parameters stay nominal, fixed ones (all of the default forms' but
+    /// `channel_delay@constant`'s delay) and pinned ones unchanged. The rig's
     /// [`simulate`](crate::rig::simulate) calls this with the campaign seed.
     pub fn drawn(&self, seed: u64) -> Effects {
         self.draw_where(seed, CAMPAIGN_SALT, false)
@@ -450,7 +483,7 @@ impl Effects {
         for effect in RigEffect::ALL {
             let k = slot(effect);
             let form = self.forms[k];
-            if self.levels[k] == 0.0 || form.is_default() {
+            if self.levels[k] == 0.0 {
                 continue;
             }
             let specs = form.params();
@@ -459,7 +492,8 @@ impl Effects {
             }
             let mut rng = stream(seed, salt, effect);
             for (i, spec) in specs.iter().enumerate() {
-                if spec.per_run == per_run && spec.lo != spec.hi {
+                let pinned = self.pinned[k] & (1 << i) != 0;
+                if spec.per_run == per_run && spec.lo != spec.hi && !pinned {
                     out.params[k][i] = draw(spec, &mut rng);
                 }
             }
@@ -477,13 +511,15 @@ impl Effects {
             .params()
             .iter()
             .zip(values)
-            .map(|(p, v)| {
+            .enumerate()
+            .map(|(i, (p, v))| {
+                let pinned = self.pinned[slot(effect)] & (1 << i) != 0;
                 let unit = if p.unit == "1" {
                     String::new()
                 } else {
                     format!(" {}", p.unit)
                 };
-                if p.per_run && p.lo != p.hi {
+                if p.per_run && p.lo != p.hi && !pinned {
                     format!("{} per run in [{}, {}]{unit}", p.name, p.lo, p.hi)
                 } else {
                     format!("{} = {}{unit}", p.name, round_sig(v))

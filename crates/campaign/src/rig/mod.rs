@@ -37,6 +37,13 @@
 //!   scenario's name, the form deviation from the seed alone: the `exact` profile draws
 //!   nothing from them and reproduces the campaign of the rig before measurement models
 //!   bit for bit, and switching the noise off changes nothing but the noise.
+//! - Effect forms ([`Effects`], [`crate::effects::Form`]): [`simulate`] draws each
+//!   effect's per-campaign form parameters from the seed and the effect
+//!   ([`Effects::drawn`]), each run its per-run ones from the run's seed and the effect
+//!   ([`Effects::for_run`]), both from streams of their own; the default forms draw
+//!   nothing and reproduce the rig before effect families bit for bit. The
+//!   `channel_delay` effect delays the recorded force channel in the fine internal
+//!   signal (as the skew does for the slip channel).
 
 pub mod measurement;
 pub mod schedule;
