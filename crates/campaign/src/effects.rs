@@ -32,33 +32,33 @@
 //! scales each magnitude (not frequencies, speeds or energies). A parameter "±" has a
 //! drawn sign.
 //!
-//! | effect@form | formula | parameters: range [nominal] |
+//! | effect@form | formula | parameters: range \[nominal\] |
 //! |---|---|---|
 //! | `rolling_resistance@constant` (d) | drag −L·c·Fz·sign V | c = 0.008 |
-//! | `rolling_resistance@speed_linear` | −L·(c0 + c1·|V|)·Fz·sign V | c0 0.004–0.008 [0.006], c1 0.0005–0.0015 s/m [0.001] |
-//! | `rolling_resistance@load_power` (h) | −L·c·Fz·(Fz/25 kN)^(−e)·sign V | c 0.006–0.010 [0.008], e 0.05–0.2 [0.1] |
+//! | `rolling_resistance@speed_linear` | −L·(c0 + c1·|V|)·Fz·sign V | c0 0.004–0.008 \[0.006\], c1 0.0005–0.0015 s/m \[0.001\] |
+//! | `rolling_resistance@load_power` (h) | −L·c·Fz·(Fz/25 kN)^(−e)·sign V | c 0.006–0.010 \[0.008\], e 0.05–0.2 \[0.1\] |
 //! | `relaxation_lag@force_lag` (d) | dF/dt = (F_ss(s) − F)·|V|/(L·σ) | σ = 0.15 m |
-//! | `relaxation_lag@slip_lag` | F = F_ss(s′), ds′/dt = (s − s′)·|V|/(L·σ) | σ 0.08–0.25 m [0.15] |
-//! | `relaxation_lag@load_length` (h) | force lag with length L·σ0·Fz/25 kN (Fz the run's nominal load) | σ0 0.08–0.25 m [0.15] |
+//! | `relaxation_lag@slip_lag` | F = F_ss(s′), ds′/dt = (s − s′)·|V|/(L·σ) | σ 0.08–0.25 m \[0.15\] |
+//! | `relaxation_lag@load_length` (h) | force lag with length L·σ0·Fz/25 kN (Fz the run's nominal load) | σ0 0.08–0.25 m \[0.15\] |
 //! | `judder@narrow_18hz` (d) | L·A·Fz·(1 − w)·g(|s| − x1)·sin φ, φ at f with bandwidth b | A = 0.04, f = 18 Hz, b = 1 Hz, onset width 0.1 |
-//! | `judder@random_frequency` | as the default | A 0.03–0.05 [0.04]; per run f 8–25 Hz [18], b 1–3 Hz [2] |
-//! | `judder@late_onset` | g(|s| − x1 − δ): onset anywhere past the peak | A 0.03–0.05 [0.04], f = 18 Hz, b = 1 Hz; per run δ 0–0.3 [0.15] |
-//! | `judder@speed_tuned` (h) | f = f0·(1 + |V|/5 m/s) | A 0.03–0.05 [0.04], f0 8–14 Hz [11], b = 1 Hz |
+//! | `judder@random_frequency` | as the default | A 0.03–0.05 \[0.04\]; per run f 8–25 Hz \[18\], b 1–3 Hz \[2\] |
+//! | `judder@late_onset` | g(|s| − x1 − δ): onset anywhere past the peak | A 0.03–0.05 \[0.04\], f = 18 Hz, b = 1 Hz; per run δ 0–0.3 \[0.15\] |
+//! | `judder@speed_tuned` (h) | f = f0·(1 + |V|/5 m/s) | A 0.03–0.05 \[0.04\], f0 8–14 Hz \[11\], b = 1 Hz |
 //! | `thermal@exp_glazing` (d) | × exp(−L·E/E1), dE/dt = |F·s·V| − E/τ | E1 = 2 MJ, τ = 30 s |
-//! | `thermal@saturating` | × max(0.1, 1 + L·k·E/(E + E0)), E as the default: glazing (k < 0) or cleaning (k > 0) | k ± 0.05–0.25 [−0.15], E0 0.1–0.5 MJ [0.3 MJ], τ = 30 s |
-//! | `thermal@distance_drift` (h) | × clamp(1 + L·r·D, 0.5, 1.5), D = ∫|s·V| dt the run's sliding distance (m), no cooling | r ± 0.002–0.006 /m [−0.004] |
+//! | `thermal@saturating` | × max(0.1, 1 + L·k·E/(E + E0)), E as the default: glazing (k < 0) or cleaning (k > 0) | k ± 0.05–0.25 \[−0.15\], E0 0.1–0.5 MJ \[0.3 MJ\], τ = 30 s |
+//! | `thermal@distance_drift` (h) | × clamp(1 + L·r·D, 0.5, 1.5), D = ∫|s·V| dt the run's sliding distance (m), no cooling | r ± 0.002–0.006 /m \[−0.004\] |
 //! | `sliding_velocity@hyperbolic_wet` (d) | 1 − L·(w + (1 − w)·q)·D·(g(|s|V) − g(x1 V)), g = v/(v + v0) | D = 0.2, v0 = 1 m/s, q = 0 (wet only) |
-//! | `sliding_velocity@exponential` | as the default with g = 1 − exp(−v/v0); dry rail gets the share q | D 0.1–0.3 [0.2], v0 0.5–2 m/s [1], q 0–1 [0.5] |
-//! | `sliding_velocity@linear_saturating` (h) | as the default with g = min(v/v1, 1) | D 0.1–0.3 [0.2], v1 1–4 m/s [2], q 0–1 [0.5] |
+//! | `sliding_velocity@exponential` | as the default with g = 1 − exp(−v/v0); dry rail gets the share q | D 0.1–0.3 \[0.2\], v0 0.5–2 m/s \[1\], q 0–1 \[0.5\] |
+//! | `sliding_velocity@linear_saturating` (h) | as the default with g = min(v/v1, 1) | D 0.1–0.3 \[0.2\], v1 1–4 m/s \[2\], q 0–1 \[0.5\] |
 //! | `asymmetry@all` (d) | driving: x1 × (1 + L·a), y1, y2 × (1 − L·b) | a = 0.2, b = 0.1 |
-//! | `asymmetry@x1_only` | driving: x1 × (1 + L·a) | a 0.1–0.3 [0.2] |
-//! | `asymmetry@y1_only` | driving: y1 × (1 − L·b) | b 0.05–0.15 [0.1] |
-//! | `asymmetry@y2_only` (h) | driving: y2 × (1 − L·b) | b 0.05–0.15 [0.1] |
+//! | `asymmetry@x1_only` | driving: x1 × (1 + L·a) | a 0.1–0.3 \[0.2\] |
+//! | `asymmetry@y1_only` | driving: y1 × (1 − L·b) | b 0.05–0.15 \[0.1\] |
+//! | `asymmetry@y2_only` (h) | driving: y2 × (1 − L·b) | b 0.05–0.15 \[0.1\] |
 //! | `load_oscillation@bounce_2_5hz` (d) | Fz·(1 + L·a·sin(2πft + φ₀)) | a = 0.1, f = 2.5 Hz |
-//! | `load_oscillation@single` | as the default | a 0.05–0.15 [0.1], f 1–6 Hz [3.5] |
-//! | `load_oscillation@two_tone` (h) | Fz·(1 + L·(a1·sin(2πf1t + φ₀) + a2·sin(2πf2t + φ₀ + φ₂))) | a1, a2 0.03–0.08 [0.05], f1 1–3 Hz [2], f2 3–6 Hz [4.5]; per run φ₂ 0–2π [0] |
-//! | `channel_delay@constant` (d) | force column at t = force of t − L·d | d 2–15 ms [8] |
-//! | `channel_delay@per_run` (h) | as the default, d per run | per run d 2–15 ms [8] |
+//! | `load_oscillation@single` | as the default | a 0.05–0.15 \[0.1\], f 1–6 Hz \[3.5\] |
+//! | `load_oscillation@two_tone` (h) | Fz·(1 + L·(a1·sin(2πf1t + φ₀) + a2·sin(2πf2t + φ₀ + φ₂))) | a1, a2 0.03–0.08 \[0.05\], f1 1–3 Hz \[2\], f2 3–6 Hz \[4.5\]; per run φ₂ 0–2π \[0\] |
+//! | `channel_delay@constant` (d) | force column at t = force of t − L·d | d 2–15 ms \[8\] |
+//! | `channel_delay@per_run` (h) | as the default, d per run | per run d 2–15 ms \[8\] |
 //!
 //! φ₀ is the run's load phase (drawn as in the default form); the per-run draws come from
 //! a stream of their own, so they change nothing else.
