@@ -520,7 +520,12 @@ impl Effects {
                     format!(" {}", p.unit)
                 };
                 if p.per_run && p.lo != p.hi && !pinned {
-                    format!("{} per run in [{}, {}]{unit}", p.name, p.lo, p.hi)
+                    format!(
+                        "{} per run in [{}, {}]{unit}",
+                        p.name,
+                        round_sig(p.lo),
+                        round_sig(p.hi)
+                    )
                 } else {
                     format!("{} = {}{unit}", p.name, round_sig(v))
                 }

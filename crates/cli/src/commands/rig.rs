@@ -10,7 +10,7 @@
 
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
-use qualityrail_campaign::effects::{Effect, Effects};
+use qualityrail_campaign::effects::{Effects, FormPool, RigEffect};
 use qualityrail_campaign::rig::measurement::{check_value, parse_shapes, range_of};
 use qualityrail_campaign::rig::{self, test_matrix, truth::Truth, Profile, RigConfig};
 use qualityrail_campaign::{write::write_campaign, Campaign};
@@ -49,8 +49,10 @@ The options --slip-noise, --slip-noise-cutoff-Hz (0 = white), --load-noise, --sp
 sqrt(noise-N^2 + (force-noise-rel x load)^2) RMS; the rig integrates at an integer multiple of \
 the recorded rate, >= 2 kHz.
 
-EFFECTS (--effect NAME=LEVEL, repeatable; LEVEL 0 = off, 1 = nominal, 0.3 = weak, or the words \
-off/weak/nominal/strong):
+EFFECTS (--effect NAME[=LEVEL][@FORM], repeatable; LEVEL 0 = off, 1 = nominal (the default), \
+0.3 = weak, or the words off/weak/nominal/strong; FORM one of the effect's functional forms, the \
+first listed being the default; e.g. --effect judder=0.5@random_frequency). Level 1 of the default \
+form:
   rolling_resistance  drag 0.008 x load at every slip (also at zero slip)
   relaxation_lag      force lags slip, relaxation length 0.15 m (time constant 0.15 m / speed)
   judder              dry: +-4 % of load oscillation at 18 Hz (1 Hz wide) past the peak towards lock
@@ -58,7 +60,25 @@ off/weak/nominal/strong):
   sliding_velocity    wet: friction past the peak falls by up to 20 % with sliding speed |s|V
   asymmetry           driving curve: peak slip +20 %, peak and locked friction -10 %
   load_oscillation    vertical load +-10 % at 2.5 Hz, not shown in the load_N column
-Magnitudes scale linearly with LEVEL.";
+  channel_delay       the force column shows the force 2-15 ms earlier (drawn from the seed)
+Magnitudes scale linearly with LEVEL.
+
+FORMS (formulas and parameter ranges in qualityrail_campaign::effects; parameters are drawn \
+from --seed and the effect, some per run; (h) = held out, never to be used for tuning):
+  rolling_resistance  constant, speed_linear (c0 + c1 V), load_power (c Fz^0.9-like) (h)
+  relaxation_lag      force_lag, slip_lag (the curve sees a lagged slip), load_length (sigma ~ Fz) (h)
+  judder              narrow_18hz, random_frequency (8-25 Hz, 1-3 Hz wide, per run),
+                      late_onset (x1 + 0-0.3, per run), speed_tuned (f0 (1 + V / 5 m/s)) (h)
+  thermal             exp_glazing, saturating (1 + k E/(E + E0), k of either sign),
+                      distance_drift (linear in the sliding distance, either sign) (h)
+  sliding_velocity    hyperbolic_wet, exponential (1 - exp(-v/v0), partly dry too),
+                      linear_saturating (min(v/v1, 1), partly dry too) (h)
+  asymmetry           all, x1_only, y1_only, y2_only (h)
+  load_oscillation    bounce_2_5hz, single (1-6 Hz), two_tone (random relative phase per run) (h)
+  channel_delay       constant (per campaign), per_run (h)
+--random-forms tuning|any|held_out sets the form of every effect given without @FORM: drawn from \
+--seed among the tuning forms (all but the held-out one) or all forms, or the held-out one. The \
+summary prints each active effect's form and its drawn parameters.";
 
 /// Arguments of `qualityrail rig`.
 #[derive(Args, Debug, Clone)]
@@ -69,9 +89,13 @@ pub struct RigArgs {
     /// Seed of the noise and of the ramp variation: the same seed gives the same file.
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub seed: u64,
-    /// Add a truth-side effect, NAME=LEVEL (repeatable); see the list below.
-    #[arg(long = "effect", value_name = "NAME=LEVEL")]
+    /// Add a truth-side effect, NAME[=LEVEL][@FORM] (repeatable); see the lists below.
+    #[arg(long = "effect", value_name = "NAME=LEVEL@FORM")]
     pub effects: Vec<String>,
+    /// Form of every effect given without @FORM: tuning (drawn from the seed among all
+    /// but the held-out forms), any (drawn among all forms) or held_out.
+    #[arg(long = "random-forms", value_name = "tuning|any|held_out")]
+    pub random_forms: Option<String>,
     /// Also make driving runs (positive slip, drive torque, wheelspin limited at s = +1).
     #[arg(long)]
     pub drive: bool,
@@ -248,9 +272,33 @@ pub fn profile(args: &RigArgs) -> Result<Profile> {
     Ok(p)
 }
 
+/// The effects of `--effect` and `--random-forms` (forms chosen, parameters not drawn).
+pub fn effects(args: &RigArgs) -> Result<Effects> {
+    let parsed = Effects::parse(&args.effects).map_err(|e| anyhow!("--effect: {e}"))?;
+    let Some(pool) = &args.random_forms else {
+        return Ok(parsed);
+    };
+    let mut out = parsed;
+    match pool.trim() {
+        "tuning" => out.random_forms(args.seed, FormPool::Tuning),
+        "any" => out.random_forms(args.seed, FormPool::Any),
+        "held_out" => out.held_out_forms(),
+        other => bail!("--random-forms: {other:?} is not a pool (tuning, any, held_out)"),
+    }
+    // Effects given with an explicit @FORM keep it.
+    for spec in args.effects.iter().filter(|s| s.contains('@')) {
+        let name = spec.split(['=', '@']).next().unwrap_or("").trim();
+        if let Some(effect) = RigEffect::from_name(name) {
+            out.set_form(effect, parsed.form(effect))
+                .map_err(|e| anyhow!("--effect: {e}"))?;
+        }
+    }
+    Ok(out)
+}
+
 /// The rig configuration of the arguments (checked).
 pub fn config(args: &RigArgs) -> Result<RigConfig> {
-    let effects = Effects::parse(&args.effects).map_err(|e| anyhow!("--effect: {e}"))?;
+    let effects = effects(args)?;
     if !(1..=100).contains(&args.repeats) {
         bail!("--repeats: {} is not in [1, 100]", args.repeats);
     }
@@ -275,7 +323,8 @@ pub fn run(args: &RigArgs) -> Result<()> {
             "data/default.toml (built in)".to_string(),
         ),
     };
-    let truth = Truth::new(truth_params, config.effects).context("the truth parameters")?;
+    let truth =
+        Truth::drawn(truth_params, config.effects, config.seed).context("the truth parameters")?;
     let specs = test_matrix();
     let bar = progress::bar(specs.len(), "simulating scenarios");
     let mut runs = Vec::new();
@@ -333,20 +382,26 @@ pub fn summary(
         },
         measurement.describe(),
     );
-    let active = config.effects.active();
+    let active = config.effects.active_all();
     if active.is_empty() {
         out.push_str("effects: none (clean campaign)\n");
     }
+    let drawn = config.effects.drawn(config.seed);
     for (effect, level) in active {
         let note = if effect.in_library() {
             ""
         } else {
             " [not in the diagnosis library]"
         };
+        let meaning = if drawn.form(effect).is_default() {
+            format!(" (level 1: {})", effect.meaning())
+        } else {
+            String::new()
+        };
         out.push_str(&format!(
-            "effect: {} = {level} (level 1: {}){note}\n",
+            "effect: {} = {level}{meaning}{note}\n  form {}\n",
             effect.name(),
-            Effect::meaning(effect)
+            drawn.describe(effect)
         ));
     }
     out
@@ -356,6 +411,7 @@ pub fn summary(
 mod tests {
     use super::*;
     use clap::Parser;
+    use qualityrail_campaign::effects::Form;
     use qualityrail_campaign::rig::{Decimation, RampShape};
 
     #[derive(Parser)]
@@ -480,6 +536,93 @@ mod tests {
             let e = config(&args(&extra)).unwrap_err().to_string();
             assert!(e.starts_with(want), "{extra:?}: {e}");
         }
+    }
+
+    #[test]
+    fn effect_forms_on_the_command_line() {
+        let c = config(&args(&[
+            "--effect",
+            "judder=0.5@random_frequency",
+            "--effect",
+            "channel_delay",
+        ]))
+        .unwrap();
+        assert_eq!(c.effects.level(RigEffect::Judder), 0.5);
+        assert_eq!(
+            c.effects.form(RigEffect::Judder),
+            Form::JudderRandomFrequency
+        );
+        assert_eq!(c.effects.level(RigEffect::ChannelDelay), 1.0);
+        let e = config(&args(&["--effect", "judder@wobbly"]))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "--effect: effect 'judder@wobbly': unknown form 'wobbly' of judder (valid: \
+             narrow_18hz, random_frequency, late_onset, speed_tuned (held out))"
+        );
+        // Random forms: explicit forms kept, the rest drawn, never held out.
+        for seed in ["1", "2", "3", "4"] {
+            let c = config(&args(&[
+                "--seed",
+                seed,
+                "--random-forms",
+                "tuning",
+                "--effect",
+                "thermal@exp_glazing",
+            ]))
+            .unwrap();
+            assert_eq!(c.effects.form(RigEffect::Thermal), Form::ThermalExp);
+            assert!(RigEffect::ALL
+                .iter()
+                .all(|&x| !c.effects.form(x).is_held_out()));
+        }
+        let c = config(&args(&["--random-forms", "held_out"])).unwrap();
+        assert_eq!(c.effects.form(RigEffect::Asymmetry), Form::AsymmetryY2);
+        let e = config(&args(&["--random-forms", "some"]))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("--random-forms: \"some\" is not a pool"),
+            "{e}"
+        );
+        // The summary prints the form and its drawn parameters.
+        let campaign = Campaign {
+            source: "c.csv".into(),
+            runs: vec![],
+            scenario_column: true,
+            skipped: Default::default(),
+        };
+        let c = config(&args(&[
+            "--effect",
+            "judder@speed_tuned",
+            "--effect",
+            "thermal",
+            "--effect",
+            "channel_delay",
+        ]))
+        .unwrap();
+        let text = summary(&campaign, &c, "t", 20, "exact");
+        assert!(
+            text.contains(
+                "effect: judder = 1\n  form judder@speed_tuned (held out): amplitude = 0.0"
+            ),
+            "{text}"
+        );
+        assert!(text.contains("f0 = "), "{text}");
+        assert!(
+            text.contains("effect: thermal = 1 (level 1: friction"),
+            "{text}"
+        );
+        assert!(
+            text.contains("form thermal@exp_glazing (default): energy = 2000000 J"),
+            "{text}"
+        );
+        assert!(
+            text.contains("effect: channel_delay = 1 (level 1: the force column")
+                && text.contains("[not in the diagnosis library]\n  form channel_delay@constant (default): delay = 0.0"),
+            "{text}"
+        );
     }
 
     #[test]
