@@ -28,14 +28,15 @@ pub use crate::joint::RESIDUAL_STRIDE;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Candidate {
-    /// `[effects.rolling_resistance]`: c0.
+    /// `[effects.rolling_resistance]`: c0 and the speed term c1 (≥ 0).
     RollingResistance,
     /// Relaxation lag: the force lag `dynamics.relaxation_length_m` and the slip lag
     /// `[effects.relaxation_lag]` length_m together (either form of the same physics).
     RelaxationLag,
     /// `[effects.judder]`: amplitude, frequency_hz, onset_slip.
     Judder,
-    /// `[effects.thermal]`: sensitivity_per_mj, cooling_time_s.
+    /// `[effects.thermal]`: sensitivity_per_mj (either sign: glazing or cleaning),
+    /// cooling_time_s.
     Thermal,
     /// `[effects.sliding_velocity]`: drop_dry, drop_wet, velocity_mps.
     SlidingVelocity,
@@ -74,7 +75,7 @@ impl Candidate {
     /// The coefficient names (`qualityrail_model::COEFFICIENTS`) the candidate fits.
     pub fn coefficients(self) -> &'static [&'static str] {
         match self {
-            Candidate::RollingResistance => &["effects.rolling_resistance.coefficient"],
+            Candidate::RollingResistance => &["effects.rolling_resistance.coefficient", "effects.rolling_resistance.speed_coefficient_spm"],
             Candidate::RelaxationLag => &["dynamics.relaxation_length_m", "effects.relaxation_lag.length_m"],
             Candidate::Judder => &[
                 "effects.judder.amplitude",
@@ -180,7 +181,7 @@ impl EffectVariables for Candidate {
     /// Start values of the free variables (effect part; log-scaled where positive-only).
     fn start(&self) -> Vec<f64> {
         match self {
-            Candidate::RollingResistance => vec![0.004],
+            Candidate::RollingResistance => vec![0.004, 0.0],
             Candidate::RelaxationLag => vec![(0.05f64).ln(), (0.02f64).ln()],
             Candidate::Judder => vec![],
             Candidate::Thermal => vec![0.2, (30.0f64).ln()],
@@ -193,7 +194,10 @@ impl EffectVariables for Candidate {
     fn apply(&self, p: &mut Params, x: &[f64]) {
         let e = &mut p.effects;
         match self {
-            Candidate::RollingResistance => e.rolling_resistance.coefficient = x[0],
+            Candidate::RollingResistance => {
+                e.rolling_resistance.coefficient = x[0];
+                e.rolling_resistance.speed_coefficient_spm = x[1];
+            }
             Candidate::RelaxationLag => {
                 e.relaxation_lag.length_m = x[1].exp();
                 p.dynamics.relaxation_length_m = x[0].exp();
@@ -234,6 +238,47 @@ pub fn fit(candidate: Candidate, base: &Params, runs: &[&Run], sigma_n: f64, wei
     }
     joint::fit_weighted(&candidate, base, runs, weights, FIT_ITERATIONS)
         .ok_or_else(|| "the effect's start values make the base parameter set invalid; not fitted".to_string())
+}
+
+/// Two candidates fitted together, starting from `base`: jointly with the base laws
+/// ([`crate::joint`]) when neither is judder; with judder, the other effect first and
+/// judder's band-power fit on top (it keeps the laws). `weights` as for [`fit`].
+pub fn fit_pair(
+    a: Candidate,
+    b: Candidate,
+    base: &Params,
+    runs: &[&Run],
+    sigma_n: f64,
+    weights: &HashMap<String, RunWeights>,
+) -> Result<Params, String> {
+    match (a == Candidate::Judder, b == Candidate::Judder) {
+        (true, true) => Err("a pair needs two different effects".into()),
+        (true, false) => fit_judder(&fit(b, base, runs, sigma_n, weights)?, runs, sigma_n),
+        (false, true) => fit_judder(&fit(a, base, runs, sigma_n, weights)?, runs, sigma_n),
+        (false, false) => joint::fit_weighted(&Pair(a, b), base, runs, weights, FIT_ITERATIONS)
+            .ok_or_else(|| "the pair's start values make the base parameter set invalid; not fitted".to_string()),
+    }
+}
+
+/// Two candidates' free variables side by side (the first's, then the second's).
+struct Pair(Candidate, Candidate);
+
+impl EffectVariables for Pair {
+    fn start(&self) -> Vec<f64> {
+        let mut x = self.0.start();
+        x.extend(self.1.start());
+        x
+    }
+
+    fn apply(&self, p: &mut Params, x: &[f64]) {
+        let k = self.0.start().len();
+        self.0.apply(p, &x[..k]);
+        self.1.apply(p, &x[k..]);
+    }
+
+    fn has_state(&self) -> bool {
+        self.0.has_state() || self.1.has_state()
+    }
 }
 
 /// The base laws refitted in the time domain without any effect: the reference that

@@ -101,7 +101,7 @@ const EFFECTS: [Coefficient; 14] = [
     coef!("effects.judder.amplitude", "1", false, "judder: force oscillation amplitude per unit load past the peak on a dry rail (0 = off)", effects.judder.amplitude),
     coef!("effects.judder.frequency_hz", "Hz", false, "judder: oscillation frequency (Hz)", effects.judder.frequency_hz),
     coef!("effects.judder.onset_slip", "1", false, "judder: slip past the peak over which the amplitude grows to full", effects.judder.onset_slip),
-    coef!("effects.thermal.sensitivity_per_mj", "1/MJ", false, "thermal: friction x 1/(1 + k W), k per MJ of stored sliding work W (0 = off)", effects.thermal.sensitivity_per_mj),
+    coef!("effects.thermal.sensitivity_per_mj", "1/MJ", false, "thermal: friction x 1/(1 + k W) for k >= 0, x (2 - 1/(1 + |k| W)) for k < 0 (friction rising), k per MJ of stored sliding work W (0 = off)", effects.thermal.sensitivity_per_mj),
     coef!("effects.thermal.cooling_time_s", "s", false, "thermal: cooling time constant of the stored sliding work (s)", effects.thermal.cooling_time_s),
     coef!("effects.sliding_velocity.drop_dry", "1", false, "sliding velocity: largest relative friction drop past the peak, dry rail (0 = off)", effects.sliding_velocity.drop_dry),
     coef!("effects.sliding_velocity.drop_wet", "1", false, "sliding velocity: largest relative friction drop past the peak, wet rail (0 = off)", effects.sliding_velocity.drop_wet),

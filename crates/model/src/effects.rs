@@ -7,7 +7,7 @@
 //! | `[effects.rolling_resistance]` | extra force `−Fz·(c0 + c1·|V|)·tanh(V / 0.05 m/s)` at every slip, also at s = 0    |
 //! | `[effects.relaxation_lag]`     | the curve sees a lagged slip: `ds'/dt = (s − s')·|V|/L` (contact-patch slip lag) |
 //! | `[effects.judder]`             | `a·Fz·(1 − w)·clamp((|s| − x1)/Δs, 0, 1)·sin φ`, `dφ/dt = 2π·f` (past the peak)     |
-//! | `[effects.thermal]`            | friction × `1/(1 + k·W)`, `dW/dt = |F|·|s|·|V| − W/τ` (sliding work W, reset per run) |
+//! | `[effects.thermal]`            | friction × `1/(1 + k·W)` (k ≥ 0) or `2 − 1/(1 + |k|·W)` (k < 0), `dW/dt = |F|·|s|·|V| − W/τ` (sliding work W, reset per run) |
 //! | `[effects.sliding_velocity]`   | past the peak friction × `1 − d(w)·(1 − exp(−(|s| − x1)·|V|/v0))`, `d = (1−w)·d_dry + w·d_wet` |
 //! | `[effects.asymmetry]`          | driving curve (s > 0): x1 × (1 + a_x), y1 × (1 + a_y1), y2 × (1 + a_y2)           |
 //!
@@ -102,11 +102,13 @@ impl Default for Judder {
     }
 }
 
-/// Thermal drift: friction × 1/(1 + k·W) with the sliding work W (MJ).
+/// Thermal drift: friction × 1/(1 + k·W) with the sliding work W (MJ) for k ≥ 0, its
+/// mirror 2 − 1/(1 + |k|·W) for k < 0 (friction rising with sliding).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Thermal {
-    /// Sensitivity k (1/MJ): relative friction loss per MJ of stored sliding work.
+    /// Sensitivity k (1/MJ): relative friction loss per MJ of stored sliding work
+    /// (negative: gain).
     #[serde(default)]
     pub sensitivity_per_mj: f64,
     /// Cooling time constant τ (s) of the stored sliding work.
@@ -220,10 +222,19 @@ impl Thermal {
     pub fn is_off(&self) -> bool {
         self.sensitivity_per_mj == 0.0
     }
-    /// The friction factor (1) for the stored sliding work `work_j` (J).
+    /// The friction factor (1) for the stored sliding work `work_j` (J): 1/(1 + k·W) for
+    /// k ≥ 0 (sliding glazes the rail or heats the tread: friction falls), its mirror
+    /// 2 − 1/(1 + |k|·W) for k < 0 (sliding cleans the rail: friction rises, at most
+    /// twofold); both 1 − k·W to first order.
     #[inline]
     pub fn factor(&self, work_j: f64) -> f64 {
-        1.0 / (1.0 + self.sensitivity_per_mj * work_j.max(0.0) * 1e-6)
+        let k = self.sensitivity_per_mj;
+        let drop = 1.0 / (1.0 + k.abs() * work_j.max(0.0) * 1e-6);
+        if k >= 0.0 {
+            drop
+        } else {
+            2.0 - drop
+        }
     }
 }
 
@@ -316,7 +327,7 @@ pub fn validate(p: &Params) -> Result<(), ParamError> {
     check(j.frequency_hz > 0.0 && j.frequency_hz <= 1000.0, "effects.judder.frequency_hz", j.frequency_hz, "must be in (0, 1000] Hz")?;
     check((0.0..=1.0).contains(&j.onset_slip), "effects.judder.onset_slip", j.onset_slip, "must be in [0, 1]")?;
     let t = &e.thermal;
-    check((0.0..=100.0).contains(&t.sensitivity_per_mj), "effects.thermal.sensitivity_per_mj", t.sensitivity_per_mj, "must be in [0, 100] per MJ")?;
+    check((-100.0..=100.0).contains(&t.sensitivity_per_mj), "effects.thermal.sensitivity_per_mj", t.sensitivity_per_mj, "must be in [-100, 100] per MJ")?;
     check(t.cooling_time_s > 0.0 && t.cooling_time_s <= 1e5, "effects.thermal.cooling_time_s", t.cooling_time_s, "must be in (0, 1e5] s")?;
     let s = &e.sliding_velocity;
     check((0.0..0.9).contains(&s.drop_dry), "effects.sliding_velocity.drop_dry", s.drop_dry, "must be in [0, 0.9)")?;

@@ -117,6 +117,35 @@ fn thermal_friction_drops_with_sliding_work_and_recovers() {
 }
 
 #[test]
+fn negative_thermal_sensitivity_raises_friction_as_its_mirror() {
+    let (k, tau) = (2.0, 10.0);
+    let glaze = with(|p| {
+        p.effects.thermal.sensitivity_per_mj = k;
+        p.effects.thermal.cooling_time_s = tau;
+    });
+    let clean = with(|p| {
+        p.effects.thermal.sensitivity_per_mj = -k;
+        p.effects.thermal.cooling_time_s = tau;
+    });
+    let lock = op(-1.0, 4.0, 0.0);
+    let (mut a, mut b) = (glaze.initial_state(&lock), clean.initial_state(&lock));
+    let f0 = glaze.output(&a, &lock).force_n;
+    for _ in 0..2000 {
+        glaze.advance(&mut a, &lock, 1e-3);
+        clean.advance(&mut b, &lock, 1e-3);
+    }
+    let (fa, fb) = (glaze.output(&a, &lock).force_n, clean.output(&b, &lock).force_n);
+    assert!(fb.abs() > 1.01 * f0.abs(), "{f0} → {fb}");
+    // The same stored work (to the force's own feedback) lowers one as the other raises.
+    let (ka, kb) = (glaze.params().effects.thermal.factor(a.sliding_work_j), clean.params().effects.thermal.factor(a.sliding_work_j));
+    assert!((ka + kb - 2.0).abs() < 1e-12, "{ka} + {kb}");
+    assert!(fa.abs() < f0.abs());
+    let mut p = Params::default_tyre();
+    p.effects.thermal.sensitivity_per_mj = -101.0;
+    assert!(Model::new(p).is_err());
+}
+
+#[test]
 fn sliding_velocity_lowers_friction_with_sliding_speed() {
     let m = with(|p| p.effects.sliding_velocity.drop_wet = 0.2);
     let base = Model::new(Params::default_tyre()).unwrap();
