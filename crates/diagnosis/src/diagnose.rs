@@ -11,6 +11,13 @@
 //!   fit of the laws, [`candidates::refit_base`]), and its shrink is at least [`MIN_SHRINK`];
 //! - the verdict is the significant candidate with the largest shrink if that shrink is
 //!   at least [`EXPLAINED_SHRINK`], otherwise `unexplained`;
+//! - two effects: each candidate after the best whose improvement has t ≥
+//!   [`T_SIGNIFICANT`] over the base and the refit (up to [`PAIR_CANDIDATES`]) is fitted
+//!   together with the best one; the best pair is named (both, ranked by their
+//!   single shrinks) when it beats the best one alone with t ≥ [`T_SIGNIFICANT`], gains at
+//!   least [`PAIR_GAIN`] in shrink, and shrinks by at least [`EXPLAINED_SHRINK`] (so two
+//!   effects that each explain part of the gap are named even where neither alone would
+//!   reach it);
 //! - another significant candidate is indistinguishable from the verdict when the
 //!   verdict's advantage over it has t < [`T_DISTINCT`] and its own shrink is at least
 //!   [`EXPLAINED_SHRINK`].
@@ -48,6 +55,10 @@ pub const T_DISTINCT: f64 = 2.0;
 pub const MIN_SHRINK: f64 = 0.2;
 /// Smallest shrink of an explaining candidate (1).
 pub const EXPLAINED_SHRINK: f64 = 0.5;
+/// Candidates after the best one that are tried as its second effect (1).
+pub const PAIR_CANDIDATES: usize = 3;
+/// Least gain in shrink of two effects over the best one alone for both to be named (1).
+pub const PAIR_GAIN: f64 = 0.05;
 
 /// What the diagnosis is asked to do.
 #[derive(Clone, Debug, Default)]
@@ -99,6 +110,28 @@ pub struct CandidateResult {
     pub units_sq: Vec<f64>,
 }
 
+/// Two effects fitted together.
+#[derive(Clone, Debug, Serialize)]
+pub struct PairResult {
+    /// The two effects, the better single one first.
+    pub effects: [Candidate; 2],
+    /// Held-out gap with both (1, relative to the held-out peak force).
+    pub gap_after: f64,
+    /// Held-out gap with both (N).
+    pub gap_after_n: f64,
+    /// Held-out RMSE with both (N).
+    pub rmse_after_n: f64,
+    /// Held-out shrink of both together (1).
+    pub shrink: f64,
+    /// Paired t statistic of both together over the first alone (1).
+    pub t_over_first: f64,
+    /// The fitted effect parameters of both (coefficient name → value).
+    pub params: BTreeMap<String, f64>,
+    /// The full fitted parameter set, not in the JSON.
+    #[serde(skip)]
+    pub fitted: Option<Params>,
+}
+
 /// The diagnosis (pinned fields first).
 #[derive(Clone, Debug, Serialize)]
 pub struct Diagnosis {
@@ -109,7 +142,8 @@ pub struct Diagnosis {
     pub where_: Where,
     /// Held-out gap of the base model (1, relative to the held-out peak force).
     pub gap_before: f64,
-    /// Held-out gap with the verdict's effect (1); = gap_before for none/unexplained.
+    /// Held-out gap with the verdict's effect (1), or with both effects when two are
+    /// named; = gap_before for none/unexplained.
     pub gap_after: f64,
     /// Noise floor of the gap (1).
     pub noise_floor: f64,
@@ -117,8 +151,14 @@ pub struct Diagnosis {
     /// allowance [`FORM_ALLOWANCE`] (1): `none` needs it near 1, never above
     /// [`MAX_NONE_RATIO`].
     pub gap_ratio: f64,
-    /// Shrink of the verdict's effect (1); 0 for none/unexplained.
+    /// Shrink of the verdict's effect (1), of both when two are named; 0 for
+    /// none/unexplained.
     pub shrink: f64,
+    /// The effects named, ranked: empty for none/unexplained, the verdict's alone, or
+    /// the verdict's and a second one ([`PairResult`]).
+    pub effects: Vec<String>,
+    /// The best pair tried (the verdict's effect with a second one), if any was.
+    pub pair: Option<PairResult>,
     /// Held-out scenarios.
     pub holdout: Vec<String>,
     /// Held-out gap (1) of the base laws refitted in the time domain without any effect:
@@ -167,13 +207,29 @@ pub struct Diagnosis {
 }
 
 impl Diagnosis {
-    /// The parameter set with the verdict's effect (the base set for none/unexplained).
+    /// The parameter set with the verdict's effect, or both effects when two are named
+    /// (the base set for none/unexplained).
     pub fn augmented(&self) -> Option<&Params> {
+        if self.effects.len() == 2 {
+            if let Some(p) = self.pair.as_ref().and_then(|p| p.fitted.as_ref()) {
+                return Some(p);
+            }
+        }
         self.candidates
             .iter()
             .find(|c| c.effect.name() == self.verdict)
             .and_then(|c| c.fitted.as_ref())
             .or(self.base.as_ref())
+    }
+
+    /// The verdict in words: `none`, `unexplained`, an effect's name, or two names joined
+    /// by ` + ` (ranked) when two effects are named.
+    pub fn verdict_words(&self) -> String {
+        if self.effects.len() == 2 {
+            self.effects.join(" + ")
+        } else {
+            self.verdict.clone()
+        }
     }
 
     /// The metric's weights of `run` (unit gains and the median σ for a run the
@@ -381,20 +437,54 @@ pub fn diagnose(
     results.sort_by(|a, b| b.significant.cmp(&a.significant).then(b.shrink.total_cmp(&a.shrink)));
     let gap_ratio = before.gap_n / verdict_floor_n;
     let within_floor = gap_t < T_SIGNIFICANT && gap_ratio <= MAX_NONE_RATIO;
+    let shrink_of = |gap_n: f64| if ex_before > 0.0 { 1.0 - excess(gap_n, floor_n) / ex_before } else { 0.0 };
+    let pair = if within_floor {
+        None
+    } else {
+        progress("two effects", total, total);
+        best_pair(&results, &|a, b| {
+            let fitted = candidates::fit_pair(a, b, &refit, &calib, sigma, &weights).ok()?;
+            let model = Model::new(fitted.clone()).ok()?;
+            Some((fitted, score(&model, &held, &weights)))
+        })
+        .map(|(effects, fitted, scored)| {
+            let first = results.iter().find(|r| r.effect == effects[0]).expect("the pair's first is a candidate");
+            let mut params = BTreeMap::new();
+            for name in effects.iter().flat_map(|c| c.coefficients()) {
+                if let Some(coef) = COEFFICIENTS.iter().find(|x| x.name == *name) {
+                    params.insert(name.to_string(), (coef.get)(&fitted));
+                }
+            }
+            PairResult {
+                effects,
+                gap_after: scored.gap_n / peak,
+                gap_after_n: scored.gap_n,
+                rmse_after_n: scored.rmse_n,
+                shrink: shrink_of(scored.gap_n),
+                t_over_first: paired_t(&first.units_sq, &scored.units_sq),
+                params,
+                fitted: Some(fitted),
+            }
+        })
+    };
+    let best_explains = results.first().is_some_and(|b| b.significant && b.shrink >= EXPLAINED_SHRINK);
+    let pair_explains = pair.as_ref().is_some_and(|p| {
+        p.t_over_first >= T_SIGNIFICANT && p.shrink >= EXPLAINED_SHRINK && p.shrink >= results[0].shrink + PAIR_GAIN
+    });
     let verdict = if within_floor {
         "none".to_string()
+    } else if best_explains || pair_explains {
+        results[0].effect.name().to_string()
     } else {
-        match results.first() {
-            Some(best) if best.significant && best.shrink >= EXPLAINED_SHRINK => best.effect.name().to_string(),
-            _ => "unexplained".to_string(),
-        }
+        "unexplained".to_string()
     };
     if verdict != "none" && verdict != "unexplained" {
         let best_units = results[0].units_sq.clone();
         let best_effect = results[0].effect;
         let mut twins = Vec::new();
+        let second = pair.as_ref().filter(|_| pair_explains).map(|p| p.effects[1]);
         for r in results.iter().skip(1) {
-            if r.significant && r.shrink >= EXPLAINED_SHRINK && paired_t(&r.units_sq, &best_units) < T_DISTINCT {
+            if Some(r.effect) != second && r.significant && r.shrink >= EXPLAINED_SHRINK && paired_t(&r.units_sq, &best_units) < T_DISTINCT {
                 twins.push(r.effect);
             }
         }
@@ -410,9 +500,12 @@ pub fn diagnose(
         }
     }
     let chosen = results.iter().find(|r| r.effect.name() == verdict);
-    let (gap_after_n, rmse_after_n, shrink) = match chosen {
-        Some(c) => (c.gap_after_n, c.rmse_after_n, c.shrink),
-        None => (before.gap_n, before.rmse_n, 0.0),
+    let (gap_after_n, rmse_after_n, shrink, effects) = match (chosen, &pair) {
+        (Some(_), Some(p)) if pair_explains => {
+            (p.gap_after_n, p.rmse_after_n, p.shrink, p.effects.iter().map(|c| c.name().to_string()).collect())
+        }
+        (Some(c), _) => (c.gap_after_n, c.rmse_after_n, c.shrink, vec![c.effect.name().to_string()]),
+        (None, _) => (before.gap_n, before.rmse_n, 0.0, Vec::new()),
     };
     let slip_offset_max = all_runs.iter().map(|r| noise.slip_offset(r).abs()).fold(0.0, f64::max);
     Ok(Diagnosis {
@@ -423,6 +516,8 @@ pub fn diagnose(
         noise_floor: floor_n / peak,
         gap_ratio,
         shrink,
+        effects,
+        pair,
         holdout,
         gap_refit_base: refit_gap_n / peak,
         candidates: results,
@@ -444,6 +539,25 @@ pub fn diagnose(
         base: Some(base),
         weights,
     })
+}
+
+/// The best pair of the verdict's candidate (`results[0]`, results sorted best first) with
+/// one of the next [`PAIR_CANDIDATES`] whose improvement alone is significant in t over the
+/// base and the refit, whatever its shrink (the first effect's gap can hide the second's): `fit_and_score(a, b)` fits and
+/// scores a pair; the pair with the smallest held-out gap, ranked by the singles' order.
+/// `None` with fewer than two significant candidates or no pair fitted.
+fn best_pair(
+    results: &[CandidateResult],
+    fit_and_score: &dyn Fn(Candidate, Candidate) -> Option<(Params, Scored)>,
+) -> Option<([Candidate; 2], Params, Scored)> {
+    let first = results.first().filter(|r| r.significant)?;
+    results
+        .iter()
+        .skip(1)
+        .filter(|r| r.t_statistic >= T_SIGNIFICANT && r.t_over_refit >= T_SIGNIFICANT)
+        .take(PAIR_CANDIDATES)
+        .filter_map(|r| fit_and_score(first.effect, r.effect).map(|(p, s)| ([first.effect, r.effect], p, s)))
+        .min_by(|a, b| a.2.gap_n.total_cmp(&b.2.gap_n))
 }
 
 /// The measurement noise of `runs` from their free rolling ([`NoiseModel`]); runs without

@@ -78,11 +78,12 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
         super::diagnosis_report::write(dir, &campaign, &d)?;
     }
     println!(
-        "verdict: {}  gap before {:.3} % → after {:.3} % of peak force (noise floor {:.3} %), shrink {:.0} %; held out: {}",
-        d.verdict,
+        "verdict: {}  gap before {:.3} % → after {:.3} % of peak force (noise floor {:.3} %, gap/floor {:.2}), shrink {:.0} %; held out: {}",
+        d.verdict_words(),
         100.0 * d.gap_before,
         100.0 * d.gap_after,
         100.0 * d.noise_floor,
+        d.gap_ratio,
         100.0 * d.shrink,
         d.holdout.join(", ")
     );

@@ -50,7 +50,7 @@ fn save(dir: &Path, file: &str, png: &[u8]) -> Result<()> {
 fn after_label(d: &Diagnosis) -> String {
     match d.verdict.as_str() {
         "none" | "unexplained" => format!("{}: no effect added", d.verdict),
-        v => format!("with {v}"),
+        _ => format!("with {}", d.verdict_words()),
     }
 }
 
@@ -60,15 +60,28 @@ pub fn write(dir: &Path, campaign: &Campaign, d: &Diagnosis) -> Result<()> {
     let mut md = String::new();
     md.push_str(&format!("# Sim-to-real gap diagnosis of {}\n\n", campaign.source));
     md.push_str(&format!(
-        "**Verdict: {}.** Held-out gap {:.3} % → {:.3} % of the peak force {:.0} N (noise floor {:.3} %), shrink {:.0} %.\n\n",
-        d.verdict, 100.0 * d.gap_before, 100.0 * d.gap_after, d.peak_force_n, 100.0 * d.noise_floor, 100.0 * d.shrink
+        "**Verdict: {}.** Held-out gap {:.3} % → {:.3} % of the peak force {:.0} N (noise floor {:.3} %, gap/floor {:.2} with the model-form allowance), shrink {:.0} %.\n\n",
+        d.verdict_words(), 100.0 * d.gap_before, 100.0 * d.gap_after, d.peak_force_n, 100.0 * d.noise_floor, d.gap_ratio, 100.0 * d.shrink
     ));
+    if let Some(p) = &d.pair {
+        md.push_str(&format!(
+            "Best pair tried: {} + {}, shrink {:.0} % together (t = {:.1} over {} alone){}.\n\n",
+            p.effects[0].name(),
+            p.effects[1].name(),
+            100.0 * p.shrink,
+            p.t_over_first,
+            p.effects[0].name(),
+            if d.effects.len() == 2 { "" } else { ": not enough to name the second" }
+        ));
+    }
     md.push_str(&format!(
-        "Held out: {}. Noise σ = {:.1} N (per run {:.1}–{:.1} N).\n\n",
+        "Held out: {}. Force noise σ = {:.1} N (per run {:.1}–{:.1} N), slip noise σ_s = {:.4}, largest slip offset {:.4} (undone), all from free rolling.\n\n",
         d.holdout.join(", "),
         d.noise_sigma_n,
         d.noise_sigma_range_n[0],
-        d.noise_sigma_range_n[1]
+        d.noise_sigma_range_n[1],
+        d.slip_noise_sigma,
+        d.slip_offset_max
     ));
     for n in &d.notes {
         md.push_str(&format!("- {n}\n"));
