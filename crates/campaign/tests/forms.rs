@@ -478,8 +478,9 @@ fn tone_amplitudes(f: &[f64], freqs: &[f64]) -> Vec<f64> {
         for r in 0..n {
             if r != c {
                 let m = a[r][c] / a[c][c];
-                for k in c..=n {
-                    a[r][k] -= m * a[c][k];
+                let pivot = a[c].clone();
+                for (v, p) in a[r].iter_mut().zip(&pivot).skip(c) {
+                    *v -= m * p;
                 }
             }
         }
