@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{9b61e966-b6e6-85a5-d898-9d76011f3164}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{f47f801d-e94c-69b2-1035-0c9658f0a611}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="QualityRail" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -195,7 +195,7 @@
     <ScalarVariable name="effects.judder.onset_slip" valueReference="145" description="judder: slip past the peak over which the amplitude grows to full" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="effects.thermal.sensitivity_per_mj" valueReference="146" description="thermal: friction x 1/(1 + k W), k per MJ of stored sliding work W (0 = off)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="effects.thermal.sensitivity_per_mj" valueReference="146" description="thermal: friction x 1/(1 + k W) for k &gt;= 0, x (2 - 1/(1 + |k| W)) for k &lt; 0 (friction rising), k per MJ of stored sliding work W (0 = off)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
     <ScalarVariable name="effects.thermal.cooling_time_s" valueReference="147" description="thermal: cooling time constant of the stored sliding work (s)" causality="parameter" variability="fixed" initial="exact">
