@@ -73,6 +73,33 @@ fn default_form_fingerprints() -> Vec<u64> {
 }
 
 #[test]
+fn forms_of_effects_that_are_off_change_nothing() {
+    let config = RigConfig {
+        repeats: 1,
+        drive: true,
+        seed: 11,
+        ..RigConfig::default()
+    };
+    let clean = fingerprint(&simulate(&truth(), &config, &specs()).unwrap());
+    let mut fx = Effects::default();
+    fx.held_out_forms();
+    let off = RigConfig {
+        effects: fx,
+        ..config.clone()
+    };
+    assert_eq!(
+        fingerprint(&simulate(&truth(), &off, &specs()).unwrap()),
+        clean
+    );
+    // Setting the default form explicitly is the default.
+    let mut fx = Effects::default();
+    fx.set(Effect::Judder, 1.0);
+    let plain = fx;
+    fx.set_form(Effect::Judder, Form::JudderNarrow).unwrap();
+    assert_eq!(fx, plain);
+}
+
+#[test]
 fn default_forms_are_the_previous_rig_bit_for_bit() {
     let got = default_form_fingerprints();
     let want: [u64; 8] = [
@@ -280,6 +307,15 @@ fn judder_random_frequency_differs_between_runs() {
         .collect();
     for f in &freqs {
         assert!((6.0..=28.0).contains(f), "{freqs:?}");
+    }
+    let a = config.effects.drawn(config.seed).parameters(Effect::Judder)[0];
+    for r in &c.runs {
+        let (_, amp) = crossing_frequency(&lock_force(r), 500.0);
+        let full = a * spec.load_n;
+        assert!(
+            amp > 0.5 * full && amp < 1.6 * full,
+            "amplitude {amp} N vs {full}"
+        );
     }
     let spread = freqs.iter().cloned().fold(f64::MIN, f64::max)
         - freqs.iter().cloned().fold(f64::MAX, f64::min);
