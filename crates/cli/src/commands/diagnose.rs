@@ -5,8 +5,9 @@ use std::path::PathBuf;
 
 use anyhow::{anyhow, Result};
 use clap::Args;
-use qualityrail_campaign::{effects::parse_level, scenario, Effect};
-use qualityrail_diagnosis::bench::{run_case_on, table, CaseResult, RigVariant};
+use qualityrail_campaign::rig::Profile;
+use qualityrail_campaign::{effects::parse_level, scenario, RigEffect};
+use qualityrail_diagnosis::bench::{plan, run_cases, summaries, table, CaseResult, FormMode, Plan, RigVariant};
 use qualityrail_diagnosis::candidates::Candidate;
 use qualityrail_diagnosis::{diagnose, Options};
 
@@ -91,27 +92,43 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
 }
 
 
+/// The pairs `--pairs` runs when given without a list.
+pub const DEFAULT_PAIRS: &str = "relaxation_lag+thermal,rolling_resistance+judder,thermal+asymmetry";
+
 /// Arguments of `qualityrail bench-diagnosis`.
 #[derive(Args, Debug, Clone)]
 pub struct BenchArgs {
-    /// Seeds per effect and level (seeds 1..=N).
+    /// Seeds per effect, level and form (seeds 1..=N).
     #[arg(long, default_value_t = 3)]
     pub seeds: u64,
     /// Levels (numbers or off/weak/nominal/strong), comma-separated.
     #[arg(long, default_value = "nominal,weak")]
     pub levels: String,
-    /// Effects to inject (comma-separated), default every effect.
+    /// Effects to inject (comma-separated), default every effect: the library's,
+    /// load_oscillation and channel_delay.
     #[arg(long)]
     pub effects: Option<String>,
-    /// Clean campaigns to run (seeds 1..=N); default = --seeds.
+    /// Pairs of library effects injected together (comma-separated `a+b`); without a
+    /// list: relaxation_lag+thermal, rolling_resistance+judder, thermal+asymmetry.
+    #[arg(long, value_name = "A+B,...", num_args = 0..=1, default_missing_value = DEFAULT_PAIRS)]
+    pub pairs: Option<String>,
+    /// The truth effect's form: default, tuning (one of the tuning forms drawn from the
+    /// seed), held_out, or all (every form).
+    #[arg(long, value_name = "MODE", default_value = "tuning")]
+    pub forms: String,
+    /// Clean campaigns to run per profile (seeds 1..=N); default = --seeds.
     #[arg(long)]
     pub clean: Option<u64>,
     /// Writes every case as JSON.
     #[arg(long, value_name = "out.json")]
     pub json: Option<PathBuf>,
     /// Rig variation: measurement profile (exact, realistic, harsh or FILE.toml); default exact.
-    #[arg(long, value_name = "NAME|FILE.toml")]
+    #[arg(long, value_name = "NAME|FILE.toml", conflicts_with = "profiles")]
     pub profile: Option<String>,
+    /// Several measurement profiles, comma-separated (each as --profile), run one after
+    /// the other.
+    #[arg(long, value_name = "P1,P2,...")]
+    pub profiles: Option<String>,
     /// Rig variation: sample rate (Hz) instead of the profile's (exact: 500 Hz).
     #[arg(long, value_name = "HZ")]
     pub sample_rate: Option<f64>,
@@ -121,26 +138,46 @@ pub struct BenchArgs {
     /// Rig variation: driving runs in every campaign, not only for asymmetry.
     #[arg(long)]
     pub drive_always: bool,
+    /// Cases run at once (threads); default: every core; 1 = serial.
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
 }
 
-/// Runs `qualityrail bench-diagnosis`.
-pub fn run_bench(args: &BenchArgs) -> Result<()> {
-    let levels = args.levels.split(',').map(parse_level).collect::<std::result::Result<Vec<f64>, String>>().map_err(|e| anyhow!(e))?;
-    let effects: Vec<Effect> = match &args.effects {
-        None => Effect::ALL.to_vec(),
-        Some(l) => scenario::parse_list(l).iter().map(|n| Effect::from_name(n).ok_or_else(|| anyhow!("unknown effect '{n}' (valid: {})", Effect::valid_names()))).collect::<Result<_>>()?,
+/// A fraction as a whole percentage, `–` when there is none.
+fn percent(x: Option<f64>) -> String {
+    x.map_or_else(|| "–".to_string(), |x| format!("{:.0} %", 100.0 * x))
+}
+
+/// The effect called `name` for option `what`.
+fn rig_effect(name: &str, what: &str) -> Result<RigEffect> {
+    RigEffect::from_name(name).ok_or_else(|| anyhow!("{what}: unknown effect '{name}' (valid: {})", RigEffect::valid_names()))
+}
+
+/// The bench's plan from `args` (no case is run).
+pub fn bench_plan(args: &BenchArgs) -> Result<Plan> {
+    let levels = args
+        .levels
+        .split(',')
+        .map(parse_level)
+        .collect::<std::result::Result<Vec<f64>, String>>()
+        .map_err(|e| anyhow!("--levels: {e}"))?;
+    let effects: Vec<RigEffect> = match &args.effects {
+        None => RigEffect::ALL.to_vec(),
+        Some(l) => scenario::parse_list(l).iter().map(|n| rig_effect(n, "--effects")).collect::<Result<_>>()?,
     };
-    let mut cases: Vec<(Option<Effect>, f64, u64)> = Vec::new();
-    for e in &effects {
-        for &l in &levels {
-            for s in 1..=args.seeds {
-                cases.push((Some(*e), l, s));
-            }
-        }
-    }
-    for s in 1..=args.clean.unwrap_or(args.seeds) {
-        cases.push((None, 0.0, s));
-    }
+    let pairs: Vec<[RigEffect; 2]> = match &args.pairs {
+        None => Vec::new(),
+        Some(l) => scenario::parse_list(l)
+            .iter()
+            .map(|p| match p.split('+').map(str::trim).collect::<Vec<_>>()[..] {
+                [a, b] if a != b => Ok([rig_effect(a, "--pairs")?, rig_effect(b, "--pairs")?]),
+                _ => Err(anyhow!("--pairs: '{p}' is not two different effects joined by '+' (e.g. relaxation_lag+thermal)")),
+            })
+            .collect::<Result<_>>()?,
+    };
+    let forms = FormMode::from_name(&args.forms).ok_or_else(|| {
+        anyhow!("--forms: unknown mode '{}' (valid: {})", args.forms, FormMode::ALL.map(FormMode::name).join(", "))
+    })?;
     for (what, v) in [("--sample-rate", args.sample_rate), ("--noise", args.noise)] {
         if let Some(v) = v {
             if !(v.is_finite() && v > 0.0) {
@@ -148,30 +185,83 @@ pub fn run_bench(args: &BenchArgs) -> Result<()> {
             }
         }
     }
-    let profile = args
-        .profile
-        .as_deref()
-        .map(|p| qualityrail_campaign::rig::Profile::resolve(p).map_err(|e| anyhow!("--profile: {e}")))
-        .transpose()?;
-    let variant = RigVariant { profile, sample_rate_hz: args.sample_rate, force_noise_n: args.noise, drive_always: args.drive_always };
-    let bar = progress::bar(cases.len(), "bench cases");
-    let mut results: Vec<CaseResult> = Vec::new();
-    for (e, l, s) in cases {
-        bar.set_message(format!("{} {l} #{s}", e.map_or("clean", |e| e.name())));
-        results.push(run_case_on(e, l, s, &variant).map_err(|e| anyhow!(e))?);
-        bar.inc(1);
+    let (what, names): (&str, Vec<Option<String>>) = match (&args.profiles, &args.profile) {
+        (Some(l), _) => ("--profiles", scenario::parse_list(l).into_iter().map(Some).collect()),
+        (None, p) => ("--profile", vec![p.clone()]),
+    };
+    if names.is_empty() {
+        return Err(anyhow!("--profiles: no profile given"));
     }
-    bar.finish_and_clear();
-    let mut t = Table::new(&["effect", "level", "cases", "top-1 accuracy", "mean held-out shrink", "oracle shrink", "localised", "false verdicts", "verdicts"]);
-    for r in table(&results) {
+    let variants = names
+        .iter()
+        .map(|p| {
+            let profile = p.as_deref().map(|p| Profile::resolve(p).map_err(|e| anyhow!("{what}: {e}"))).transpose()?;
+            Ok(RigVariant { profile, sample_rate_hz: args.sample_rate, force_noise_n: args.noise, drive_always: args.drive_always })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    if args.jobs == Some(0) {
+        return Err(anyhow!("--jobs 0: must be at least 1"));
+    }
+    Ok(Plan { variants, effects, pairs, levels, seeds: args.seeds, clean: args.clean.unwrap_or(args.seeds), forms })
+}
+
+/// The bench table (Markdown) of `results`: one row per profile, effect, form and level.
+pub fn bench_table(results: &[CaseResult]) -> String {
+    let mut t = Table::new(&[
+        "profile", "effect", "form", "held out", ">level", ">cases", ">top-1 accuracy", ">mean held-out shrink", ">true candidate shrink",
+        ">oracle shrink", ">localised", ">false verdicts", ">none above 2× floor", ">mean s", "verdicts",
+    ]);
+    for r in table(results) {
+        let cand = r.mean_true_candidate_shrinks.iter().map(|x| format!("{:.0} %", 100.0 * x)).collect::<Vec<_>>().join(" / ");
         t.row(vec![
-            r.effect, format!("{}", r.level), r.cases.to_string(), format!("{:.0} %", 100.0 * r.accuracy), format!("{:.0} %", 100.0 * r.mean_shrink),
-            format!("{:.0} %", 100.0 * r.mean_oracle_shrink), format!("{}/{}", r.localised, r.cases), r.false_verdicts.to_string(), r.verdicts,
+            r.profile, r.effect, r.form, if r.held_out { "yes" } else { "no" }.to_string(), format!("{}", r.level), r.cases.to_string(),
+            format!("{:.0} %", 100.0 * r.accuracy), format!("{:.0} %", 100.0 * r.mean_shrink), if cand.is_empty() { "–".to_string() } else { cand },
+            format!("{:.0} %", 100.0 * r.mean_oracle_shrink), format!("{}/{}", r.localised, r.cases), r.false_verdicts.to_string(),
+            r.none_above_floor.to_string(), format!("{:.1}", r.mean_seconds), r.verdicts,
         ]);
     }
-    print!("{}", t.render());
+    t.render()
+}
+
+/// The per-profile summary blocks (Markdown) of `results`.
+pub fn bench_summary(results: &[CaseResult]) -> String {
+    let mut out = String::new();
+    for s in summaries(results) {
+        out.push_str(&format!(
+            "\n### {}\n\nclean → none: {} of {}; out-of-library, no library claim: {} of {}; mean held-out shrink over {} library cases: {}; none above 2× floor: {}\n\n",
+            s.profile,
+            percent(s.clean_none_rate),
+            s.clean_cases,
+            percent(s.outside_no_claim_rate),
+            s.outside_cases,
+            s.library_cases,
+            percent(s.mean_shrink),
+            s.none_above_floor
+        ));
+        let mut t = Table::new(&["library effect", ">top-1 tuning forms", ">tuning cases", ">top-1 held-out forms", ">held-out cases"]);
+        for e in s.library {
+            t.row(vec![e.effect, percent(e.tuning_accuracy), e.tuning_cases.to_string(), percent(e.held_out_accuracy), e.held_out_cases.to_string()]);
+        }
+        out.push_str(&t.render());
+    }
+    out
+}
+
+/// Runs `qualityrail bench-diagnosis`.
+pub fn run_bench(args: &BenchArgs) -> Result<()> {
+    let cases = plan(&bench_plan(args)?);
+    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let bar = progress::bar(cases.len(), "bench cases");
+    let results = run_cases(&cases, jobs, &|i| {
+        bar.set_message(cases[i].label());
+        bar.inc(1);
+    })
+    .map_err(|e| anyhow!(e))?;
+    bar.finish_and_clear();
+    print!("{}", bench_table(&results));
+    print!("{}", bench_summary(&results));
     let slowest = results.iter().map(|r| r.seconds).fold(0.0, f64::max);
-    println!("slowest diagnosis: {slowest:.1} s");
+    println!("\nslowest diagnosis: {slowest:.1} s ({} cases on {jobs} threads)", results.len());
     if let Some(path) = &args.json {
         let json = serde_json::to_string_pretty(&results)?;
         write_atomically(path, |out| Ok(out.write_all(json.as_bytes())?))?;
