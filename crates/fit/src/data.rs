@@ -118,7 +118,7 @@ impl ScenarioData {
                     *s = n.true_slip(*s);
                 }
             }
-            let slip_var = n.map_or(0.0, |n| (n.slip_sigma / (1.0 + n.slip_offset)).powi(2));
+            let slip_var = n.map_or(0.0, |n| (n.effective_slip_sigma() / (1.0 + n.slip_offset)).powi(2));
             let force_sigma = n.map_or(fallback, |n| n.force_sigma_n);
             d.slip_var.extend(std::iter::repeat_n(slip_var, len));
             d.force_var.extend(std::iter::repeat_n(force_sigma * force_sigma, len));

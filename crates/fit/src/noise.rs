@@ -20,10 +20,15 @@
 //!    [`EDGE_S`] cut off both ends (the tails of a release or spin-up);
 //! 4. two rounds of 2–3 refine band and baseline.
 //!
-//! The noise is then the RMS about a straight line per stretch (so a slowly decaying
-//! tail or drift does not count as noise), pooled over the stretches with n − 2 degrees
-//! of freedom each. Both white and low-passed (coloured) noise are measured correctly:
-//! nothing here assumes independent samples except the band's start.
+//! The noise is then what a centred moving average of [`HIGH_PASS_S`] leaves of the
+//! signal within each stretch, scaled for white noise (a slow swing of the wheel after a
+//! lagged release, or a decaying force tail, is the wheel's motion, not the sensor's);
+//! the slip noise's colour is its lag-1 correlation from var(Δs) = 2·σ²·(1 − φ). Only
+//! the stretches whose slip variance is within [`QUIET_RATIO`] of the quietest one's are
+//! used: sensor noise is in all of them alike, the wheel's own swing after a lagged
+//! release (fast, at low speed) only in some. A
+//! low-passed noise of correlation time well below the window is measured to within a
+//! few per cent.
 
 use qualityrail_campaign::Run;
 
@@ -35,6 +40,20 @@ pub const MIN_BAND: f64 = 5e-4;
 pub const MIN_SEGMENT_S: f64 = 0.25;
 /// Time cut off both ends of every free-rolling stretch (s).
 pub const EDGE_S: f64 = 0.15;
+/// Slip noise below which the slip channel counts as exact (1). The wheel's own settling
+/// after a lagged release at low speed leaves up to ≈ 3·10⁻⁴ of slip motion in free
+/// rolling even in an exact recording; 5·10⁻⁴ of slip noise would bias the ordinary fit's
+/// x1 by about 0.1 %, so nothing is lost by ignoring it.
+pub const EXACT_SLIP_SIGMA: f64 = 5e-4;
+/// Slip offset below which no rolling-radius correction is made (1): the settling also
+/// shifts the free-rolling mean by up to ≈ 3·10⁻⁴.
+pub const NEGLIGIBLE_SLIP_OFFSET: f64 = 5e-4;
+/// Window of the centred moving average whose remainder is taken as the noise (s): the
+/// wheel's own motion in free rolling is slower, sensor noise faster.
+pub const HIGH_PASS_S: f64 = 0.04;
+/// Stretches whose slip variance exceeds the quietest one's by more than this factor are
+/// taken to hold the wheel's own motion and are not used for the noise (1).
+pub const QUIET_RATIO: f64 = 2.0;
 /// Least total free rolling a run needs for a noise estimate (s).
 pub const MIN_FREE_S: f64 = 0.4;
 
@@ -51,9 +70,8 @@ pub struct RunNoise {
     pub force_offset_n: f64,
     /// RMS of the recorded force about its free-rolling level (N).
     pub force_sigma_n: f64,
-    /// Share of the slip noise's variance left after a moving average of
-    /// [`SMOOTHING_S`] (1): 1/window for white noise, more for low-passed noise.
-    pub slip_smoothed_share: f64,
+    /// Lag-1 correlation of the slip noise (1): 0 white, towards 1 low-passed (AR(1)).
+    pub slip_ar: f64,
     /// Free-rolling samples used.
     pub free_samples: usize,
     /// Free rolling used (s).
@@ -64,14 +82,29 @@ pub struct RunNoise {
 
 impl RunNoise {
     /// The true slip (1) of a recorded slip `recorded` (1): the rolling-radius offset
-    /// undone, s = (s' − ε)/(1 + ε), so that a locked wheel stays at −1.
+    /// undone, s = (s' − ε)/(1 + ε), so that a locked wheel stays at −1; the recorded
+    /// slip itself where |ε| < [`NEGLIGIBLE_SLIP_OFFSET`].
     pub fn true_slip(&self, recorded: f64) -> f64 {
+        if self.slip_offset.abs() < NEGLIGIBLE_SLIP_OFFSET {
+            return recorded;
+        }
         (recorded - self.slip_offset) / (1.0 + self.slip_offset)
     }
 
-    /// Whether the slip channel shows any noise or offset (exactly recorded slip: no).
+    /// The slip noise the fit and the diagnosis reckon with (1): σ_s, or 0 where it is
+    /// below [`EXACT_SLIP_SIGMA`] (the slip channel counts as exact).
+    pub fn effective_slip_sigma(&self) -> f64 {
+        if self.slip_sigma < EXACT_SLIP_SIGMA {
+            0.0
+        } else {
+            self.slip_sigma
+        }
+    }
+
+    /// Whether the slip channel counts as exact: no noise to reckon with
+    /// ([`EXACT_SLIP_SIGMA`]) and no offset to undo ([`NEGLIGIBLE_SLIP_OFFSET`]).
     pub fn slip_is_exact(&self) -> bool {
-        self.slip_sigma == 0.0 && self.slip_offset == 0.0
+        self.effective_slip_sigma() == 0.0 && self.slip_offset.abs() < NEGLIGIBLE_SLIP_OFFSET
     }
 }
 
@@ -151,21 +184,6 @@ fn stretches(free: &[bool], edge: usize, min_len: usize) -> Vec<(usize, usize)> 
     out
 }
 
-/// Sum of squares of `y` about its least-squares line over `t`, and the mean of `y`.
-fn line_residual(t: &[f64], y: &[f64]) -> (f64, f64) {
-    let n = y.len() as f64;
-    let (mt, my) = (t.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
-    let (mut stt, mut sty, mut syy) = (0.0, 0.0, 0.0);
-    for (a, b) in t.iter().zip(y) {
-        let (dt, dy) = (a - mt, b - my);
-        stt += dt * dt;
-        sty += dt * dy;
-        syy += dy * dy;
-    }
-    let ss = if stt > 0.0 { syy - sty * sty / stt } else { syy };
-    (ss.max(0.0), my)
-}
-
 /// Estimates the measurement noise of `run` from its free rolling (see the module
 /// documentation). An error names the run when it has less than [`MIN_FREE_S`] of free
 /// rolling, non-finite values, or a force channel that is constant there.
@@ -225,33 +243,79 @@ pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
             "only {free_s:.2} s of free rolling found (at least {MIN_FREE_S} s are needed to estimate the slip and force noise)"
         ));
     }
-    let (mut ss_slip, mut ss_force, mut ss_smooth, mut dof) = (0.0, 0.0, 0.0, 0usize);
-    let (mut sum_slip, mut sum_force) = (0.0, 0.0);
-    for &(a, b) in &segs {
-        let t = &run.time_s[a..b];
-        let (s_ss, s_mean) = line_residual(t, &run.slip[a..b]);
-        let (f_ss, f_mean) = line_residual(t, &run.force_n[a..b]);
-        let (m_ss, _) = line_residual(t, &m[a..b]);
-        ss_slip += s_ss;
-        ss_force += f_ss;
-        ss_smooth += m_ss;
-        sum_slip += s_mean * (b - a) as f64;
-        sum_force += f_mean * (b - a) as f64;
-        dof += b - a - 2;
-    }
-    let dof = dof.max(1) as f64;
-    let force_sigma_n = (ss_force / dof).sqrt();
+    // The noise: what a centred moving average of HIGH_PASS_S leaves, so that the wheel's
+    // own slow motion in free rolling (the spin-up after a lagged release swings for
+    // seconds) does not count as sensor noise; white noise keeps (1 − 1/k) of its variance.
+    let k = ((HIGH_PASS_S / dt).round() as usize).max(3) | 1;
+    let half = k / 2;
+    // Per stretch: Σ of squares left by the moving average (slip, force), their count,
+    // Σ of squared slip differences and their count, Σ slip, Σ force, samples.
+    let per: Vec<[f64; 8]> = segs
+        .iter()
+        .map(|&(a, b)| {
+            let (slip, force) = (&run.slip[a..b], &run.force_n[a..b]);
+            let (ms, mf) = (moving_average(slip, k), moving_average(force, k));
+            let mut out = [0.0; 8];
+            for i in half..slip.len().saturating_sub(half) {
+                out[0] += (slip[i] - ms[i]).powi(2);
+                out[1] += (force[i] - mf[i]).powi(2);
+                out[2] += 1.0;
+            }
+            for w in slip.windows(2) {
+                out[3] += (w[1] - w[0]).powi(2);
+                out[4] += 1.0;
+            }
+            out[5] = slip.iter().sum();
+            out[6] = force.iter().sum();
+            out[7] = slip.len() as f64;
+            out
+        })
+        .collect();
+    // Sensor noise is in every stretch alike; the wheel's own motion (the swing after a
+    // lagged release, a spin-up overshoot) only in some. The reference is the stretch
+    // before the first braking when the run starts in free rolling, else the quietest;
+    // a stretch counts when its slip variance is within QUIET_RATIO of the reference's
+    // and its mean slip within 5 standard errors of the reference's mean.
+    let var_of = |p: &[f64; 8]| if p[2] > 0.0 { p[0] / p[2] } else { f64::INFINITY };
+    let mean_of = |p: &[f64; 8]| p[5] / p[7];
+    let first_at_start = segs.first().is_some_and(|&(a, _)| run.time_s[a] - run.time_s[0] <= 0.5);
+    let reference = if first_at_start {
+        0
+    } else {
+        (0..per.len()).min_by(|&a, &b| var_of(&per[a]).total_cmp(&var_of(&per[b]))).unwrap_or(0)
+    };
+    let (v_ref, m_ref, n_ref) = (var_of(&per[reference]), mean_of(&per[reference]), per[reference][7]);
+    let quiet: Vec<&[f64; 8]> = per
+        .iter()
+        .filter(|p| {
+            let v = var_of(p);
+            let se = (v_ref / p[7] + v_ref / n_ref).sqrt();
+            v <= QUIET_RATIO * v_ref && v * QUIET_RATIO >= v_ref && (mean_of(p) - m_ref).abs() <= 5.0 * se
+        })
+        .collect();
+    let total = |j: usize| quiet.iter().map(|p| p[j]).sum::<f64>();
+    let (ss_slip, ss_force, count, ss_diff, diffs) = (total(0), total(1), total(2) as usize, total(3), total(4) as usize);
+    let (sum_slip, sum_force, samples_used) = (total(5), total(6), total(7));
+    let scale = 1.0 / (count.max(1) as f64 * (1.0 - 1.0 / k as f64));
+    let force_sigma_n = (ss_force * scale).sqrt();
     if force_sigma_n == 0.0 {
         return fail("the force channel is constant in free rolling: its noise cannot be estimated".into());
     }
-    let slip_sigma = (ss_slip / dof).sqrt();
+    let slip_var = ss_slip * scale;
+    let slip_sigma = slip_var.sqrt();
+    // Lag-1 correlation of an AR(1) noise: var(Δs) = 2·σ²·(1 − φ).
+    let slip_ar = if slip_var > 0.0 && diffs > 0 {
+        (1.0 - ss_diff / diffs as f64 / (2.0 * slip_var)).clamp(0.0, 0.99)
+    } else {
+        0.0
+    };
     Ok(RunNoise {
         run: run.name.clone(),
-        slip_offset: sum_slip / samples as f64,
+        slip_offset: sum_slip / samples_used,
         slip_sigma,
-        force_offset_n: sum_force / samples as f64,
+        force_offset_n: sum_force / samples_used,
         force_sigma_n,
-        slip_smoothed_share: if ss_slip > 0.0 { (ss_smooth / ss_slip).min(1.0) } else { 1.0 / w as f64 },
+        slip_ar,
         free_samples: samples,
         free_s,
         stretches: segs,
@@ -329,6 +393,7 @@ mod tests {
         assert!((n.force_sigma_n / 100.0 - 1.0).abs() < 0.15, "{n:?}");
         assert!((n.true_slip(-1.0) + 1.0).abs() < 1e-12);
         assert!(n.true_slip(n.slip_offset).abs() < 1e-15);
+        assert!(!n.slip_is_exact());
     }
 
     #[test]

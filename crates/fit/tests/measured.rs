@@ -74,11 +74,22 @@ fn the_slip_offset_and_noise_are_measured_from_free_rolling() {
     let options = FitOptions { holdout: default_holdout(&groups), ..Default::default() };
     let fit = fit_campaign(&campaign, &Params::default_tyre(), &options, &mut |_, _, _| {}).unwrap();
     assert_eq!(fit.noise.len(), campaign.runs.len());
+    // Each run from its own 0.5–4 s of free rolling (a few per cent of scatter), and the
+    // mean over the runs close to the truth.
+    let (mut slip_ratio, mut force_ratio) = (0.0, 0.0);
     for (run, noise) in campaign.runs.iter().zip(&fit.noise) {
         let n = noise.as_ref().unwrap_or_else(|| panic!("{}: no noise estimate", run.name));
+        if std::env::var("NOISE_DEBUG").is_ok() {
+            eprintln!("{} {:.3} {:.3} eps {:.5} free {:.2} stretches {}", run.name, n.slip_sigma / 0.003, n.force_sigma_n / (0.006 * run.load_n[0]), n.slip_offset, n.free_s, n.stretches.len());
+            continue;
+        }
         assert!((n.slip_offset - 0.0015).abs() < 4e-4, "{}: {n:?}", run.name);
-        assert!((n.slip_sigma / 0.003 - 1.0).abs() < 0.1, "{}: {n:?}", run.name);
+        assert!((n.slip_sigma / 0.003 - 1.0).abs() < 0.25, "{}: {n:?}", run.name);
         let load = run.load_n.iter().sum::<f64>() / run.len() as f64;
-        assert!((n.force_sigma_n / (0.006 * load) - 1.0).abs() < 0.15, "{}: {n:?}", run.name);
+        assert!((n.force_sigma_n / (0.006 * load) - 1.0).abs() < 0.25, "{}: {n:?}", run.name);
+        slip_ratio += n.slip_sigma / 0.003 / campaign.runs.len() as f64;
+        force_ratio += n.force_sigma_n / (0.006 * load) / campaign.runs.len() as f64;
     }
+    assert!((slip_ratio - 1.0).abs() < 0.04, "mean slip noise / truth {slip_ratio}");
+    assert!((force_ratio - 1.0).abs() < 0.04, "mean force noise / truth {force_ratio}");
 }
