@@ -39,9 +39,12 @@ fn close_loop(effect: Effect, seed: u64) {
     assert_eq!(d["verdict"], effect.name(), "{d}");
     // The held-out runs alone, through `qualityrail eval` with the augmented file.
     let holdout: Vec<String> = d["holdout"].as_array().unwrap().iter().map(|v| v.as_str().unwrap().to_string()).collect();
+    // As the diagnosis saw them: read back from the CSV (its rounding moves the free-rolling
+    // noise estimates that the gap's noise subtraction uses).
+    let read = qualityrail_campaign::read::read_path(&data).unwrap();
     let held = qualityrail_campaign::Campaign {
-        runs: campaign.runs.iter().filter(|r| holdout.contains(&r.scenario)).cloned().collect(),
-        ..campaign.clone()
+        runs: read.runs.iter().filter(|r| holdout.contains(&r.scenario)).cloned().collect(),
+        ..read.clone()
     };
     let input = dir.join("held.csv");
     std::fs::write(&input, csv_text(&held).replacen("force_N", "measured_N", 1)).unwrap();

@@ -56,7 +56,7 @@ fn bad_rig_options_are_refused() {
     let dir = scratch("rig-bad");
     let path = dir.join("c.csv");
     for (extra, expected) in [
-        (vec!["--effect", "squeal=1"], "unknown effect 'squeal' (valid: rolling_resistance, relaxation_lag, judder, thermal, sliding_velocity, asymmetry, load_oscillation)"),
+        (vec!["--effect", "squeal=1"], "unknown effect 'squeal' (valid: rolling_resistance, relaxation_lag, judder, thermal, sliding_velocity, asymmetry, load_oscillation, channel_delay)"),
         (vec!["--effect", "judder=-2"], "--effect: effect 'judder=-2': level -2 must be a finite number >= 0"),
         (vec!["--noise-N=-5"], "--noise-N: -5 is not a noise level >= 0 N"),
     ] {

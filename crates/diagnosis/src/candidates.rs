@@ -42,17 +42,23 @@ pub enum Candidate {
     SlidingVelocity,
     /// `[effects.asymmetry]`: peak_slip, peak_friction, locked_friction.
     Asymmetry,
+    /// A constant delay d of the recorded force behind the slip channel (s): a property
+    /// of the recording, not of the tyre, so no `[effects]` table; scored by aligning the
+    /// channels ([`shifted`]) and fitted by [`fit_delay`]. Told apart from the relaxation
+    /// lag, whose time constant σ/V falls with speed.
+    ChannelDelay,
 }
 
 impl Candidate {
     /// Every candidate, in the order.
-    pub const ALL: [Candidate; 6] = [
+    pub const ALL: [Candidate; 7] = [
         Candidate::RollingResistance,
         Candidate::RelaxationLag,
         Candidate::Judder,
         Candidate::Thermal,
         Candidate::SlidingVelocity,
         Candidate::Asymmetry,
+        Candidate::ChannelDelay,
     ];
 
     /// The effect's name, e.g. `rolling_resistance`.
@@ -64,6 +70,7 @@ impl Candidate {
             Candidate::Thermal => "thermal",
             Candidate::SlidingVelocity => "sliding_velocity",
             Candidate::Asymmetry => "asymmetry",
+            Candidate::ChannelDelay => "channel_delay",
         }
     }
 
@@ -93,6 +100,7 @@ impl Candidate {
                 "effects.asymmetry.peak_friction",
                 "effects.asymmetry.locked_friction",
             ],
+            Candidate::ChannelDelay => &[],
         }
     }
 
@@ -103,6 +111,8 @@ impl Candidate {
         let pair = |a: Candidate, b: Candidate| (self == a && other == b) || (self == b && other == a);
         if self == Asymmetry || other == Asymmetry {
             "add driving runs (positive slip) at the same loads and speeds"
+        } else if self == ChannelDelay || other == ChannelDelay {
+            "repeat the test at another speed: a relaxation lag's time constant σ/V falls with speed, a channel delay stays; and log both channels from one clock"
         } else if pair(RelaxationLag, Thermal) {
             "vary the ramp rate at a fixed speed (lag scales with slip rate, heating with sliding work), and leave long cooling pauses between brakings"
         } else if pair(RelaxationLag, SlidingVelocity) || pair(RelaxationLag, RollingResistance) {
@@ -187,6 +197,7 @@ impl EffectVariables for Candidate {
             Candidate::Thermal => vec![0.2, (30.0f64).ln()],
             Candidate::SlidingVelocity => vec![0.05, 0.05, 0.0],
             Candidate::Asymmetry => vec![0.0, 0.0, 0.0],
+            Candidate::ChannelDelay => vec![],
         }
     }
 
@@ -217,6 +228,7 @@ impl EffectVariables for Candidate {
                 e.asymmetry.peak_friction = x[1];
                 e.asymmetry.locked_friction = x[2];
             }
+            Candidate::ChannelDelay => {}
         }
     }
 
@@ -236,6 +248,9 @@ pub fn fit(candidate: Candidate, base: &Params, runs: &[&Run], sigma_n: f64, wei
     if candidate == Candidate::Judder {
         return fit_judder(base, runs, sigma_n);
     }
+    if candidate == Candidate::ChannelDelay {
+        return Ok(base.clone());
+    }
     joint::fit_weighted(&candidate, base, runs, weights, FIT_ITERATIONS)
         .ok_or_else(|| "the effect's start values make the base parameter set invalid; not fitted".to_string())
 }
@@ -251,6 +266,9 @@ pub fn fit_pair(
     sigma_n: f64,
     weights: &HashMap<String, RunWeights>,
 ) -> Result<Params, String> {
+    if a == Candidate::ChannelDelay || b == Candidate::ChannelDelay {
+        return Err("a channel delay is not paired: it is the recording's, fitted on the data alone".into());
+    }
     match (a == Candidate::Judder, b == Candidate::Judder) {
         (true, true) => Err("a pair needs two different effects".into()),
         (true, false) => fit_judder(&fit(b, base, runs, sigma_n, weights)?, runs, sigma_n),
@@ -287,6 +305,56 @@ impl EffectVariables for Pair {
 /// `weights` as for [`fit`].
 pub fn refit_base(base: &Params, runs: &[&Run], weights: &HashMap<String, RunWeights>) -> Params {
     joint::fit_weighted(&NoEffect, base, runs, weights, FIT_ITERATIONS).unwrap_or_else(|| base.clone())
+}
+
+/// Largest channel delay searched, either sign (s).
+pub const MAX_DELAY_S: f64 = 0.03;
+
+/// A copy of `run` whose force channel is moved `delay_s` (s) earlier, to the nearest
+/// whole sample (held at the end): the force recorded at t + d set against the inputs at
+/// t, for a force channel recorded d late. Whole samples keep the force noise as it is
+/// (an interpolated force would have less noise than the floor assumes).
+pub fn shifted(run: &Run, delay_s: f64) -> Run {
+    let mut out = run.clone();
+    let k = (delay_s / sample_step(run)).round() as i64;
+    let n = run.len() as i64;
+    if k == 0 || n < 2 {
+        return out;
+    }
+    for i in 0..n {
+        out.force_n[i as usize] = run.force_n[(i + k).clamp(0, n - 1) as usize];
+    }
+    out
+}
+
+/// The channel delay (s) that best aligns the calibration `runs` with `base`: the least
+/// weighted (whitening gains, `weights`) sum of squares of the model's residual against
+/// the force shifted by whole samples within ±[`MAX_DELAY_S`].
+pub fn fit_delay(base: &Params, runs: &[&Run], weights: &HashMap<String, RunWeights>) -> Result<f64, String> {
+    let model = Model::new(base.clone()).map_err(|e| e.to_string())?;
+    let preds: Vec<Vec<f64>> = runs.iter().map(|r| predict(&model, r).smooth_n).collect();
+    let dt = runs.first().map(|r| sample_step(r)).ok_or("no runs")?;
+    let cost = |d: f64| -> f64 {
+        runs.iter()
+            .zip(&preds)
+            .map(|(run, pred)| {
+                let moved = shifted(run, d);
+                let gain = weights.get(&run.name).map(|w| w.gain.as_slice());
+                (0..run.len())
+                    .step_by(RESIDUAL_STRIDE)
+                    .map(|i| {
+                        let g = gain.map_or(1.0, |g| g[i]);
+                        (g * (moved.force_n[i] - pred[i])).powi(2)
+                    })
+                    .sum::<f64>()
+            })
+            .sum()
+    };
+    let n = (MAX_DELAY_S / dt).round() as i64;
+    (-n..=n)
+        .map(|k| k as f64 * dt)
+        .min_by(|a, b| cost(*a).total_cmp(&cost(*b)))
+        .ok_or_else(|| "no delays to try".to_string())
 }
 
 /// The judder fit (see the module documentation).

@@ -2,10 +2,14 @@
 //! candidate fitted on calibration and scored on held-out scenarios, the verdict.
 //!
 //! Verdict rules (t = one-sided paired t statistic over held-out braking units):
-//! - `none` when the base model's held-out gap is within the noise floor, and only then:
-//!   the units' gap² does not exceed ([`NONE_RATIO`] × floor)² with t ≥ [`T_SIGNIFICANT`],
+//! - `none` when the base model's held-out gap is within the floor, and only then: the
+//!   units' gap² does not exceed ([`NONE_RATIO`] × floor)² with t ≥ [`T_SIGNIFICANT`],
 //!   and the gap is at most [`MAX_NONE_RATIO`] × floor (a gap above that is never
-//!   `none`, however few units there are); `gap_ratio` = gap/floor is reported;
+//!   `none`, however few units there are); the floor is the noise floor combined with the
+//!   model-form allowance [`FORM_ALLOWANCE`], and a gap within it that is above the noise
+//!   floor alone still gets the library effect that explains it (significant, shrink ≥
+//!   [`EXPLAINED_SHRINK`]), since the allowance is for deviations no effect explains;
+//!   `gap_ratio` = gap / that floor is reported;
 //! - a candidate is significant when its improvement has t ≥ [`T_SIGNIFICANT`] both over
 //!   the base and over the base refitted without an effect (the same joint time-domain
 //!   fit of the laws, [`candidates::refit_base`]), and its shrink is at least [`MIN_SHRINK`];
@@ -414,7 +418,33 @@ pub fn diagnose(
             results.push(result);
             continue;
         };
-        let after = score(&model, &held, &weights);
+        let after = if c == Candidate::ChannelDelay {
+            // The recording's delay: the channels aligned, the tyre model as refitted.
+            let delay = match candidates::fit_delay(&refit, &calib, &weights) {
+                Ok(d) => d,
+                Err(why) => {
+                    result.note = Some(why);
+                    results.push(result);
+                    continue;
+                }
+            };
+            result.params.insert("channel_delay.delay_s".into(), delay);
+            // The laws refitted on the aligned calibration runs, scored on the aligned
+            // held-out ones.
+            let aligned_calib: Vec<Run> = calib.iter().map(|r| candidates::shifted(r, delay)).collect();
+            let relaws = candidates::refit_base(&refit, &aligned_calib.iter().collect::<Vec<_>>(), &weights);
+            let Ok(realigned) = Model::new(relaws.clone()) else {
+                result.note = Some("the laws refitted on the aligned channels are invalid".into());
+                results.push(result);
+                continue;
+            };
+            let aligned: Vec<Run> = held.iter().map(|r| candidates::shifted(r, delay)).collect();
+            let scored = score(&realigned, &aligned.iter().collect::<Vec<_>>(), &weights);
+            result.fitted = Some(relaws);
+            scored
+        } else {
+            score(&model, &held, &weights)
+        };
         result.gap_after = after.gap_n / peak;
         result.gap_after_n = after.gap_n;
         result.rmse_after_n = after.rmse_n;
@@ -430,7 +460,9 @@ pub fn diagnose(
             }
         }
         result.units_sq = after.units_sq;
-        result.fitted = Some(fitted);
+        if result.fitted.is_none() {
+            result.fitted = Some(fitted);
+        }
         results.push(result);
     }
     progress("verdict", total, total);
@@ -438,7 +470,7 @@ pub fn diagnose(
     let gap_ratio = before.gap_n / verdict_floor_n;
     let within_floor = gap_t < T_SIGNIFICANT && gap_ratio <= MAX_NONE_RATIO;
     let shrink_of = |gap_n: f64| if ex_before > 0.0 { 1.0 - excess(gap_n, floor_n) / ex_before } else { 0.0 };
-    let pair = if within_floor {
+    let pair = if within_floor && !results.first().is_some_and(|b| b.significant && b.shrink >= EXPLAINED_SHRINK) {
         None
     } else {
         progress("two effects", total, total);
@@ -471,7 +503,11 @@ pub fn diagnose(
     let pair_explains = pair.as_ref().is_some_and(|p| {
         p.t_over_first >= T_SIGNIFICANT && p.shrink >= EXPLAINED_SHRINK && p.shrink >= results[0].shrink + PAIR_GAIN
     });
-    let verdict = if within_floor {
+    // Within the noise floor alone nothing is named; within the model-form allowance only
+    // what a library effect explains significantly.
+    let noise_t = paired_t(&before.units_sq, &vec![(NONE_RATIO * floor_n).powi(2); before.units_sq.len()]);
+    let within_noise = noise_t < T_SIGNIFICANT && before.gap_n <= MAX_NONE_RATIO * floor_n;
+    let verdict = if within_noise || (within_floor && !best_explains) {
         "none".to_string()
     } else if best_explains || pair_explains {
         results[0].effect.name().to_string()
@@ -498,6 +534,13 @@ pub fn diagnose(
                 r.separating_tests.insert(best_effect.name().into(), r.effect.separating_test(best_effect).into());
             }
         }
+    }
+    if verdict == Candidate::ChannelDelay.name() {
+        let d = results[0].params.get("channel_delay.delay_s").copied().unwrap_or(0.0);
+        notes.push(format!(
+            "channel_delay: the force channel runs {:.1} ms behind the slip channel in this recording (negative: ahead); align the channels — the tyre has no such effect, so the augmented file is the base refitted without an effect",
+            1e3 * d
+        ));
     }
     let chosen = results.iter().find(|r| r.effect.name() == verdict);
     let (gap_after_n, rmse_after_n, shrink, effects) = match (chosen, &pair) {

@@ -13,8 +13,8 @@
 //! a systematic error counts where the data can show it (at lock, past the peak) rather
 //! than where slip noise hides it. The gains are fixed per run from the base model, so
 //! every candidate is scored with the same weights. The floor is computed from noise
-//! realised the same way (white force noise, slip noise white or AR(1) as measured), so a
-//! low-passed slip noise is in it too.
+//! realised the same way (white force noise, slip noise white or AR(1) with the lag-1
+//! correlation measured in free rolling), so a low-passed slip noise is in it too.
 //!
 //! Each run's σ_F, σ_s, slip offset and slip-noise colour come from its own free rolling
 //! ([`qualityrail_fit::noise`]); a run without enough free rolling gets the median force
@@ -23,10 +23,10 @@
 use std::collections::HashMap;
 
 use qualityrail_campaign::Run;
-use qualityrail_fit::noise::{estimate_run, smoothing_window, RunNoise};
+use qualityrail_fit::noise::{estimate_run, RunNoise};
 use qualityrail_model::Model;
 
-use crate::series::{operating, sample_step};
+use crate::series::operating;
 
 /// The noise of one run for the metric.
 #[derive(Clone, Debug, PartialEq)]
@@ -83,36 +83,6 @@ pub struct NoiseModel {
     pub notes: Vec<String>,
 }
 
-/// The lag-1 correlation φ of an AR(1) noise whose share of variance left after a
-/// centred moving average of `w` samples is `share` (1): 0 where the share is that of
-/// white noise (up to 1.5/w, the estimate's own scatter), else by bisection on
-/// (1/w)·[1 + 2·Σₖ (1 − k/w)·φᵏ].
-pub fn ar_of_smoothed_share(share: f64, w: usize) -> f64 {
-    let wf = w as f64;
-    if share <= 1.5 / wf {
-        return 0.0;
-    }
-    let of = |phi: f64| {
-        let mut s = 1.0;
-        let mut p = 1.0;
-        for k in 1..w {
-            p *= phi;
-            s += 2.0 * (1.0 - k as f64 / wf) * p;
-        }
-        s / wf
-    };
-    let (mut lo, mut hi) = (0.0, 0.999);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if of(mid) < share {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
-
 impl NoiseModel {
     /// Estimates every run's noise from its free rolling. `None` if no run has an
     /// estimate (then the metric cannot be calibrated).
@@ -124,7 +94,7 @@ impl NoiseModel {
             match estimate_run(run) {
                 Ok(n) => {
                     sigmas.push(n.force_sigma_n);
-                    slips.push(n.slip_sigma);
+                    slips.push(n.effective_slip_sigma());
                     out.runs.insert(run.name.clone(), Some(n));
                 }
                 Err(e) => {
@@ -159,7 +129,7 @@ impl NoiseModel {
             for s in out.slip.iter_mut() {
                 *s = n.true_slip(*s);
             }
-            if n.slip_sigma > 0.0 {
+            if n.effective_slip_sigma() > 0.0 {
                 for &(a, b) in &n.stretches {
                     out.slip[a..b].iter_mut().for_each(|s| *s = 0.0);
                 }
@@ -173,7 +143,7 @@ impl NoiseModel {
     fn pinned(&self, run: &Run) -> Vec<bool> {
         let mut out = vec![false; run.len()];
         if let Some(Some(n)) = self.runs.get(&run.name) {
-            if n.slip_sigma > 0.0 {
+            if n.effective_slip_sigma() > 0.0 {
                 for &(a, b) in &n.stretches {
                     out[a..b.min(run.len())].iter_mut().for_each(|p| *p = true);
                 }
@@ -186,9 +156,8 @@ impl NoiseModel {
     pub fn weights(&self, run: &Run, base: &Model) -> RunWeights {
         match self.runs.get(&run.name).and_then(|n| n.as_ref()) {
             Some(n) => {
-                let w = smoothing_window(sample_step(run));
-                let ar = ar_of_smoothed_share(n.slip_smoothed_share, w);
-                let mut out = RunWeights::of(run, base, n.force_sigma_n, n.slip_sigma / (1.0 + n.slip_offset), ar);
+                let ar = n.slip_ar;
+                let mut out = RunWeights::of(run, base, n.force_sigma_n, n.effective_slip_sigma() / (1.0 + n.slip_offset), ar);
                 for (i, pinned) in self.pinned(run).into_iter().enumerate() {
                     if pinned {
                         out.gain[i] = 1.0;
@@ -198,27 +167,6 @@ impl NoiseModel {
                 out
             }
             None => RunWeights::of(run, base, self.median_sigma_n, 0.0, 0.0),
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn ar_share_round_trip() {
-        let w = 21;
-        assert_eq!(ar_of_smoothed_share(1.0 / w as f64, w), 0.0);
-        for phi in [0.5f64, 0.8, 0.95] {
-            let mut s = 1.0;
-            let mut p = 1.0;
-            for k in 1..w {
-                p *= phi;
-                s += 2.0 * (1.0 - k as f64 / w as f64) * p;
-            }
-            let got = ar_of_smoothed_share(s / w as f64, w);
-            assert!((got - phi).abs() < 1e-6, "{phi}: {got}");
         }
     }
 }
