@@ -222,7 +222,10 @@ pub fn run_truth(truth: &[(RigEffect, Form)], level: f64, seed: u64, variant: &R
     let specs = test_matrix();
     let campaign = simulate(&params, &config, &specs).map_err(|e| e.to_string())?;
     let start = Instant::now();
-    let d = diagnose(&campaign, &Options::default(), &mut |_, _, _| {})?;
+    let d = match diagnose(&campaign, &Options::default(), &mut |_, _, _| {}) {
+        Ok(d) => d,
+        Err(e) => return Ok(failed_case(truth, level, seed, variant, &e, start.elapsed().as_secs_f64())),
+    };
     let seconds = start.elapsed().as_secs_f64();
     // Oracle: the noiseless truth on the held-out runs, recorded as the data were.
     let clean = simulate(&params, &oracle_config(&config), &specs).map_err(|e| e.to_string())?;
@@ -234,8 +237,16 @@ pub fn run_truth(truth: &[(RigEffect, Form)], level: f64, seed: u64, variant: &R
         .collect();
     let mut all = Vec::new();
     for (data, truth_run) in &runs {
-        let pred = Prediction { smooth_n: truth_run.force_n.clone(), oscillation_n: vec![0.0; data.len()] };
-        all.extend(units(data, &pred, &d.weights_of(data)));
+        // A perfect model fed the recorded slip: the noiseless force moved by the slip's
+        // recording error through the curve's slope (as the diagnosis's whitening and
+        // floor assume; pinned free rolling has slope 0 there), so that the oracle is
+        // scored on the same footing as every model.
+        let w = d.weights_of(data);
+        let smooth_n = (0..data.len())
+            .map(|i| truth_run.force_n[i] + w.slope_n[i] * (data.slip[i] - truth_run.slip[i]))
+            .collect();
+        let pred = Prediction { smooth_n, oscillation_n: vec![0.0; data.len()] };
+        all.extend(units(data, &pred, &w));
     }
     let oracle_gap = pooled_gap_sq(&all).sqrt();
     let floor = d.noise_floor_n;
@@ -276,6 +287,34 @@ pub fn run_truth(truth: &[(RigEffect, Form)], level: f64, seed: u64, variant: &R
             .map(|c| (c.effect.name().to_string(), c.shrink, c.t_statistic, c.significant))
             .collect(),
     })
+}
+
+/// The result of a case whose diagnosis failed: verdict `error: …`, never correct, so a
+/// failing diagnosis counts against the bench instead of stopping it.
+fn failed_case(truth: &[(RigEffect, Form)], level: f64, seed: u64, variant: &RigVariant, error: &str, seconds: f64) -> CaseResult {
+    let join = |names: Vec<&str>, none: &str| if names.is_empty() { none.to_string() } else { names.join("+") };
+    CaseResult {
+        profile: variant.profile.as_ref().map_or_else(|| "exact".to_string(), |p| p.name.clone()),
+        effect: join(truth.iter().map(|(e, _)| e.name()).collect(), "clean"),
+        form: join(truth.iter().map(|(_, f)| f.name()).collect(), "-"),
+        held_out: truth.iter().any(|(_, f)| f.is_held_out()),
+        localised: false,
+        level,
+        seed,
+        verdict: format!("error: {error}"),
+        correct: false,
+        shrink: 0.0,
+        true_candidate_shrink: 0.0,
+        true_candidate_shrinks: Vec::new(),
+        oracle_shrink: 0.0,
+        gaps: [f64::NAN; 3],
+        gap_ratio: f64::NAN,
+        none_above_floor: false,
+        effects: Vec::new(),
+        in_library: !truth.is_empty() && truth.iter().all(|(e, _)| in_library(*e)),
+        seconds,
+        candidates: Vec::new(),
+    }
 }
 
 /// How the bench chooses the truth effect's form (`--forms`).

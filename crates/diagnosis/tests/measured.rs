@@ -23,3 +23,30 @@ fn relaxation_lag_is_named_on_a_realistic_campaign() {
     assert!(r.correct, "verdict {} ({:?})", r.verdict, r.candidates);
     assert!(r.shrink >= 0.6, "shrink {}", r.shrink);
 }
+
+/// Bad input: without free rolling the noise cannot be measured from the data; the
+/// diagnosis says so in its notes rather than trusting a floor silently, and a constant
+/// force channel is refused with a message.
+#[test]
+fn missing_free_rolling_is_a_note_and_a_constant_force_an_error() {
+    use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
+    use qualityrail_diagnosis::{diagnose, Options};
+    use qualityrail_model::Params;
+    let specs: Vec<_> = test_matrix().into_iter().filter(|s| s.speed_mps > 2.0).collect();
+    let full = simulate(&Params::default_tyre(), &RigConfig { repeats: 2, ..RigConfig::default() }, &specs).unwrap();
+    let mut no_free = full.clone();
+    for run in no_free.runs.iter_mut() {
+        let keep: Vec<usize> = (0..run.len()).filter(|&i| run.slip[i].abs() >= 0.02).collect();
+        for col in [&mut run.time_s, &mut run.slip, &mut run.load_n, &mut run.speed_mps, &mut run.wetness, &mut run.force_n] {
+            *col = keep.iter().map(|&i| col[i]).collect();
+        }
+    }
+    let d = diagnose(&no_free, &Options::default(), &mut |_, _, _| {}).unwrap();
+    assert!(d.notes.iter().any(|n| n.contains("free rolling")), "{:?}", d.notes);
+    let mut flat = full;
+    for run in flat.runs.iter_mut() {
+        run.force_n.iter_mut().for_each(|f| *f = 0.0);
+    }
+    let e = diagnose(&flat, &Options::default(), &mut |_, _, _| {}).unwrap_err();
+    assert!(e.contains("cannot estimate the measurement noise"), "{e}");
+}

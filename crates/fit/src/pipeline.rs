@@ -296,8 +296,8 @@ pub fn fit_campaign(
         }
     }
 
-    // Assembly: a chosen quadratic factor that makes the set invalid becomes linear.
-    for _ in 0..=laws.len() * 2 {
+    // Assembly: a chosen factor that makes the set invalid becomes one step simpler.
+    for _ in 0..=laws.len() * 4 {
         let Err(e) = params.validate() else { break };
         let Some((condition, coordinate, factor)) = law_of_field(&e.field) else {
             return Err(FitError(format!("the fitted parameters are invalid: {e}")));
@@ -309,12 +309,12 @@ pub fn fit_campaign(
             return Err(FitError(format!("the fitted parameters are invalid: {e}")));
         };
         let mut forms = law.choice.forms;
-        let linear = |f: Form| {
-            if f == Form::Quadratic {
-                Form::Linear
-            } else {
-                f
-            }
+        // One step simpler: quadratic → linear → constant (a linear factor too steep for a
+        // valid set, e.g. friction falling faster than 1/load, is dropped).
+        let linear = |f: Form| match f {
+            Form::Quadratic => Form::Linear,
+            Form::Linear => Form::Constant,
+            Form::Constant => Form::Constant,
         };
         match factor {
             Some("load") => forms.load = linear(forms.load),
