@@ -8,7 +8,7 @@ use std::process::Command;
 
 use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
 use qualityrail_campaign::{write, Effect, Effects, Run};
-use qualityrail_diagnosis::noise::RunWeights;
+use qualityrail_diagnosis::noise::{NoiseModel, RunWeights};
 use qualityrail_diagnosis::metric::{pooled_gap_sq, units};
 use qualityrail_diagnosis::series::Prediction;
 use qualityrail_model::Params;
@@ -59,9 +59,11 @@ fn close_loop(effect: Effect, seed: u64) {
         let rec = rec.unwrap();
         model.entry(rec[run_c].to_string()).or_default().push(rec[model_c].parse().unwrap());
     }
-    // Each run's own force noise from its free rolling, as the diagnosis measures it
-    // (the slip is exact here, so every whitening gain is 1).
-    let sigma_of = |run: &Run| qualityrail_fit::noise::estimate_run(run).unwrap().force_sigma_n;
+    // Each run's force noise as the diagnosis models it: measured in every run's free
+    // rolling, pooled as a law of the load over the whole campaign (the slip is exact here,
+    // so every whitening gain is 1).
+    let noise = NoiseModel::estimate(&read.runs.iter().collect::<Vec<_>>()).unwrap();
+    let sigma_of = |run: &Run| noise.force_sigma(run, qualityrail_fit::noise::estimate_run(run).unwrap().force_sigma_n);
     let (mut sq, mut n, mut all) = (0.0, 0usize, Vec::new());
     for run in &held.runs {
         let m = &model[&run.name];

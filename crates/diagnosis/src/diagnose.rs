@@ -8,7 +8,9 @@
 //!   `none`, however few units there are); the floor is the noise floor combined with the
 //!   model-form allowance [`FORM_ALLOWANCE`], and a gap within it that is above the noise
 //!   floor alone still gets the library effect that explains it (significant, shrink ≥
-//!   [`EXPLAINED_SHRINK`]), since the allowance is for deviations no effect explains;
+//!   [`EXPLAINED_SHRINK`]), since the allowance is for deviations no effect explains (a
+//!   gap whose units do not exceed the noise floor itself with t ≥ [`T_SIGNIFICANT`] is
+//!   `none` whatever a candidate does);
 //!   `gap_ratio` = gap / that floor is reported;
 //! - a candidate is significant when its improvement has t ≥ [`T_SIGNIFICANT`] both over
 //!   the base and over the base refitted without an effect (the same joint time-domain
@@ -505,7 +507,7 @@ pub fn diagnose(
     });
     // Within the noise floor alone nothing is named; within the model-form allowance only
     // what a library effect explains significantly.
-    let noise_t = paired_t(&before.units_sq, &vec![(NONE_RATIO * floor_n).powi(2); before.units_sq.len()]);
+    let noise_t = paired_t(&before.units_sq, &vec![floor_n * floor_n; before.units_sq.len()]);
     let within_noise = noise_t < T_SIGNIFICANT && before.gap_n <= MAX_NONE_RATIO * floor_n;
     let verdict = if within_noise || (within_floor && !best_explains) {
         "none".to_string()
@@ -633,6 +635,8 @@ fn measurement_noise(runs: &[&Run], source: &str, notes: &mut Vec<String>) -> Re
         median_sigma_n: sigma,
         sigma_range_n: [range[0], range[range.len() - 1]],
         median_slip_sigma: 0.0,
+        load_law: None,
+        median_slip_ar: 0.0,
         notes: Vec::new(),
     })
 }

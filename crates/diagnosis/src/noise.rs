@@ -79,8 +79,45 @@ pub struct NoiseModel {
     pub sigma_range_n: [f64; 2],
     /// Median slip noise over the estimated runs (1).
     pub median_slip_sigma: f64,
+    /// The force noise as a function of the load: σ_F² = a + b·Fz² (a in N², b in 1),
+    /// fitted to every run's estimate, so that each run's σ_F carries the whole campaign's
+    /// precision (a constant load-cell noise gives b = 0, a noise proportional to the load
+    /// a = 0). `None` with fewer than 3 estimates (then each run keeps its own).
+    pub load_law: Option<[f64; 2]>,
+    /// Median lag-1 correlation of the slip noise over the estimated runs (1).
+    pub median_slip_ar: f64,
     /// Messages for the runs without an estimate.
     pub notes: Vec<String>,
+}
+
+/// Least squares of σ² = a + b·L² over the points (L load N, σ N), a, b ≥ 0 (the
+/// better of the one-term fits where the two-term one has a negative coefficient);
+/// `None` with fewer than 3 points.
+pub fn fit_load_law(points: &[(f64, f64)]) -> Option<[f64; 2]> {
+    if points.len() < 3 {
+        return None;
+    }
+    let (mut n, mut sx, mut sxx, mut sy, mut sxy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for &(l, s) in points {
+        let (x, y) = (l * l, s * s);
+        n += 1.0;
+        sx += x;
+        sxx += x * x;
+        sy += y;
+        sxy += x * y;
+    }
+    let det = n * sxx - sx * sx;
+    if det > 0.0 {
+        let b = (n * sxy - sx * sy) / det;
+        let a = (sy - b * sx) / n;
+        if a >= 0.0 && b >= 0.0 {
+            return Some([a, b]);
+        }
+    }
+    let sse = |a: f64, b: f64| points.iter().map(|&(l, s)| (s * s - a - b * l * l).powi(2)).sum::<f64>();
+    let constant = [sy / n, 0.0];
+    let proportional = [0.0, if sxx > 0.0 { (sxy / sxx).max(0.0) } else { 0.0 }];
+    Some(if sse(constant[0], constant[1]) <= sse(proportional[0], proportional[1]) { constant } else { proportional })
 }
 
 impl NoiseModel {
@@ -90,11 +127,17 @@ impl NoiseModel {
         let mut out = NoiseModel::default();
         let mut sigmas = Vec::new();
         let mut slips = Vec::new();
+        let mut ars = Vec::new();
+        let mut by_load = Vec::new();
         for run in runs {
             match estimate_run(run) {
                 Ok(n) => {
                     sigmas.push(n.force_sigma_n);
                     slips.push(n.effective_slip_sigma());
+                    ars.push(n.slip_ar);
+                    if let Some((load, _, _)) = run.nominal() {
+                        by_load.push((load, n.force_sigma_n));
+                    }
                     out.runs.insert(run.name.clone(), Some(n));
                 }
                 Err(e) => {
@@ -111,7 +154,30 @@ impl NoiseModel {
         out.median_sigma_n = sigmas[sigmas.len() / 2];
         out.sigma_range_n = [sigmas[0], sigmas[sigmas.len() - 1]];
         out.median_slip_sigma = slips[slips.len() / 2];
+        ars.sort_by(f64::total_cmp);
+        out.median_slip_ar = ars[ars.len() / 2];
+        out.load_law = fit_load_law(&by_load);
         Some(out)
+    }
+
+    /// The force noise σ_F of `run` (N): the load law at its nominal load, `own` without
+    /// a law.
+    pub fn force_sigma(&self, run: &Run, own: f64) -> f64 {
+        match (self.load_law, run.nominal()) {
+            (Some([a, b]), Some((load, _, _))) if a + b * load * load > 0.0 => (a + b * load * load).sqrt(),
+            _ => own,
+        }
+    }
+
+    /// The slip noise the metric reckons with for a run whose own estimate is `n` (1):
+    /// none where the run's slip counts as exact, else the median over the runs (the
+    /// slip sensor's noise does not depend on the load), in true-slip units.
+    fn slip_sigma(&self, n: &RunNoise) -> f64 {
+        if n.effective_slip_sigma() == 0.0 {
+            0.0
+        } else {
+            self.median_slip_sigma / (1.0 + n.slip_offset)
+        }
     }
 
     /// The slip offset ε of `run` (1), 0 without an estimate.
@@ -156,8 +222,7 @@ impl NoiseModel {
     pub fn weights(&self, run: &Run, base: &Model) -> RunWeights {
         match self.runs.get(&run.name).and_then(|n| n.as_ref()) {
             Some(n) => {
-                let ar = n.slip_ar;
-                let mut out = RunWeights::of(run, base, n.force_sigma_n, n.effective_slip_sigma() / (1.0 + n.slip_offset), ar);
+                let mut out = RunWeights::of(run, base, self.force_sigma(run, n.force_sigma_n), self.slip_sigma(n), self.median_slip_ar);
                 for (i, pinned) in self.pinned(run).into_iter().enumerate() {
                     if pinned {
                         out.gain[i] = 1.0;
@@ -166,7 +231,25 @@ impl NoiseModel {
                 }
                 out
             }
-            None => RunWeights::of(run, base, self.median_sigma_n, 0.0, 0.0),
+            None => RunWeights::of(run, base, self.force_sigma(run, self.median_sigma_n), 0.0, 0.0),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn load_law_of_constant_proportional_and_mixed_noise() {
+        let loads = [18_500.0, 25_500.0, 30_500.0, 28_000.0, 23_000.0];
+        let law = |a: f64, b: f64| -> Vec<(f64, f64)> { loads.iter().map(|&l| (l, (a + b * l * l).sqrt())).collect() };
+        let [a, b] = fit_load_law(&law(2500.0, 0.0)).unwrap();
+        assert!((a - 2500.0).abs() < 1e-6 && b.abs() < 1e-15, "{a} {b}");
+        let [a, b] = fit_load_law(&law(0.0, 3.6e-5)).unwrap();
+        assert!(a.abs() < 1e-3 && (b / 3.6e-5 - 1.0).abs() < 1e-9, "{a} {b}");
+        let [a, b] = fit_load_law(&law(900.0, 3.6e-5)).unwrap();
+        assert!((a / 900.0 - 1.0).abs() < 1e-6 && (b / 3.6e-5 - 1.0).abs() < 1e-9, "{a} {b}");
+        assert!(fit_load_law(&law(1.0, 0.0)[..2]).is_none());
     }
 }
