@@ -303,63 +303,228 @@ fn excess(gap: f64, floor: f64) -> f64 {
     (gap * gap - floor * floor).max(0.0).sqrt()
 }
 
+/// What every candidate is scored against: the calibration and held-out runs, the
+/// metric's weights, the base model's held-out score, the refitted base and the floor.
+struct Scoring<'a> {
+    refit: &'a Params,
+    calib: &'a [&'a Run],
+    held: &'a [&'a Run],
+    weights: &'a HashMap<String, RunWeights>,
+    /// Median force noise (N), for the judder fit.
+    sigma: f64,
+    /// The held-out peak force (N) that normalises the relative gaps.
+    peak: f64,
+    /// The noise floor (N).
+    floor_n: f64,
+    /// The base model's held-out score.
+    before: &'a Scored,
+    /// The refitted base's held-out units' gap² (N²).
+    refit_units: &'a [f64],
+}
+
+impl Scoring<'_> {
+    /// Shrink (1) of a held-out gap (N) against the base's: the part of the excess over
+    /// the noise floor removed.
+    fn shrink(&self, gap_n: f64) -> f64 {
+        let ex_before = excess(self.before.gap_n, self.floor_n);
+        if ex_before > 0.0 {
+            1.0 - excess(gap_n, self.floor_n) / ex_before
+        } else {
+            0.0
+        }
+    }
+}
+
+/// The values of the coefficients `names` in `p` (name → value).
+fn coefficient_values<'a>(names: impl Iterator<Item = &'a &'static str>, p: &Params) -> BTreeMap<String, f64> {
+    let mut out = BTreeMap::new();
+    for name in names {
+        if let Some(coef) = COEFFICIENTS.iter().find(|x| x.name == *name) {
+            out.insert(name.to_string(), (coef.get)(p));
+        }
+    }
+    out
+}
+
+/// Fits candidate `c` on the calibration runs, starting from the refitted base, and
+/// scores it on the held-out runs; a candidate that cannot be tested or fitted keeps the
+/// base's figures with a note.
+fn evaluate_candidate(c: Candidate, s: &Scoring) -> CandidateResult {
+    let before = s.before;
+    let mut result = CandidateResult {
+        effect: c,
+        gap_after: before.gap_n / s.peak,
+        gap_after_n: before.gap_n,
+        rmse_after_n: before.rmse_n,
+        shrink: 0.0,
+        params: BTreeMap::new(),
+        indistinguishable_from: Vec::new(),
+        separating_tests: BTreeMap::new(),
+        t_statistic: 0.0,
+        t_over_refit: 0.0,
+        significant: false,
+        note: None,
+        fitted: None,
+        units_sq: before.units_sq.clone(),
+    };
+    let with_note = |mut r: CandidateResult, why: String| {
+        r.note = Some(why);
+        r
+    };
+    if let Err(why) = candidates::testable(c, s.calib) {
+        return with_note(result, why);
+    }
+    // Every candidate starts from the refitted base, so its gain over the refit is the
+    // effect's own (judder keeps those laws and adds the oscillation).
+    let fitted = match candidates::fit(c, s.refit, s.calib, s.sigma, s.weights) {
+        Ok(p) => p,
+        Err(why) => return with_note(result, why),
+    };
+    let Ok(model) = Model::new(fitted.clone()) else {
+        return with_note(result, "the fitted parameter set is invalid".into());
+    };
+    let (after, fitted) = if c == Candidate::ChannelDelay {
+        // The recording's delay: the channels aligned, the laws refitted on the aligned
+        // calibration runs and scored on the aligned held-out ones.
+        let delay = match candidates::fit_delay(s.refit, s.calib, s.weights) {
+            Ok(d) => d,
+            Err(why) => return with_note(result, why),
+        };
+        result.params.insert("channel_delay.delay_s".into(), delay);
+        let aligned_calib: Vec<Run> = s.calib.iter().map(|r| candidates::shifted(r, delay)).collect();
+        let relaws = candidates::refit_base(s.refit, &aligned_calib.iter().collect::<Vec<_>>(), s.weights);
+        let Ok(realigned) = Model::new(relaws.clone()) else {
+            return with_note(result, "the laws refitted on the aligned channels are invalid".into());
+        };
+        let aligned: Vec<Run> = s.held.iter().map(|r| candidates::shifted(r, delay)).collect();
+        (score(&realigned, &aligned.iter().collect::<Vec<_>>(), s.weights), relaws)
+    } else {
+        (score(&model, s.held, s.weights), fitted)
+    };
+    result.gap_after = after.gap_n / s.peak;
+    result.gap_after_n = after.gap_n;
+    result.rmse_after_n = after.rmse_n;
+    result.shrink = s.shrink(after.gap_n);
+    result.t_statistic = paired_t(&before.units_sq, &after.units_sq);
+    result.t_over_refit = paired_t(s.refit_units, &after.units_sq);
+    result.significant = result.t_statistic >= T_SIGNIFICANT && result.t_over_refit >= T_SIGNIFICANT && result.shrink >= MIN_SHRINK;
+    result.params.extend(coefficient_values(c.coefficients().iter(), &fitted));
+    result.units_sq = after.units_sq;
+    result.fitted = Some(fitted);
+    result
+}
+
+/// The best pair of the verdict's candidate with a second one ([`best_pair`]), fitted
+/// and scored.
+fn pair_result(results: &[CandidateResult], s: &Scoring) -> Option<PairResult> {
+    let (effects, fitted, scored) = best_pair(results, &|a, b| {
+        let fitted = candidates::fit_pair(a, b, s.refit, s.calib, s.sigma, s.weights).ok()?;
+        let model = Model::new(fitted.clone()).ok()?;
+        Some((fitted, score(&model, s.held, s.weights)))
+    })?;
+    let first = results.iter().find(|r| r.effect == effects[0]).expect("the pair's first is a candidate");
+    Some(PairResult {
+        effects,
+        gap_after: scored.gap_n / s.peak,
+        gap_after_n: scored.gap_n,
+        rmse_after_n: scored.rmse_n,
+        shrink: s.shrink(scored.gap_n),
+        t_over_first: paired_t(&first.units_sq, &scored.units_sq),
+        params: coefficient_values(effects.iter().flat_map(|c| c.coefficients()), &fitted),
+        fitted: Some(fitted),
+    })
+}
+
+/// Marks the significant candidates (shrink ≥ [`EXPLAINED_SHRINK`]) that the verdict's
+/// (`results[0]`) beats with t < [`T_DISTINCT`] as indistinguishable from it, both ways,
+/// with the test that would separate them; `second` (a named second effect) is not one.
+fn mark_indistinguishable(results: &mut [CandidateResult], second: Option<Candidate>) {
+    let best_units = results[0].units_sq.clone();
+    let best_effect = results[0].effect;
+    let twins: Vec<Candidate> = results
+        .iter()
+        .skip(1)
+        .filter(|r| Some(r.effect) != second && r.significant && r.shrink >= EXPLAINED_SHRINK && paired_t(&r.units_sq, &best_units) < T_DISTINCT)
+        .map(|r| r.effect)
+        .collect();
+    for t in &twins {
+        results[0].separating_tests.insert(t.name().to_string(), best_effect.separating_test(*t).to_string());
+    }
+    results[0].indistinguishable_from = twins.clone();
+    for r in results.iter_mut().skip(1) {
+        if twins.contains(&r.effect) {
+            r.indistinguishable_from = vec![best_effect];
+            r.separating_tests.insert(best_effect.name().into(), r.effect.separating_test(best_effect).into());
+        }
+    }
+}
+
+/// The 99.5 % quantile of |F| over `runs` (N, at least 1): the peak force that
+/// normalises the relative gaps.
+fn peak_force(runs: &[&Run]) -> f64 {
+    let mut mags: Vec<f64> = runs.iter().flat_map(|r| r.force_n.iter().map(|f| f.abs())).collect();
+    mags.sort_by(f64::total_cmp);
+    mags.get(((mags.len() as f64 - 1.0) * 0.995) as usize).copied().unwrap_or(1.0).max(1.0)
+}
+
+/// The base parameters: `options.params`, or the `qualityrail fit` pipeline (with
+/// refinement) on the calibration scenarios; the fit's notes are added to `notes`.
+fn base_params(campaign: &Campaign, options: &Options, holdout: &[String], notes: &mut Vec<String>) -> Result<Params, String> {
+    if let Some(p) = &options.params {
+        return Ok(p.clone());
+    }
+    let template = options.template.clone().unwrap_or_else(Params::default_tyre);
+    let options = FitOptions { holdout: holdout.to_vec(), refine: true, ..Default::default() };
+    let fit = fit_campaign(campaign, &template, &options, &mut |_, _, _| {}).map_err(|e| e.to_string())?;
+    notes.extend(fit.notes);
+    Ok(fit.params)
+}
+
 /// Diagnoses `campaign`. `progress(stage, done, total)` is called as work proceeds.
+///
+/// Stages: the measurement noise of every run (offsets undone); hold-out and
+/// calibration; the base fit; the metric's weights and the floor; the base's held-out
+/// score; WHERE; the base refitted without an effect; every candidate; the best pair;
+/// the verdict (module documentation); the indistinguishable candidates.
 pub fn diagnose(
     campaign: &Campaign,
     options: &Options,
     progress: &mut dyn FnMut(&str, usize, usize),
 ) -> Result<Diagnosis, String> {
     let mut notes = Vec::new();
-    // The measurement noise of every run from its free rolling; the slip offsets undone.
     let recorded: Vec<&Run> = campaign.runs.iter().collect();
     let noise = measurement_noise(&recorded, &campaign.source, &mut notes)?;
     let corrected = Campaign { runs: campaign.runs.iter().map(|r| noise.corrected(r)).collect(), ..campaign.clone() };
     let campaign = &corrected;
+
     let scenarios = scenario::group(campaign);
     let holdout = options.holdout.clone().unwrap_or_else(|| default_holdout(&scenarios));
     if holdout.is_empty() {
         return Err(format!("{}: no held-out scenarios (give --holdout)", campaign.source));
     }
     let held_idx = scenario::select(&scenarios, &holdout, &campaign.source).map_err(|e| e.to_string())?;
-    let held: Vec<&Run> = held_idx.iter().flat_map(|&i| scenarios[i].runs.iter().map(|&r| &campaign.runs[r])).collect();
-    let calib: Vec<&Run> = scenarios
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| !held_idx.contains(i))
-        .flat_map(|(_, s)| s.runs.iter().map(|&r| &campaign.runs[r]))
-        .collect();
+    let runs_of = |s: &Scenario| s.runs.iter().map(|&r| &campaign.runs[r]).collect::<Vec<_>>();
+    // Held-out runs in the order the hold-out names them, calibration runs in campaign order.
+    let held: Vec<&Run> = held_idx.iter().flat_map(|&i| runs_of(&scenarios[i])).collect();
+    let calib: Vec<&Run> = scenarios.iter().enumerate().filter(|(i, _)| !held_idx.contains(i)).flat_map(|(_, s)| runs_of(s)).collect();
     let calibration: Vec<String> = scenarios.iter().enumerate().filter(|(i, _)| !held_idx.contains(i)).map(|(_, s)| s.name.clone()).collect();
     if calib.is_empty() {
         return Err(format!("{}: every scenario is held out; nothing is left to calibrate on", campaign.source));
     }
     let candidates: Vec<Candidate> = if options.candidates.is_empty() { Candidate::ALL.to_vec() } else { options.candidates.clone() };
     let total = candidates.len() + 4;
+
     progress("base fit", 0, total);
-    let base = match &options.params {
-        Some(p) => p.clone(),
-        None => {
-            let template = options.template.clone().unwrap_or_else(Params::default_tyre);
-            let fit = fit_campaign(
-                campaign,
-                &template,
-                &FitOptions { holdout: holdout.clone(), refine: true, ..Default::default() },
-                &mut |_, _, _| {},
-            )
-            .map_err(|e| e.to_string())?;
-            notes.extend(fit.notes);
-            fit.params
-        }
-    };
+    let base = base_params(campaign, options, &holdout, &mut notes)?;
     let base_model = Model::new(base.clone()).map_err(|e| e.to_string())?;
+
     progress("noise floor", 1, total);
     let all_runs: Vec<&Run> = campaign.runs.iter().collect();
     let sigma = noise.median_sigma_n;
     let weights: HashMap<String, RunWeights> = all_runs.iter().map(|r| (r.name.clone(), noise.weights(r, &base_model))).collect();
     let held_weights: Vec<RunWeights> = held.iter().map(|r| weights[&r.name].clone()).collect();
     let floor_n = noise_floor(&held, &held_weights);
-    let mut mags: Vec<f64> = held.iter().flat_map(|r| r.force_n.iter().map(|f| f.abs())).collect();
-    mags.sort_by(f64::total_cmp);
-    let peak = mags.get(((mags.len() as f64 - 1.0) * 0.995) as usize).copied().unwrap_or(1.0).max(1.0);
+    let peak = peak_force(&held);
     let before = score(&base_model, &held, &weights);
     if before.units_sq.len() < 3 {
         notes.push(format!(
@@ -368,12 +533,13 @@ pub fn diagnose(
         ));
     }
     let verdict_floor_n = floor_n.hypot(FORM_ALLOWANCE * peak);
-    let allowed_sq_units: Vec<f64> = vec![(NONE_RATIO * verdict_floor_n).powi(2); before.units_sq.len()];
-    let gap_t = paired_t(&before.units_sq, &allowed_sq_units);
+    let t_against = |floor: f64| paired_t(&before.units_sq, &vec![floor * floor; before.units_sq.len()]);
+    let gap_t = t_against(NONE_RATIO * verdict_floor_n);
+
     progress("where", 2, total);
     let map = residual_map(&base_model, &all_runs, &weights);
     let where_ = locate(&base_model, &all_runs, &map, sigma);
-    let ex_before = excess(before.gap_n, floor_n);
+
     progress("refit without an effect", 3, total);
     let refit = candidates::refit_base(&base, &calib, &weights);
     let refit_scored = Model::new(refit.clone()).ok().map(|m| score(&m, &held, &weights));
@@ -381,134 +547,30 @@ pub fn diagnose(
         Some(s) => (s.gap_n, s.units_sq.clone()),
         None => (before.gap_n, before.units_sq.clone()),
     };
+    let scoring = Scoring { refit: &refit, calib: &calib, held: &held, weights: &weights, sigma, peak, floor_n, before: &before, refit_units: &refit_units };
     let mut results: Vec<CandidateResult> = Vec::new();
     for (k, &c) in candidates.iter().enumerate() {
         progress(c.name(), 4 + k, total);
-        let mut result = CandidateResult {
-            effect: c,
-            gap_after: before.gap_n / peak,
-            gap_after_n: before.gap_n,
-            rmse_after_n: before.rmse_n,
-            shrink: 0.0,
-            params: BTreeMap::new(),
-            indistinguishable_from: Vec::new(),
-            separating_tests: BTreeMap::new(),
-            t_statistic: 0.0,
-            t_over_refit: 0.0,
-            significant: false,
-            note: None,
-            fitted: None,
-            units_sq: before.units_sq.clone(),
-        };
-        if let Err(why) = candidates::testable(c, &calib) {
-            result.note = Some(why);
-            results.push(result);
-            continue;
-        }
-        // Every candidate starts from the refitted base, so its gain over the refit is
-        // the effect's own (judder keeps those laws and adds the oscillation).
-        let fitted = match candidates::fit(c, &refit, &calib, sigma, &weights) {
-            Ok(p) => p,
-            Err(why) => {
-                result.note = Some(why);
-                results.push(result);
-                continue;
-            }
-        };
-        let Ok(model) = Model::new(fitted.clone()) else {
-            result.note = Some("the fitted parameter set is invalid".into());
-            results.push(result);
-            continue;
-        };
-        let after = if c == Candidate::ChannelDelay {
-            // The recording's delay: the channels aligned, the tyre model as refitted.
-            let delay = match candidates::fit_delay(&refit, &calib, &weights) {
-                Ok(d) => d,
-                Err(why) => {
-                    result.note = Some(why);
-                    results.push(result);
-                    continue;
-                }
-            };
-            result.params.insert("channel_delay.delay_s".into(), delay);
-            // The laws refitted on the aligned calibration runs, scored on the aligned
-            // held-out ones.
-            let aligned_calib: Vec<Run> = calib.iter().map(|r| candidates::shifted(r, delay)).collect();
-            let relaws = candidates::refit_base(&refit, &aligned_calib.iter().collect::<Vec<_>>(), &weights);
-            let Ok(realigned) = Model::new(relaws.clone()) else {
-                result.note = Some("the laws refitted on the aligned channels are invalid".into());
-                results.push(result);
-                continue;
-            };
-            let aligned: Vec<Run> = held.iter().map(|r| candidates::shifted(r, delay)).collect();
-            let scored = score(&realigned, &aligned.iter().collect::<Vec<_>>(), &weights);
-            result.fitted = Some(relaws);
-            scored
-        } else {
-            score(&model, &held, &weights)
-        };
-        result.gap_after = after.gap_n / peak;
-        result.gap_after_n = after.gap_n;
-        result.rmse_after_n = after.rmse_n;
-        result.shrink = if ex_before > 0.0 { 1.0 - excess(after.gap_n, floor_n) / ex_before } else { 0.0 };
-        result.t_statistic = paired_t(&before.units_sq, &after.units_sq);
-        result.t_over_refit = paired_t(&refit_units, &after.units_sq);
-        result.significant = result.t_statistic >= T_SIGNIFICANT
-            && result.t_over_refit >= T_SIGNIFICANT
-            && result.shrink >= MIN_SHRINK;
-        for name in c.coefficients() {
-            if let Some(coef) = COEFFICIENTS.iter().find(|x| x.name == *name) {
-                result.params.insert(name.to_string(), (coef.get)(&fitted));
-            }
-        }
-        result.units_sq = after.units_sq;
-        if result.fitted.is_none() {
-            result.fitted = Some(fitted);
-        }
-        results.push(result);
+        results.push(evaluate_candidate(c, &scoring));
     }
+
     progress("verdict", total, total);
     results.sort_by(|a, b| b.significant.cmp(&a.significant).then(b.shrink.total_cmp(&a.shrink)));
     let gap_ratio = before.gap_n / verdict_floor_n;
     let within_floor = gap_t < T_SIGNIFICANT && gap_ratio <= MAX_NONE_RATIO;
-    let shrink_of = |gap_n: f64| if ex_before > 0.0 { 1.0 - excess(gap_n, floor_n) / ex_before } else { 0.0 };
-    let pair = if within_floor && !results.first().is_some_and(|b| b.significant && b.shrink >= EXPLAINED_SHRINK) {
+    let best_explains = results.first().is_some_and(|b| b.significant && b.shrink >= EXPLAINED_SHRINK);
+    let pair = if within_floor && !best_explains {
         None
     } else {
         progress("two effects", total, total);
-        best_pair(&results, &|a, b| {
-            let fitted = candidates::fit_pair(a, b, &refit, &calib, sigma, &weights).ok()?;
-            let model = Model::new(fitted.clone()).ok()?;
-            Some((fitted, score(&model, &held, &weights)))
-        })
-        .map(|(effects, fitted, scored)| {
-            let first = results.iter().find(|r| r.effect == effects[0]).expect("the pair's first is a candidate");
-            let mut params = BTreeMap::new();
-            for name in effects.iter().flat_map(|c| c.coefficients()) {
-                if let Some(coef) = COEFFICIENTS.iter().find(|x| x.name == *name) {
-                    params.insert(name.to_string(), (coef.get)(&fitted));
-                }
-            }
-            PairResult {
-                effects,
-                gap_after: scored.gap_n / peak,
-                gap_after_n: scored.gap_n,
-                rmse_after_n: scored.rmse_n,
-                shrink: shrink_of(scored.gap_n),
-                t_over_first: paired_t(&first.units_sq, &scored.units_sq),
-                params,
-                fitted: Some(fitted),
-            }
-        })
+        pair_result(&results, &scoring)
     };
-    let best_explains = results.first().is_some_and(|b| b.significant && b.shrink >= EXPLAINED_SHRINK);
     let pair_explains = pair.as_ref().is_some_and(|p| {
         p.t_over_first >= T_SIGNIFICANT && p.shrink >= EXPLAINED_SHRINK && p.shrink >= results[0].shrink + PAIR_GAIN
     });
     // Within the noise floor alone nothing is named; within the model-form allowance only
     // what a library effect explains significantly.
-    let noise_t = paired_t(&before.units_sq, &vec![floor_n * floor_n; before.units_sq.len()]);
-    let within_noise = noise_t < T_SIGNIFICANT && before.gap_n <= MAX_NONE_RATIO * floor_n;
+    let within_noise = t_against(floor_n) < T_SIGNIFICANT && before.gap_n <= MAX_NONE_RATIO * floor_n;
     let verdict = if within_noise || (within_floor && !best_explains) {
         "none".to_string()
     } else if best_explains || pair_explains {
@@ -517,25 +579,7 @@ pub fn diagnose(
         "unexplained".to_string()
     };
     if verdict != "none" && verdict != "unexplained" {
-        let best_units = results[0].units_sq.clone();
-        let best_effect = results[0].effect;
-        let mut twins = Vec::new();
-        let second = pair.as_ref().filter(|_| pair_explains).map(|p| p.effects[1]);
-        for r in results.iter().skip(1) {
-            if Some(r.effect) != second && r.significant && r.shrink >= EXPLAINED_SHRINK && paired_t(&r.units_sq, &best_units) < T_DISTINCT {
-                twins.push(r.effect);
-            }
-        }
-        for t in &twins {
-            results[0].separating_tests.insert(t.name().to_string(), best_effect.separating_test(*t).to_string());
-        }
-        results[0].indistinguishable_from = twins.clone();
-        for r in results.iter_mut().skip(1) {
-            if twins.contains(&r.effect) {
-                r.indistinguishable_from = vec![best_effect];
-                r.separating_tests.insert(best_effect.name().into(), r.effect.separating_test(best_effect).into());
-            }
-        }
+        mark_indistinguishable(&mut results, pair.as_ref().filter(|_| pair_explains).map(|p| p.effects[1]));
     }
     if verdict == Candidate::ChannelDelay.name() {
         let d = results[0].params.get("channel_delay.delay_s").copied().unwrap_or(0.0);
