@@ -18,8 +18,8 @@
 //! - the verdict is the significant candidate with the largest shrink if that shrink is
 //!   at least [`EXPLAINED_SHRINK`], otherwise `unexplained`;
 //! - two effects: each candidate after the best whose improvement has t ≥
-//!   [`T_SIGNIFICANT`] over the base and the refit (up to [`PAIR_CANDIDATES`]) is fitted
-//!   together with the best one; the best pair is named (both, ranked by their
+//!   [`T_PAIR_SCREEN`] over the base and the refit (up to [`PAIR_CANDIDATES`]; not the
+//!   channel delay, which is the recording's) is fitted together with the best one; the best pair is named (both, ranked by their
 //!   single shrinks) when it beats the best one alone with t ≥ [`T_SIGNIFICANT`], gains at
 //!   least [`PAIR_GAIN`] in shrink, and shrinks by at least [`EXPLAINED_SHRINK`] (so two
 //!   effects that each explain part of the gap are named even where neither alone would
@@ -62,7 +62,11 @@ pub const MIN_SHRINK: f64 = 0.2;
 /// Smallest shrink of an explaining candidate (1).
 pub const EXPLAINED_SHRINK: f64 = 0.5;
 /// Candidates after the best one that are tried as its second effect (1).
-pub const PAIR_CANDIDATES: usize = 3;
+pub const PAIR_CANDIDATES: usize = 4;
+/// t statistic (over the base and over the refit) of a candidate's own gain for it to be
+/// tried as a second effect (1): below [`T_SIGNIFICANT`], since the first effect's gap
+/// hides the second's; the pair itself must still beat the first with t ≥ [`T_SIGNIFICANT`].
+pub const T_PAIR_SCREEN: f64 = 2.0;
 /// Least gain in shrink of two effects over the best one alone for both to be named (1).
 pub const PAIR_GAIN: f64 = 0.05;
 
@@ -631,9 +635,10 @@ pub fn diagnose(
 }
 
 /// The best pair of the verdict's candidate (`results[0]`, results sorted best first) with
-/// one of the next [`PAIR_CANDIDATES`] whose improvement alone is significant in t over the
-/// base and the refit, whatever its shrink (the first effect's gap can hide the second's): `fit_and_score(a, b)` fits and
-/// scores a pair; the pair with the smallest held-out gap, ranked by the singles' order.
+/// one of the next [`PAIR_CANDIDATES`] whose improvement alone has t ≥ [`T_PAIR_SCREEN`]
+/// over the base and the refit, whatever its shrink (the first effect's gap can hide the
+/// second's): `fit_and_score(a, b)` fits and scores a pair; the pair with the smallest
+/// held-out gap, ranked by the singles' order.
 /// `None` with fewer than two significant candidates or no pair fitted.
 fn best_pair(
     results: &[CandidateResult],
@@ -643,7 +648,7 @@ fn best_pair(
     results
         .iter()
         .skip(1)
-        .filter(|r| r.t_statistic >= T_SIGNIFICANT && r.t_over_refit >= T_SIGNIFICANT)
+        .filter(|r| r.effect != Candidate::ChannelDelay && r.t_statistic >= T_PAIR_SCREEN && r.t_over_refit >= T_PAIR_SCREEN)
         .take(PAIR_CANDIDATES)
         .filter_map(|r| fit_and_score(first.effect, r.effect).map(|(p, s)| ([first.effect, r.effect], p, s)))
         .min_by(|a, b| a.2.gap_n.total_cmp(&b.2.gap_n))
