@@ -71,23 +71,9 @@ pub fn predict(model: &Model, run: &Run) -> Prediction {
     out
 }
 
-/// Centred moving average of `x` over `w` samples (shrinking at the ends).
-pub fn moving_average(x: &[f64], w: usize) -> Vec<f64> {
-    let n = x.len();
-    let half = w / 2;
-    let mut prefix = Vec::with_capacity(n + 1);
-    prefix.push(0.0);
-    for v in x {
-        prefix.push(prefix.last().unwrap() + v);
-    }
-    (0..n)
-        .map(|i| {
-            let a = i.saturating_sub(half);
-            let b = (i + half + 1).min(n);
-            (prefix[b] - prefix[a]) / (b - a) as f64
-        })
-        .collect()
-}
+/// Centred moving average of `x` over `w` samples (shrinking at the ends): the fit's
+/// own, which measures the noise with it.
+pub use qualityrail_fit::noise::moving_average;
 
 /// The low band of `x`: [`LOW_BAND_PASSES`] centred moving averages over `w` samples.
 pub fn low_pass(x: &[f64], w: usize) -> Vec<f64> {

@@ -137,8 +137,8 @@ fn sample_step(time: &[f64]) -> Option<f64> {
     Some(*d.select_nth_unstable_by(mid, f64::total_cmp).1)
 }
 
-/// Centred moving average of `x` over `w` samples (shorter at the ends).
-fn moving_average(x: &[f64], w: usize) -> Vec<f64> {
+/// Centred moving average of `x` over `w` samples (shrinking at the ends), by prefix sums.
+pub fn moving_average(x: &[f64], w: usize) -> Vec<f64> {
     let n = x.len();
     let half = w / 2;
     let mut prefix = vec![0.0; n + 1];
