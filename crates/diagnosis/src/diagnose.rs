@@ -192,8 +192,9 @@ pub struct Diagnosis {
     pub noise_sigma_range_n: [f64; 2],
     /// Slip noise σ_s from the runs' free rolling (1): the median over the runs.
     pub slip_noise_sigma: f64,
-    /// Largest |slip offset| ε (rolling-radius error) found in a run's free rolling and
-    /// undone before the fit and the scoring (1).
+    /// Largest |slip offset| ε (rolling-radius error) found in a run's free rolling (1);
+    /// undone before the fit and the scoring where it is at least
+    /// `qualityrail_fit::noise::NEGLIGIBLE_SLIP_OFFSET`.
     pub slip_offset_max: f64,
     /// The 99.5 % quantile of |F| on the held-out scenarios, the "peak force" that
     /// normalises the relative gaps (N).
@@ -480,7 +481,8 @@ fn base_params(campaign: &Campaign, options: &Options, holdout: &[String], notes
     let template = options.template.clone().unwrap_or_else(Params::default_tyre);
     let options = FitOptions { holdout: holdout.to_vec(), refine: true, ..Default::default() };
     let fit = fit_campaign(campaign, &template, &options, &mut |_, _, _| {}).map_err(|e| e.to_string())?;
-    notes.extend(fit.notes);
+    // The runs without a noise estimate are noted once, by the diagnosis's own noise stage.
+    notes.extend(fit.notes.into_iter().filter(|n| !n.contains("have no noise estimate")));
     Ok(fit.params)
 }
 
@@ -662,7 +664,7 @@ fn measurement_noise(runs: &[&Run], source: &str, notes: &mut Vec<String>) -> Re
     if let Some(model) = NoiseModel::estimate(runs) {
         if !model.notes.is_empty() {
             notes.push(format!(
-                "{} of {} runs have no noise estimate of their own (the median force noise stands for theirs, their slip is taken as exact): {}{}",
+                "{} of {} runs have no noise estimate of their own (the campaign's force noise at their load stands for theirs, their slip is taken as exact): {}{}",
                 model.notes.len(),
                 runs.len(),
                 model.notes.iter().take(3).cloned().collect::<Vec<_>>().join("; "),

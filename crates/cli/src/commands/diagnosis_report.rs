@@ -75,7 +75,7 @@ pub fn write(dir: &Path, campaign: &Campaign, d: &Diagnosis) -> Result<()> {
         ));
     }
     md.push_str(&format!(
-        "Held out: {}. Force noise σ = {:.1} N (per run {:.1}–{:.1} N), slip noise σ_s = {:.4}, largest slip offset {:.4} (undone), all from free rolling.\n\n",
+        "Held out: {}. Force noise σ = {:.1} N (per run {:.1}–{:.1} N), slip noise σ_s = {:.4}, largest slip offset {:.4} (undone where ≥ 0.0005), all from free rolling.\n\n",
         d.holdout.join(", "),
         d.noise_sigma_n,
         d.noise_sigma_range_n[0],
