@@ -122,7 +122,7 @@ impl std::error::Error for NoiseError {}
 
 /// The moving-average window (samples, odd, ≥ 3) of [`SMOOTHING_S`] at sample step
 /// `dt_s` (s).
-pub fn smoothing_window(dt_s: f64) -> usize {
+fn smoothing_window(dt_s: f64) -> usize {
     ((SMOOTHING_S / dt_s).round() as usize).max(3) | 1
 }
 

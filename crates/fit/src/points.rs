@@ -53,7 +53,7 @@ struct CurveProblem<'a> {
 struct Eiv<'a> {
     mu_var: &'a [f64],
     slip_var: &'a [f64],
-    latent: RefCell<Vec<f64>>,
+    latent: &'a RefCell<Vec<f64>>,
 }
 
 /// Whether `p` = [x1, y1, y2] is a usable point set: x1 within [`X1_RANGE`], positive
@@ -179,16 +179,9 @@ fn robust_fit(slip: &[f64], mu: &[f64], mu_var: &[f64], slip_var: &[f64], x0: &[
             slip,
             mu,
             weight: &weight,
-            eiv: (!mu_var.is_empty()).then(|| Eiv {
-                mu_var,
-                slip_var,
-                latent: RefCell::new(latent.borrow().clone()),
-            }),
+            eiv: (!mu_var.is_empty()).then_some(Eiv { mu_var, slip_var, latent: &latent }),
         };
         x = lm::minimize(&problem, &x, &options).x;
-        if let Some(e) = &problem.eiv {
-            *latent.borrow_mut() = e.latent.borrow().clone();
-        }
         if round == REWEIGHTING_ROUNDS {
             break;
         }
