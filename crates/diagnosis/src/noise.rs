@@ -195,27 +195,21 @@ impl NoiseModel {
             for s in out.slip.iter_mut() {
                 *s = n.true_slip(*s);
             }
-            if n.effective_slip_sigma() > 0.0 {
-                for &(a, b) in &n.stretches {
-                    out.slip[a..b].iter_mut().for_each(|s| *s = 0.0);
-                }
-            }
+        }
+        for &(a, b) in self.pinned_stretches(run) {
+            out.slip[a..b].iter_mut().for_each(|s| *s = 0.0);
         }
         out
     }
 
-    /// The samples of `run` whose slip [`NoiseModel::corrected`] set to its free-rolling
-    /// value (no slip noise left there).
-    fn pinned(&self, run: &Run) -> Vec<bool> {
-        let mut out = vec![false; run.len()];
-        if let Some(Some(n)) = self.runs.get(&run.name) {
-            if n.effective_slip_sigma() > 0.0 {
-                for &(a, b) in &n.stretches {
-                    out[a..b.min(run.len())].iter_mut().for_each(|p| *p = true);
-                }
-            }
+    /// The free-rolling stretches of `run` (sample ranges) whose slip
+    /// [`NoiseModel::corrected`] sets to its true value 0: those its noise was measured on,
+    /// where it has slip noise to reckon with; none otherwise.
+    fn pinned_stretches(&self, run: &Run) -> &[(usize, usize)] {
+        match self.runs.get(&run.name) {
+            Some(Some(n)) if n.effective_slip_sigma() > 0.0 => &n.stretches,
+            _ => &[],
         }
-        out
     }
 
     /// The metric's weights for `run` against the base model `base`.
@@ -223,11 +217,9 @@ impl NoiseModel {
         match self.runs.get(&run.name).and_then(|n| n.as_ref()) {
             Some(n) => {
                 let mut out = RunWeights::of(run, base, self.force_sigma(run, n.force_sigma_n), self.slip_sigma(n), self.median_slip_ar);
-                for (i, pinned) in self.pinned(run).into_iter().enumerate() {
-                    if pinned {
-                        out.gain[i] = 1.0;
-                        out.slope_n[i] = 0.0;
-                    }
+                for &(a, b) in self.pinned_stretches(run) {
+                    out.gain[a..b].iter_mut().for_each(|g| *g = 1.0);
+                    out.slope_n[a..b].iter_mut().for_each(|k| *k = 0.0);
                 }
                 out
             }
