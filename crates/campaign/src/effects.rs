@@ -16,7 +16,7 @@
 //! | `sliding_velocity`  | wet rail: past the peak, friction scaled by 1 − L·w·0.2·(g(|s|·|V|) − g(x1·|V|)), g(v) = v/(v + 1 m/s): it falls with the sliding speed |s|·|V| |
 //! | `asymmetry`         | the driving curve (s > 0) differs from the braking one: x1 × (1 + 0.2·L), y1 and y2 × (1 − 0.1·L); braking unchanged |
 //! | `load_oscillation`  | not in the diagnosis library: the vertical load oscillates unmeasured, Fz·(1 + L·0.1·sin(2π·2.5 Hz·t + φ₀)), while the `load_N` column keeps the nominal load |
-//! | `channel_delay`     | not an [`Effect`] (a [`RigEffect`] only; not in the diagnosis library): the recorded force channel lags the slip by a constant d = L·d₁, d₁ drawn in 2–15 ms: the force column at t shows the force of t − d (interpolated in the rig's fine internal signal) |
+//! | `channel_delay`     | not an [`Effect`] (a [`RigEffect`] only; in the diagnosis library as a recording property): the recorded force channel lags the slip by a constant d = L·d₁, d₁ drawn in 2–15 ms: the force column at t shows the force of t − d (interpolated in the rig's fine internal signal) |
 //!
 //! Fz vertical load (N), V speed (m/s), s slip (1), w wetness (1), x1 the truth's peak
 //! slip at the current conditions (1).
@@ -205,8 +205,7 @@ pub enum RigEffect {
     Asymmetry,
     /// [`Effect::LoadOscillation`].
     LoadOscillation,
-    /// The recorded force lags the slip by a constant delay (not in the diagnosis
-    /// library).
+    /// The recorded force lags the slip by a constant delay.
     ChannelDelay,
 }
 
@@ -257,9 +256,11 @@ impl RigEffect {
         RigEffect::ALL.into_iter().find(|e| e.name() == name)
     }
 
-    /// Whether the effect is one of the diagnosis library's.
+    /// Whether the effect is one of the diagnosis library's (all but `load_oscillation`;
+    /// `channel_delay` has a candidate of its own; the diagnosis crate's tests check this
+    /// against its library).
     pub fn in_library(self) -> bool {
-        self.effect().is_some_and(Effect::in_library)
+        self == RigEffect::ChannelDelay || self.effect().is_some_and(Effect::in_library)
     }
 
     /// What LEVEL 1 of the default form means, in one line.

@@ -656,6 +656,14 @@ pub fn summaries(results: &[CaseResult]) -> Vec<Summary> {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn the_rig_and_the_library_agree_on_which_effects_are_in_it() {
+        for e in RigEffect::ALL {
+            assert_eq!(e.in_library(), in_library(e), "{}", e.name());
+        }
+    }
+
     use super::*;
     use qualityrail_campaign::rig::ScenarioSpec;
 

@@ -620,7 +620,7 @@ mod tests {
         );
         assert!(
             text.contains("effect: channel_delay = 1 (level 1: the force column")
-                && text.contains("[not in the diagnosis library]\n  form channel_delay@constant (default): delay = 0.0"),
+                && text.contains("earlier (drawn per campaign))\n  form channel_delay@constant (default): delay = 0.0"),
             "{text}"
         );
     }
