@@ -310,26 +310,77 @@ pub fn refit_base(base: &Params, runs: &[&Run], weights: &HashMap<String, RunWei
 /// Largest channel delay searched, either sign (s).
 pub const MAX_DELAY_S: f64 = 0.03;
 
-/// A copy of `run` whose force channel is moved `delay_s` (s) earlier, to the nearest
-/// whole sample (held at the end): the force recorded at t + d set against the inputs at
-/// t, for a force channel recorded d late. Whole samples keep the force noise as it is
-/// (an interpolated force would have less noise than the floor assumes).
-pub fn shifted(run: &Run, delay_s: f64) -> Run {
-    let mut out = run.clone();
-    let k = (delay_s / sample_step(run)).round() as i64;
-    let n = run.len() as i64;
-    if k == 0 || n < 2 {
-        return out;
+/// `v` read at the fractional sample position `pos` (samples) by linear interpolation,
+/// held at the first and last samples.
+fn read_at(v: &[f64], pos: f64) -> f64 {
+    let last = v.len() - 1;
+    if pos <= 0.0 {
+        return v[0];
     }
-    for i in 0..n {
-        out.force_n[i as usize] = run.force_n[(i + k).clamp(0, n - 1) as usize];
+    if pos >= last as f64 {
+        return v[last];
+    }
+    let k = pos.floor() as usize;
+    let f = pos - k as f64;
+    if f == 0.0 {
+        v[k]
+    } else {
+        v[k] + f * (v[k + 1] - v[k])
+    }
+}
+
+/// Time span (s) of the moving average that carries the sub-sample part of a shift.
+const SHIFT_SMOOTHING_S: f64 = 0.02;
+
+/// `v` moved `lag` samples later (the value at i is read at i − lag): whole samples as
+/// they are, the fraction from a moving average over [`SHIFT_SMOOTHING_S`] (its change
+/// over the fraction added to the sample's own value), so the sample-to-sample noise of
+/// `v` is kept as it is — an interpolated channel would have less noise than the metric
+/// and the floor assume. Held at the ends.
+fn moved(v: &[f64], lag: f64, dt: f64) -> Vec<f64> {
+    let n = v.len();
+    let whole = lag.round();
+    let frac = lag - whole;
+    let k = whole as i64;
+    let at = |i: i64| v[i.clamp(0, n as i64 - 1) as usize];
+    let mut out: Vec<f64> = (0..n as i64).map(|i| at(i - k)).collect();
+    if frac != 0.0 {
+        let w = ((SHIFT_SMOOTHING_S / dt).round() as usize).max(3) | 1;
+        let smooth = qualityrail_fit::noise::moving_average(v, w);
+        for (i, o) in out.iter_mut().enumerate() {
+            let pos = i as f64 - whole;
+            *o += read_at(&smooth, pos - frac) - read_at(&smooth, pos);
+        }
     }
     out
 }
 
+/// A copy of `run` aligned for a force channel recorded `delay_s` (s) late: the inputs
+/// (slip, load, speed, wetness) read at t − d ([`moved`]: whole samples, the fraction
+/// from their smoothed course), the force left as recorded, so that its noise stays the
+/// one the floor assumes and a delay need not be a whole number of samples.
+pub fn shifted(run: &Run, delay_s: f64) -> Run {
+    let mut out = run.clone();
+    if delay_s == 0.0 || run.len() < 2 {
+        return out;
+    }
+    let dt = sample_step(run);
+    let lag = delay_s / dt;
+    out.slip = moved(&run.slip, lag, dt);
+    out.load_n = moved(&run.load_n, lag, dt);
+    out.speed_mps = moved(&run.speed_mps, lag, dt);
+    out.wetness = moved(&run.wetness, lag, dt);
+    out
+}
+
+/// Sub-steps of one sample in the fine delay search of [`fit_delay`].
+const DELAY_SUBSTEPS: i64 = 16;
+
 /// The channel delay (s) that best aligns the calibration `runs` with `base`: the least
-/// weighted (whitening gains, `weights`) sum of squares of the model's residual against
-/// the force shifted by whole samples within ±[`MAX_DELAY_S`].
+/// weighted (whitening gains, `weights`) sum of squares of the force against the model's
+/// prediction moved d later ([`moved`]; the model is time-invariant, so the prediction of
+/// inputs delayed by d is its prediction delayed by d). Searched over whole samples within
+/// ±[`MAX_DELAY_S`], then to 1/[`DELAY_SUBSTEPS`] of a sample around the best.
 pub fn fit_delay(base: &Params, runs: &[&Run], weights: &HashMap<String, RunWeights>) -> Result<f64, String> {
     let model = Model::new(base.clone()).map_err(|e| e.to_string())?;
     let preds: Vec<Vec<f64>> = runs.iter().map(|r| predict(&model, r).smooth_n).collect();
@@ -337,24 +388,26 @@ pub fn fit_delay(base: &Params, runs: &[&Run], weights: &HashMap<String, RunWeig
     let cost = |d: f64| -> f64 {
         runs.iter()
             .zip(&preds)
+            .filter(|(run, _)| run.len() >= 2)
             .map(|(run, pred)| {
-                let moved = shifted(run, d);
+                let dt = sample_step(run);
+                let pred = moved(pred, d / dt, dt);
                 let gain = weights.get(&run.name).map(|w| w.gain.as_slice());
                 (0..run.len())
                     .step_by(RESIDUAL_STRIDE)
                     .map(|i| {
                         let g = gain.map_or(1.0, |g| g[i]);
-                        (g * (moved.force_n[i] - pred[i])).powi(2)
+                        (g * (run.force_n[i] - pred[i])).powi(2)
                     })
                     .sum::<f64>()
             })
             .sum()
     };
+    let best_of = |delays: Vec<f64>| delays.into_iter().min_by(|a, b| cost(*a).total_cmp(&cost(*b)));
     let n = (MAX_DELAY_S / dt).round() as i64;
-    (-n..=n)
-        .map(|k| k as f64 * dt)
-        .min_by(|a, b| cost(*a).total_cmp(&cost(*b)))
-        .ok_or_else(|| "no delays to try".to_string())
+    let coarse = best_of((-n..=n).map(|k| k as f64 * dt).collect()).ok_or_else(|| "no delays to try".to_string())?;
+    let fine = (-DELAY_SUBSTEPS..=DELAY_SUBSTEPS).map(|k| coarse + k as f64 * dt / DELAY_SUBSTEPS as f64);
+    Ok(best_of(fine.filter(|d| d.abs() <= MAX_DELAY_S).collect()).unwrap_or(coarse))
 }
 
 /// The judder fit (see the module documentation).
@@ -420,4 +473,45 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, Stri
     p.effects.judder.onset_slip = best.2;
     p.validate().map_err(|e| format!("the fitted judder is invalid: {e}"))?;
     Ok(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_fractional_shift_moves_a_ramp_and_keeps_the_noise() {
+        let dt = 0.005;
+        let n = 400;
+        // A ramp with alternating ±1e-3 "noise" on top.
+        let v: Vec<f64> = (0..n).map(|i| 0.01 * i as f64 + if i % 2 == 0 { 1e-3 } else { -1e-3 }).collect();
+        for lag in [0.3, -0.4, 1.25, -2.5] {
+            let m = moved(&v, lag, dt);
+            for i in 20..n - 20 {
+                let ramp = 0.01 * (i as f64 - lag);
+                let noise = m[i] - ramp;
+                // the noise is one sample's own ±1e-3 (up to the little the moving
+                // average leaves of it), not an interpolation that halves it
+                assert!((noise.abs() - 1e-3).abs() < 0.25e-3, "lag {lag} i {i}: {noise}");
+            }
+        }
+        assert_eq!(moved(&v, 0.0, dt), v);
+    }
+
+    #[test]
+    fn shifted_moves_the_inputs_not_the_force() {
+        let mut run = Run::new("r", "s");
+        for i in 0..100 {
+            run.time_s.push(i as f64 * 0.002);
+            run.slip.push(-0.001 * i as f64);
+            run.load_n.push(20_000.0);
+            run.speed_mps.push(2.0);
+            run.wetness.push(0.0);
+            run.force_n.push(i as f64);
+        }
+        let s = shifted(&run, 0.003); // 1.5 samples late
+        assert_eq!(s.force_n, run.force_n);
+        assert!((s.slip[50] - (-0.001 * 48.5)).abs() < 1e-12, "{}", s.slip[50]);
+        assert!((s.load_n[50] - 20_000.0).abs() < 1e-9);
+    }
 }
