@@ -578,6 +578,12 @@ pub struct EffectSummary {
     pub held_out_cases: usize,
     /// Fraction correct over them (1); `None` without cases.
     pub held_out_accuracy: Option<f64>,
+    /// Cases (either kind of form) whose base gap is above the verdict's floor
+    /// (`gap_ratio` > 1): those the rules can name an effect in; below it `none` is the
+    /// answer whatever the truth, so a miss there is the data's limit, not the method's.
+    pub above_floor_cases: usize,
+    /// Fraction correct over them (1); `None` without cases.
+    pub above_floor_accuracy: Option<f64>,
 }
 
 /// The summary of one profile.
@@ -630,7 +636,10 @@ pub fn summaries(results: &[CaseResult]) -> Vec<Summary> {
                 .map(|effect| {
                     let tuning: Vec<&CaseResult> = lib.iter().copied().filter(|r| r.effect == effect && !r.held_out).collect();
                     let held: Vec<&CaseResult> = lib.iter().copied().filter(|r| r.effect == effect && r.held_out).collect();
+                    let above: Vec<&CaseResult> = lib.iter().copied().filter(|r| r.effect == effect && r.gap_ratio > 1.0).collect();
                     EffectSummary {
+                        above_floor_cases: above.len(),
+                        above_floor_accuracy: rate(&above),
                         tuning_cases: tuning.len(),
                         tuning_accuracy: rate(&tuning),
                         held_out_cases: held.len(),

@@ -165,6 +165,14 @@ fn table_and_summary_aggregate_per_form() {
     assert_eq!((t.held_out_cases, t.held_out_accuracy), (2, Some(0.0)));
     assert_eq!(s.library_cases, 4);
     assert!((s.mean_shrink.unwrap() - 0.2).abs() < 1e-12);
+    assert_eq!((t.above_floor_cases, t.above_floor_accuracy), (4, Some(0.25)));
+
+    // A miss within the floor counts against top-1, not against top-1 above the floor.
+    let mut more = rs.clone();
+    more.push(synthetic("thermal", "saturating", false, "none", false, 0.9));
+    let t = summaries(&more)[0].library[0].clone();
+    assert_eq!((t.tuning_cases, t.tuning_accuracy), (3, Some(1.0 / 3.0)));
+    assert_eq!((t.above_floor_cases, t.above_floor_accuracy), (4, Some(0.25)));
 }
 
 /// Two real cases (a held-out judder form and a clean campaign): the form name and the

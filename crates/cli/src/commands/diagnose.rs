@@ -238,9 +238,9 @@ pub fn bench_summary(results: &[CaseResult]) -> String {
             percent(s.mean_shrink),
             s.none_above_floor
         ));
-        let mut t = Table::new(&["library effect", ">top-1 tuning forms", ">tuning cases", ">top-1 held-out forms", ">held-out cases"]);
+        let mut t = Table::new(&["library effect", ">top-1 tuning forms", ">tuning cases", ">top-1 held-out forms", ">held-out cases", ">top-1 above floor", ">cases above floor"]);
         for e in s.library {
-            t.row(vec![e.effect, percent(e.tuning_accuracy), e.tuning_cases.to_string(), percent(e.held_out_accuracy), e.held_out_cases.to_string()]);
+            t.row(vec![e.effect, percent(e.tuning_accuracy), e.tuning_cases.to_string(), percent(e.held_out_accuracy), e.held_out_cases.to_string(), percent(e.above_floor_accuracy), e.above_floor_cases.to_string()]);
         }
         out.push_str(&t.render());
     }
