@@ -23,7 +23,7 @@
 use std::collections::HashMap;
 
 use qualityrail_campaign::Run;
-use qualityrail_fit::noise::{estimate_run, RunNoise};
+use qualityrail_fit::noise::{estimate_run, pool_scenario_offsets, NoiseError, RunNoise};
 use qualityrail_model::Model;
 
 use crate::series::operating;
@@ -129,8 +129,11 @@ impl NoiseModel {
         let mut slips = Vec::new();
         let mut ars = Vec::new();
         let mut by_load = Vec::new();
-        for run in runs {
-            match estimate_run(run) {
+        let mut estimates: Vec<Result<RunNoise, NoiseError>> = runs.iter().map(|r| estimate_run(r)).collect();
+        let mut known: Vec<Option<&mut RunNoise>> = estimates.iter_mut().map(|e| e.as_mut().ok()).collect();
+        pool_scenario_offsets(runs, &mut known);
+        for (run, estimate) in runs.iter().zip(estimates) {
+            match estimate {
                 Ok(n) => {
                     sigmas.push(n.force_sigma_n);
                     slips.push(n.effective_slip_sigma());

@@ -82,10 +82,12 @@ pub struct RunNoise {
 
 impl RunNoise {
     /// The true slip (1) of a recorded slip `recorded` (1): the rolling-radius offset
-    /// undone, s = (s' − ε)/(1 + ε), so that a locked wheel stays at −1; the recorded
-    /// slip itself where |ε| < [`NEGLIGIBLE_SLIP_OFFSET`].
+    /// undone, s = (s' − ε)/(1 + ε), so that a locked wheel stays at −1. On an exact slip
+    /// channel (no slip noise to reckon with) an offset below [`NEGLIGIBLE_SLIP_OFFSET`]
+    /// is the wheel's own settling and is left; on a noisy one every offset is undone
+    /// (its scenario's pooled estimate, [`pool_scenario_offsets`]).
     pub fn true_slip(&self, recorded: f64) -> f64 {
-        if self.slip_offset.abs() < NEGLIGIBLE_SLIP_OFFSET {
+        if self.effective_slip_sigma() == 0.0 && self.slip_offset.abs() < NEGLIGIBLE_SLIP_OFFSET {
             return recorded;
         }
         (recorded - self.slip_offset) / (1.0 + self.slip_offset)
@@ -323,9 +325,43 @@ pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
 }
 
 /// The noise of every run of a campaign, in run order: each an estimate or the reason
-/// there is none.
+/// there is none, the slip offsets pooled per scenario ([`pool_scenario_offsets`]).
 pub fn estimate_all(runs: &[Run]) -> Vec<Result<RunNoise, NoiseError>> {
-    runs.iter().map(estimate_run).collect()
+    let mut out: Vec<Result<RunNoise, NoiseError>> = runs.iter().map(estimate_run).collect();
+    let refs: Vec<&Run> = runs.iter().collect();
+    let mut known: Vec<Option<&mut RunNoise>> = out.iter_mut().map(|r| r.as_mut().ok()).collect();
+    pool_scenario_offsets(&refs, &mut known);
+    out
+}
+
+/// Replaces each run's slip offset ε by its scenario's, the free-rolling samples'
+/// weighted mean over the scenario's runs with an estimate (`noise[i]` for `runs[i]`),
+/// where those runs' slip is noisy: the rolling-radius error belongs to the wheel at
+/// the scenario's load and speed, not to one run, and one run's 0.5–1 s of free rolling
+/// leaves ε uncertain by σ_s/√n ≈ 2·10⁻⁴ at σ_s = 0.003 and 200 Hz — the pooled mean
+/// of three runs by √3 less. Exact slip channels keep their own (settling) offsets.
+pub fn pool_scenario_offsets(runs: &[&Run], noise: &mut [Option<&mut RunNoise>]) {
+    let mut scenarios: Vec<&str> = Vec::new();
+    for r in runs {
+        if !scenarios.contains(&r.scenario.as_str()) {
+            scenarios.push(&r.scenario);
+        }
+    }
+    for sc in scenarios {
+        let members: Vec<usize> = (0..runs.len())
+            .filter(|&i| runs[i].scenario == sc && noise[i].as_ref().is_some_and(|n| n.effective_slip_sigma() > 0.0))
+            .collect();
+        let weight: f64 = members.iter().map(|&i| noise[i].as_ref().map_or(0.0, |n| n.free_samples as f64)).sum();
+        if members.len() < 2 || weight == 0.0 {
+            continue;
+        }
+        let pooled = members.iter().map(|&i| noise[i].as_ref().map_or(0.0, |n| n.slip_offset * n.free_samples as f64)).sum::<f64>() / weight;
+        for &i in &members {
+            if let Some(n) = noise[i].as_mut() {
+                n.slip_offset = pooled;
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -407,5 +443,26 @@ mod tests {
         let mut r = run(0.0, &|_| 0.0, 0.0);
         r.force_n.iter_mut().for_each(|f| *f = 0.0);
         assert!(estimate_run(&r).unwrap_err().0.contains("constant"));
+    }
+
+    #[test]
+    fn offsets_are_pooled_per_scenario_on_a_noisy_slip_channel_only() {
+        let noisy = |i: usize| 0.003 * ((i * 7919) % 13) as f64 / 6.0 - 0.003;
+        let mut runs = vec![run(0.0004, &noisy, 50.0), run(0.0008, &noisy, 50.0), run(0.0004, &|_| 0.0, 50.0), run(0.0008, &|_| 0.0, 50.0)];
+        for (k, r) in runs.iter_mut().enumerate() {
+            r.name = format!("r{k}");
+            r.scenario = if k < 2 { "noisy".into() } else { "exact".into() };
+        }
+        let own: Vec<RunNoise> = runs.iter().map(|r| estimate_run(r).unwrap()).collect();
+        let pooled: Vec<RunNoise> = estimate_all(&runs).into_iter().map(Result::unwrap).collect();
+        let mean = (own[0].slip_offset * own[0].free_samples as f64 + own[1].slip_offset * own[1].free_samples as f64)
+            / (own[0].free_samples + own[1].free_samples) as f64;
+        assert!((pooled[0].slip_offset - mean).abs() < 1e-15 && (pooled[1].slip_offset - mean).abs() < 1e-15);
+        assert!((mean - 0.0006).abs() < 2e-4, "{mean}");
+        // The exact channel keeps each run's own offset, and one below 5e-4 is not undone.
+        assert_eq!((pooled[2].slip_offset, pooled[3].slip_offset), (own[2].slip_offset, own[3].slip_offset));
+        assert_eq!(pooled[2].true_slip(-0.1), -0.1);
+        // On the noisy channel even a small offset is undone.
+        assert!((pooled[0].true_slip(mean)).abs() < 1e-15);
     }
 }
