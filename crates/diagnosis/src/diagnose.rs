@@ -30,6 +30,8 @@
 
 use std::collections::{BTreeMap, HashMap};
 
+use rayon::prelude::*;
+
 use qualityrail_campaign::scenario::{self, Scenario};
 use qualityrail_campaign::{Campaign, Run};
 use qualityrail_fit::{fit_campaign, Condition, FitOptions};
@@ -419,6 +421,13 @@ fn evaluate_candidate(c: Candidate, s: &Scoring) -> CandidateResult {
     result
 }
 
+/// Every candidate evaluated ([`evaluate_candidate`]), in the order of `candidates`: in
+/// parallel on rayon's pool (the joint fits are independent and deterministic, so the
+/// results are those of a serial loop).
+fn evaluate_all(candidates: &[Candidate], s: &Scoring) -> Vec<CandidateResult> {
+    candidates.par_iter().map(|&c| evaluate_candidate(c, s)).collect()
+}
+
 /// The best pair of the verdict's candidate with a second one ([`best_pair`]), fitted
 /// and scored.
 fn pair_result(results: &[CandidateResult], s: &Scoring) -> Option<PairResult> {
@@ -554,11 +563,8 @@ pub fn diagnose(
         None => (before.gap_n, before.units_sq.clone()),
     };
     let scoring = Scoring { refit: &refit, calib: &calib, held: &held, weights: &weights, sigma, peak, floor_n, before: &before, refit_units: &refit_units };
-    let mut results: Vec<CandidateResult> = Vec::new();
-    for (k, &c) in candidates.iter().enumerate() {
-        progress(c.name(), 4 + k, total);
-        results.push(evaluate_candidate(c, &scoring));
-    }
+    progress("candidates (in parallel)", 4, total);
+    let mut results = evaluate_all(&candidates, &scoring);
 
     progress("verdict", total, total);
     results.sort_by(|a, b| b.significant.cmp(&a.significant).then(b.shrink.total_cmp(&a.shrink)));
@@ -644,15 +650,22 @@ pub fn diagnose(
 /// `None` with fewer than two significant candidates or no pair fitted.
 fn best_pair(
     results: &[CandidateResult],
-    fit_and_score: &dyn Fn(Candidate, Candidate) -> Option<(Params, Scored)>,
+    fit_and_score: &(dyn Fn(Candidate, Candidate) -> Option<(Params, Scored)> + Sync),
 ) -> Option<([Candidate; 2], Params, Scored)> {
     let first = results.first().filter(|r| r.significant)?;
-    results
+    let seconds: Vec<Candidate> = results
         .iter()
         .skip(1)
         .filter(|r| r.effect != Candidate::ChannelDelay && r.t_statistic >= T_PAIR_SCREEN && r.t_over_refit >= T_PAIR_SCREEN)
         .take(PAIR_CANDIDATES)
-        .filter_map(|r| fit_and_score(first.effect, r.effect).map(|(p, s)| ([first.effect, r.effect], p, s)))
+        .map(|r| r.effect)
+        .collect();
+    // Fitted in parallel, the smallest gap chosen in the screened order (first on a tie).
+    let fitted: Vec<Option<(Params, Scored)>> = seconds.par_iter().map(|&b| fit_and_score(first.effect, b)).collect();
+    seconds
+        .into_iter()
+        .zip(fitted)
+        .filter_map(|(b, f)| f.map(|(p, s)| ([first.effect, b], p, s)))
         .min_by(|a, b| a.2.gap_n.total_cmp(&b.2.gap_n))
 }
 
