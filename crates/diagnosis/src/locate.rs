@@ -180,9 +180,8 @@ pub fn locate(model: &Model, runs: &[&Run], bins: &[Bin], sigma_n: f64) -> Where
         flagged.iter().filter(|b| f(b)).map(|b| b.excess_n2 * b.samples as f64).sum()
     };
     let pick = |a: f64, b: f64, an: &str, bn: &str| -> String {
-        if a <= 0.0 && b <= 0.0 {
-            "both".into()
-        } else if a.min(b) >= 0.25 * a.max(b) {
+        // Neither flagged, or both within 4× of each other: both.
+        if (a <= 0.0 && b <= 0.0) || a.min(b) >= 0.25 * a.max(b) {
             "both".into()
         } else if a > b {
             an.into()

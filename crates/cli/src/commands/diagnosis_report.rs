@@ -128,6 +128,9 @@ pub fn write(dir: &Path, campaign: &Campaign, d: &Diagnosis) -> Result<()> {
     write_atomically(&dir.join("report.md"), |out| Ok(out.write_all(md.as_bytes())?))
 }
 
+/// One heat map: rows keyed by (load N, speed mm/s), each row the per-slip-column
+/// (excess/σ², samples) cells.
+type HeatRows = BTreeMap<(u64, u64), Vec<(f64, usize)>>;
 /// WHERE, the residual heat maps and the table of the largest bins.
 fn where_section(dir: &Path, d: &Diagnosis, md: &mut String) -> Result<()> {
     let w = &d.where_;
@@ -140,7 +143,7 @@ fn where_section(dir: &Path, d: &Diagnosis, md: &mut String) -> Result<()> {
     let s2 = d.noise_sigma_n.powi(2).max(f64::MIN_POSITIVE);
     // Heat maps: excess / σ², sample-weighted over phases, per condition and direction.
     let columns: Vec<String> = SLIP_EDGES.windows(2).map(|e| format!("{:.2}–{:.2}", e[0], e[1].min(1.0))).collect();
-    let mut maps: BTreeMap<(String, String), BTreeMap<(u64, u64), Vec<(f64, usize)>>> = BTreeMap::new();
+    let mut maps: BTreeMap<(String, String), HeatRows> = BTreeMap::new();
     for b in &d.residual_map {
         let direction = if b.direction == "driving" { "driving" } else { "braking" };
         let column = SLIP_EDGES.iter().position(|e| *e == b.slip_lo).unwrap_or(0);
@@ -242,10 +245,10 @@ fn time_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[
     for run in held {
         let (phases, _) = classify(&run.slip);
         let (b0, b1) = (bands(run, &predict(base, run)), bands(run, &predict(after, run)));
-        for i in 0..run.len() {
-            let k = Phase::ALL.iter().position(|p| *p == phases[i]).expect("a phase");
-            sums[k][0] += b0.low[i] * b0.low[i];
-            sums[k][1] += b1.low[i] * b1.low[i];
+        for ((phase, r0), r1) in phases.iter().zip(&b0.low).zip(&b1.low) {
+            let k = Phase::ALL.iter().position(|p| p == phase).expect("a phase");
+            sums[k][0] += r0 * r0;
+            sums[k][1] += r1 * r1;
             counts[k] += 1;
         }
     }
