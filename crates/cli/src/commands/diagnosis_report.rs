@@ -131,6 +131,7 @@ pub fn write(dir: &Path, campaign: &Campaign, d: &Diagnosis) -> Result<()> {
 /// One heat map: rows keyed by (load N, speed mm/s), each row the per-slip-column
 /// (excess/σ², samples) cells.
 type HeatRows = BTreeMap<(u64, u64), Vec<(f64, usize)>>;
+
 /// WHERE, the residual heat maps and the table of the largest bins.
 fn where_section(dir: &Path, d: &Diagnosis, md: &mut String) -> Result<()> {
     let w = &d.where_;
