@@ -149,6 +149,12 @@ impl CoSimModel for TyreFmu {
         }
     }
 
+    fn set_real_can_fail(vr: u32) -> bool {
+        // Inputs are stored as given (the layer has checked them); only a coefficient
+        // can be refused (it must leave a valid parameter set once initialised).
+        !matches!(variables::role_of(vr), Some(Role::Input(_)))
+    }
+
     fn exit_initialization_mode(&mut self, _start_time: f64) -> Result<(), String> {
         self.model = Model::new(self.params.clone()).map_err(|e| format!("invalid parameters: {e}"))?;
         self.state = self.model.initial_state(&self.op);

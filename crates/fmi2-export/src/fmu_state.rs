@@ -122,11 +122,15 @@ impl<M> FmuState<M> {
     /// Free a state made by [`FmuState::into_raw`].
     ///
     /// # Safety
-    /// `state` must be the pointer checked by [`FmuState::from_raw`], not used afterwards.
-    pub unsafe fn free(state: &mut FmuState<M>) {
-        state.magic = 0;
-        // SAFETY: the state was allocated by `into_raw` as a Box.
-        drop(unsafe { Box::from_raw(state as *mut FmuState<M>) });
+    /// `ptr` must come from [`FmuState::into_raw`] of this `M`, not freed before and
+    /// not used afterwards.
+    pub unsafe fn free_raw(ptr: *mut std::ffi::c_void) {
+        let state = ptr.cast::<FmuState<M>>();
+        // SAFETY: per the contract, a live box of `FmuState<M>`.
+        unsafe {
+            (*state).magic = 0;
+            drop(Box::from_raw(state));
+        }
     }
 }
 
@@ -516,7 +520,7 @@ mod tests {
             );
             let s = FmuState::<u32>::from_raw(p, a).unwrap();
             assert_eq!(s.model, 7);
-            FmuState::free(s);
+            FmuState::<u32>::free_raw(p);
         }
     }
 }

@@ -2,12 +2,13 @@
 //! the logger and the variable table. The `fmi2Component` handed to the master is a
 //! pointer to a boxed [`Instance`].
 
+use std::collections::HashSet;
 use std::ffi::c_void;
 use std::path::PathBuf;
 
 use crate::checks::VariableTable;
 use crate::ffi;
-use crate::fmu_state::LayerState;
+use crate::fmu_state::{FmuState, LayerState};
 use crate::logger::{Logger, Status};
 use crate::model::CoSimModel;
 use crate::state_machine::{Function, MachineState};
@@ -40,6 +41,11 @@ pub struct Instance<M: CoSimModel> {
     pub resource_dir: Option<PathBuf>,
     /// The callbacks given to `fmi2Instantiate`, copied.
     pub callbacks: ffi::fmi2CallbackFunctions,
+    /// Addresses of the FMU states this instance allocated (`fmi2GetFMUstate`,
+    /// `fmi2DeSerializeFMUstate`) and not yet freed. A state pointer is used only if
+    /// it is in this set (so a freed or foreign pointer is never read), and
+    /// `fmi2FreeInstance` frees what the master did not.
+    states: HashSet<usize>,
 }
 
 impl<M: CoSimModel> Instance<M> {
@@ -66,6 +72,7 @@ impl<M: CoSimModel> Instance<M> {
             guid,
             resource_dir,
             callbacks,
+            states: HashSet::new(),
         }
     }
 
@@ -95,14 +102,54 @@ impl<M: CoSimModel> Instance<M> {
         Some(unsafe { &mut *inst })
     }
 
-    /// Free an instance made by [`Instance::into_raw`].
+    /// Free an instance made by [`Instance::into_raw`], with every FMU state it
+    /// still owns.
     ///
     /// # Safety
     /// `inst` must come from [`Instance::from_raw`] and not be used afterwards.
     pub unsafe fn free(inst: &mut Instance<M>) {
+        for address in std::mem::take(&mut inst.states) {
+            // SAFETY: every address in the set came from `FmuState::into_raw` and has
+            // not been freed (freeing removes it from the set).
+            unsafe { FmuState::<M>::free_raw(address as *mut c_void) };
+        }
         inst.magic = 0;
         // SAFETY: allocated by `into_raw` as a Box.
         drop(unsafe { Box::from_raw(inst as *mut Instance<M>) });
+    }
+
+    /// Hand a new FMU state to the master: move it to the heap, remember that this
+    /// instance owns it, return the `fmi2FMUstate`.
+    pub fn adopt_state(&mut self, state: FmuState<M>) -> ffi::fmi2FMUstate {
+        let ptr = state.into_raw();
+        self.states.insert(ptr as usize);
+        ptr
+    }
+
+    /// The state behind `ptr` if this instance allocated it and has not freed it.
+    pub fn owned_state<'a>(&self, ptr: ffi::fmi2FMUstate) -> Option<&'a mut FmuState<M>> {
+        if ptr.is_null() || !self.states.contains(&(ptr as usize)) {
+            return None;
+        }
+        // SAFETY: the address is one of this instance's live states (see `states`);
+        // `from_raw` re-checks magic and interface.
+        unsafe { FmuState::<M>::from_raw(ptr, M::interface()) }
+    }
+
+    /// Free a state this instance owns (see [`Instance::owned_state`]); `false` if it
+    /// does not own `ptr`.
+    pub fn free_state(&mut self, ptr: ffi::fmi2FMUstate) -> bool {
+        if !self.states.remove(&(ptr as usize)) {
+            return false;
+        }
+        // SAFETY: the address was a live state of this instance, now removed from the set.
+        unsafe { FmuState::<M>::free_raw(ptr) };
+        true
+    }
+
+    /// Number of FMU states this instance owns.
+    pub fn state_count(&self) -> usize {
+        self.states.len()
     }
 
     /// The model identifier of `M`.
@@ -127,6 +174,18 @@ impl<M: CoSimModel> Instance<M> {
             .error(&format!("{}: {message}", function.name()));
         self.enter_error();
         ffi::fmi2Error
+    }
+
+    /// Log `"<function>: <message>"` under `logStatusDiscard` and return `fmi2Discard`;
+    /// the state does not change (the call could not answer, the instance is unharmed).
+    #[cold]
+    pub fn discard(&mut self, function: Function, message: &str) -> ffi::fmi2Status {
+        self.logger.log(
+            Status::Discard,
+            Status::Discard.category(),
+            &format!("{}: {message}", function.name()),
+        );
+        ffi::fmi2Discard
     }
 
     /// Log an illegal call sequence (the message from [`Function::check`]), enter

@@ -36,11 +36,23 @@ pub trait CoSimModel: Clone + Send + 'static {
     where
         Self: Sized;
 
-    /// Current value of a variable.
+    /// Current value of a variable. A non-finite value is not passed on: the layer
+    /// turns it into `fmi2Error` with a message naming the variable.
     fn get_real(&self, vr: u32) -> f64;
 
     /// Set a variable; `Err` names the problem (the layer adds the variable name).
+    /// On `Err` the model must be unchanged.
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String>;
+
+    /// Whether [`CoSimModel::set_real`] can return `Err` for `vr` with a value the
+    /// layer's checks passed (default: `true`). An `fmi2SetReal` of several values
+    /// is all or nothing: the layer copies the model before writing only when one of
+    /// the values can be refused, so answering `false` for plain inputs keeps that
+    /// copy off the hot path.
+    fn set_real_can_fail(vr: u32) -> bool {
+        let _ = vr;
+        true
+    }
 
     /// Called at `fmi2ExitInitializationMode`: validate parameters, set initial states.
     fn exit_initialization_mode(&mut self, start_time: f64) -> Result<(), String>;

@@ -167,6 +167,9 @@ fn instantiate_argument_errors() {
     assert!(inst(null(), ffi::fmi2CoSimulation, guid.as_ptr(), &cb).is_null());
     assert_logged("?", "fmi2Instantiate: missing instance name");
     assert!(inst(empty.as_ptr(), ffi::fmi2CoSimulation, guid.as_ptr(), &cb).is_null());
+    let blank = CString::new(" \t\n ").unwrap();
+    assert!(inst(blank.as_ptr(), ffi::fmi2CoSimulation, guid.as_ptr(), &cb).is_null());
+    assert_logged(" \t\n ", "instanceName consists of white space only");
 
     clear_logs("inst-err");
     assert!(inst(name.as_ptr(), ffi::fmi2CoSimulation, null(), &cb).is_null());
@@ -410,10 +413,6 @@ fn null_arrays() {
         (
             |f| unsafe { fmi2SetFMUstate(f.c, null_mut()) },
             "fmi2SetFMUstate: argument FMUstate must not be NULL",
-        ),
-        (
-            |f| unsafe { fmi2FreeFMUstate(f.c, null_mut()) },
-            "fmi2FreeFMUstate: argument FMUstate must not be NULL",
         ),
         (
             |f| unsafe { fmi2GetRealStatus(f.c, ffi::fmi2LastSuccessfulTime, null_mut()) },
@@ -760,11 +759,15 @@ fn reset_restores_start_values() {
         f.get(&[U1, U2, K, TAU, X, STEPS]).unwrap(),
         vec![0.0, 0.0, 2.0, 1.0, 0.0, 0.0]
     );
-    assert!(
-        f.get1(K2).is_nan(),
-        "k2 is calculated at exit of initialisation"
-    );
     assert_eq!(f.exit_init(), fmi2OK);
+
+    // k2 is calculated at exit of initialisation; before it the toy has NaN, which
+    // the layer never returns with fmi2OK.
+    let g = fmu("reset-k2");
+    assert_eq!(g.setup(0.0, None), fmi2OK);
+    assert_eq!(g.enter_init(), fmi2OK);
+    assert_eq!(g.get(&[K, K2]), Err(fmi2Error));
+    assert_logged("reset-k2", "fmi2GetReal: variable k2 has the non-finite value NaN");
 
     // A reset instance runs exactly like a fresh one.
     let fresh = running("reset-fresh");
@@ -1100,8 +1103,29 @@ fn unsupported_functions() {
             "fmi2GetRealOutputDerivatives: not supported",
         ),
         (
+            |c| unsafe { fmi2CancelStep(c) },
+            "fmi2CancelStep must not be called in state stepComplete",
+        ),
+    ];
+    for (i, (call, needle)) in cases.iter().enumerate() {
+        let name = format!("unsupported-{i}");
+        let f = running(&name);
+        assert_eq!(call(f.c), fmi2Error);
+        assert_logged(&name, needle);
+    }
+}
+
+#[test]
+fn status_kinds_without_an_answer_are_discarded_and_harmless() {
+    type Call = fn(ffi::fmi2Component) -> u32;
+    let cases: &[(Call, &str)] = &[
+        (
             |c| unsafe { fmi2GetStatus(c, ffi::fmi2DoStepStatus, &mut 0) },
             "fmi2GetStatus: fmi2DoStepStatus is not supported",
+        ),
+        (
+            |c| unsafe { fmi2GetStatus(c, ffi::fmi2LastSuccessfulTime, &mut 0) },
+            "fmi2GetStatus: fmi2LastSuccessfulTime is not supported",
         ),
         (
             |c| unsafe { fmi2GetRealStatus(c, ffi::fmi2DoStepStatus, &mut 0.0) },
@@ -1119,17 +1143,69 @@ fn unsupported_functions() {
             |c| unsafe { fmi2GetStringStatus(c, ffi::fmi2PendingStatus, &mut null()) },
             "fmi2GetStringStatus: fmi2PendingStatus is not supported",
         ),
-        (
-            |c| unsafe { fmi2CancelStep(c) },
-            "fmi2CancelStep must not be called in state stepComplete",
-        ),
     ];
     for (i, (call, needle)) in cases.iter().enumerate() {
-        let name = format!("unsupported-{i}");
+        let name = format!("discard-{i}");
         let f = running(&name);
-        assert_eq!(call(f.c), fmi2Error);
+        // Discard messages are passed on when logStatusDiscard is on (errors always).
+        assert_eq!(unsafe { fmi2SetDebugLogging(f.c, ffi::fmi2True, 0, null()) }, fmi2OK);
+        assert_eq!(call(f.c), ffi::fmi2Discard, "{needle}");
         assert_logged(&name, needle);
+        // The instance is unharmed: it steps on.
+        assert_eq!(f.step(0.0, 0.1), fmi2OK, "{needle}");
     }
+    // A NULL value pointer is still an error.
+    let f = running("discard-null");
+    assert_eq!(
+        unsafe { fmi2GetStatus(f.c, ffi::fmi2DoStepStatus, null_mut()) },
+        fmi2Error
+    );
+    assert_logged("discard-null", "fmi2GetStatus: argument value must not be NULL");
+}
+
+#[test]
+fn set_real_is_all_or_nothing() {
+    // An unknown reference after a valid one: nothing is written.
+    let f = running("atomic-unknown");
+    assert_eq!(f.set(&[(U1, 3.0), (4242, 1.0)]), fmi2Error);
+    assert_logged("atomic-unknown", "fmi2SetReal: unknown value reference 4242");
+    assert_eq!(f.get1(U1), 1.0, "u1 keeps its value (the error state allows reading)");
+    // A value the model refuses after a valid one: the valid one is undone.
+    let g = fmu("atomic-model");
+    assert_eq!(g.setup(0.0, None), fmi2OK);
+    assert_eq!(g.enter_init(), fmi2OK);
+    assert_eq!(g.set(&[(U2, 5.0), (U1, 42.0)]), fmi2Error);
+    assert_logged("atomic-model", "no value of this call was set");
+    assert_eq!(g.get(&[U1, U2]), Ok(vec![0.0, 0.0]));
+    // Out-of-range second value: the first is not written either.
+    let h = running("atomic-range");
+    let before = h.get(&[U1, TAU]).unwrap();
+    assert_eq!(h.set(&[(TAU, 2.0), (U1, f64::NAN)]), fmi2Error);
+    assert_eq!(h.get(&[U1, TAU]).unwrap(), before);
+}
+
+#[test]
+fn free_instance_frees_the_states_the_master_did_not() {
+    // Run under valgrind / ASan by the adversarial suite; here: no crash, and the
+    // states are usable until the instance is freed.
+    let f = running("owned-states");
+    let mut states = Vec::new();
+    for _ in 0..5 {
+        states.push(get_state(&f));
+    }
+    let mut one = states[0];
+    assert_eq!(unsafe { fmi2FreeFMUstate(f.c, &mut one) }, fmi2OK);
+    // A freed state is refused without being read.
+    assert_eq!(unsafe { fmi2SetFMUstate(f.c, states[0]) }, fmi2Error);
+    assert_logged("owned-states", "is not an FMU state of this FMU instance (or was freed)");
+    // NULL is ignored (FMI 2.0 §2.1.8).
+    let g = running("free-null");
+    assert_eq!(unsafe { fmi2FreeFMUstate(g.c, null_mut()) }, fmi2OK);
+    assert_eq!(g.step(0.0, 0.1), fmi2OK);
+    // A state of another instance is not this instance's.
+    let s = get_state(&g);
+    assert_eq!(unsafe { fmi2SetFMUstate(f.c, s) }, fmi2Error);
+    // `f` and `g` are freed (with their four and one remaining states) on drop.
 }
 
 #[test]
@@ -1203,9 +1279,8 @@ fn messages_with_percent_signs_reach_the_master_verbatim() {
     // The C logger runs vsnprintf on the format; the message must be its argument.
     let f = running("percent");
     assert_eq!(f.set(&[(U1, 42.0)]), fmi2Error);
-    assert!(logs("percent")
-        .iter()
-        .any(|(_, m)| m == "fmi2SetReal: variable u1: 100% wrong: 42 is reserved (%s %d)"));
+    assert!(logs("percent").iter().any(|(_, m)| m
+        == "fmi2SetReal: variable u1: 100% wrong: 42 is reserved (%s %d) (no value of this call was set)"));
 }
 
 #[test]

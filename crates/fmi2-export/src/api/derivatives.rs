@@ -7,7 +7,8 @@ use crate::state_machine::Function;
 
 /// `fmi2GetDirectionalDerivative`: `dv_unknown[i] = Σ_j ∂unknown_i/∂known_j · dv_known[j]`
 /// with the partial derivatives from `CoSimModel::directional_derivative`. Unknowns
-/// must be outputs, knowns inputs, and the seed `dv_known` finite.
+/// must be outputs, knowns inputs, and the seed `dv_known` finite. A non-finite result
+/// is never returned: it is an error naming the unknown.
 ///
 /// # Safety
 /// The arrays must be valid for their lengths (`n_unknown` for `v_unknown_ref` and
@@ -50,6 +51,12 @@ pub unsafe fn get_directional_derivative<M: CoSimModel>(
                         format!("d{}/d{known}: {e}", unknown.name)
                     })?;
                     sum += partial * d;
+                }
+                if !sum.is_finite() {
+                    return Err(format!(
+                        "the directional derivative of {} is {sum}, not a finite number (not defined at this point)",
+                        unknown.name
+                    ));
                 }
                 *o = sum;
             }

@@ -39,6 +39,7 @@ unsafe fn required_str<'a>(p: ffi::fmi2String) -> Option<&'a CStr> {
 
 /// `fmi2Instantiate`: check and copy the arguments, create the model, return the
 /// instance (NULL on any error, logged through `functions->logger` when there is one).
+/// `instanceName` must contain a non-white-space character; `fmuGUID` must be non-empty.
 ///
 /// # Safety
 /// The string arguments must be NULL or valid C strings; `functions` NULL or valid.
@@ -77,6 +78,12 @@ pub unsafe fn instantiate<M: CoSimModel>(
         name,
         logging_on,
     );
+    if name.to_bytes().iter().all(u8::is_ascii_whitespace) {
+        logger.error(
+            "fmi2Instantiate: instanceName consists of white space only; it needs a non-white-space character",
+        );
+        return std::ptr::null_mut();
+    }
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: forwarded from the caller.
         unsafe {

@@ -75,6 +75,35 @@ where
     M: CoSimModel,
     F: FnOnce(&mut Instance<M>) -> Result<(), String>,
 {
+    // SAFETY: forwarded from the caller.
+    unsafe { with_instance_status::<M, _>(c, function, |inst| body(inst).map(|()| Answer::Ok)) }
+}
+
+/// What a body run by [`with_instance_status`] answers when it does not fail.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Answer {
+    /// The call did what was asked: `fmi2OK`.
+    Ok,
+    /// The call could not answer but the instance is unharmed (e.g. a status kind
+    /// this FMU does not provide): the message is logged under `logStatusDiscard`,
+    /// the state does not change, `fmi2Discard`.
+    Discard(String),
+}
+
+/// [`with_instance`] for bodies that may also answer [`Answer::Discard`].
+///
+/// # Safety
+/// As [`with_instance`].
+#[inline]
+pub(crate) unsafe fn with_instance_status<M, F>(
+    c: ffi::fmi2Component,
+    function: Function,
+    body: F,
+) -> ffi::fmi2Status
+where
+    M: CoSimModel,
+    F: FnOnce(&mut Instance<M>) -> Result<Answer, String>,
+{
     // SAFETY: forwarded from the caller. (`M::interface()` runs here: a panic in it
     // must not escape either.)
     let inst = match catch_unwind(|| unsafe { Instance::<M>::from_raw(c) }) {
@@ -87,11 +116,12 @@ where
             return inst.illegal_call(&message);
         }
         match body(inst) {
-            Ok(()) => {
+            Ok(Answer::Ok) => {
                 inst.logger
                     .event(|| format!("{} -> fmi2OK", function.name()));
                 ffi::fmi2OK
             }
+            Ok(Answer::Discard(message)) => inst.discard(function, &message),
             Err(message) => inst.fail(function, &message),
         }
     }));

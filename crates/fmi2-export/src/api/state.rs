@@ -1,5 +1,9 @@
 //! `fmi2GetFMUstate`, `fmi2SetFMUstate`, `fmi2FreeFMUstate` and (de)serialisation.
 //! The byte format is described in [`crate::fmu_state`].
+//!
+//! Ownership: every FMU state belongs to the instance that allocated it (see
+//! [`Instance::adopt_state`]); only that instance accepts it, and `fmi2FreeInstance`
+//! frees the states the master did not free.
 
 use super::{out_pointer, slice, slice_mut, with_instance};
 use crate::ffi;
@@ -8,20 +12,22 @@ use crate::instance::Instance;
 use crate::model::CoSimModel;
 use crate::state_machine::Function;
 
-/// The state behind `state`, or an `Err` naming the argument.
-///
-/// # Safety
-/// `state` must be NULL or a pointer returned by this FMU's state functions.
-unsafe fn checked_state<'a, M: CoSimModel>(
+/// The state behind `state`, or an `Err` naming the argument. Only states this
+/// instance allocated and has not freed are accepted; the pointer is not read
+/// otherwise (a freed, foreign or garbage pointer is refused without touching it).
+fn checked_state<'a, M: CoSimModel>(
+    inst: &Instance<M>,
     state: ffi::fmi2FMUstate,
     what: &str,
 ) -> Result<&'a mut FmuState<M>, String> {
     if state.is_null() {
         return Err(format!("argument {what} must not be NULL"));
     }
-    // SAFETY: per the contract.
-    unsafe { FmuState::<M>::from_raw(state, M::interface()) }
-        .ok_or_else(|| format!("argument {what} is not an FMU state of this FMU (or was freed)"))
+    inst.owned_state(state).ok_or_else(|| {
+        format!(
+            "argument {what} is not an FMU state of this FMU instance (or was freed)"
+        )
+    })
 }
 
 /// The image of `state`, computed once and cached.
@@ -52,9 +58,10 @@ pub unsafe fn get_fmu_state<M: CoSimModel>(
         with_instance::<M, _>(c, Function::GetFmuState, |inst| {
             out_pointer(state, "FMUstate")?;
             if (*state).is_null() {
-                *state = FmuState::new(M::interface(), inst.layer, inst.model.clone()).into_raw();
+                let new = FmuState::new(M::interface(), inst.layer, inst.model.clone());
+                *state = inst.adopt_state(new);
             } else {
-                let s = checked_state::<M>(*state, "*FMUstate")?;
+                let s = checked_state::<M>(inst, *state, "*FMUstate")?;
                 s.model.clone_from(&inst.model);
                 s.layer = inst.layer;
                 s.image = None;
@@ -76,7 +83,7 @@ pub unsafe fn set_fmu_state<M: CoSimModel>(
     // SAFETY: per the contract.
     unsafe {
         with_instance::<M, _>(c, Function::SetFmuState, |inst| {
-            let s = checked_state::<M>(state, "FMUstate")?;
+            let s = checked_state::<M>(inst, state, "FMUstate")?;
             inst.model.clone_from(&s.model);
             inst.layer.time = s.layer.time;
             inst.layer.start_time = s.layer.start_time;
@@ -87,23 +94,28 @@ pub unsafe fn set_fmu_state<M: CoSimModel>(
     }
 }
 
-/// `fmi2FreeFMUstate`: free `*state` and set it to NULL (NULL is ignored).
+/// `fmi2FreeFMUstate`: free `*state` and set it to NULL. `state` NULL or `*state`
+/// NULL is ignored (FMI 2.0 §2.1.8: "If a null pointer is provided, the call is
+/// ignored"); a pointer this instance does not own is an error.
 ///
 /// # Safety
-/// `state` must be NULL or point to NULL or to a state of this FMU.
+/// `state` must be NULL or point to a readable and writable `fmi2FMUstate`.
 pub unsafe fn free_fmu_state<M: CoSimModel>(
     c: ffi::fmi2Component,
     state: *mut ffi::fmi2FMUstate,
 ) -> ffi::fmi2Status {
     // SAFETY: per the contract.
     unsafe {
-        with_instance::<M, _>(c, Function::FreeFmuState, |_| {
+        with_instance::<M, _>(c, Function::FreeFmuState, |inst| {
+            if state.is_null() {
+                return Ok(());
+            }
             out_pointer(state, "FMUstate")?;
             if (*state).is_null() {
                 return Ok(());
             }
-            let s = checked_state::<M>(*state, "*FMUstate")?;
-            FmuState::free(s);
+            checked_state::<M>(inst, *state, "*FMUstate")?;
+            inst.free_state(*state);
             *state = std::ptr::null_mut();
             Ok(())
         })
@@ -122,7 +134,7 @@ pub unsafe fn serialized_fmu_state_size<M: CoSimModel>(
     // SAFETY: per the contract.
     unsafe {
         with_instance::<M, _>(c, Function::SerializedFmuStateSize, |inst| {
-            let s = checked_state::<M>(state, "FMUstate")?;
+            let s = checked_state::<M>(inst, state, "FMUstate")?;
             out_pointer(size, "size")?;
             *size = image(inst, s).len();
             Ok(())
@@ -143,7 +155,7 @@ pub unsafe fn serialize_fmu_state<M: CoSimModel>(
     // SAFETY: per the contract.
     unsafe {
         with_instance::<M, _>(c, Function::SerializeFmuState, |inst| {
-            let s = checked_state::<M>(state, "FMUstate")?;
+            let s = checked_state::<M>(inst, state, "FMUstate")?;
             let bytes = image(inst, s);
             if size != bytes.len() {
                 return Err(format!(
@@ -182,9 +194,9 @@ pub unsafe fn de_serialize_fmu_state<M: CoSimModel>(
                 .deserialize_state(decoded.payload)
                 .map_err(|e| format!("the model rejected the serialized state: {e}"))?;
             if (*state).is_null() {
-                *state = FmuState::new(M::interface(), decoded.layer, model).into_raw();
+                *state = inst.adopt_state(FmuState::new(M::interface(), decoded.layer, model));
             } else {
-                let s = checked_state::<M>(*state, "*FMUstate")?;
+                let s = checked_state::<M>(inst, *state, "*FMUstate")?;
                 s.model = model;
                 s.layer = decoded.layer;
                 s.image = None;

@@ -2,9 +2,12 @@
 //!
 //! `fmi2DoStep` is synchronous and never returns `fmi2Pending` or `fmi2Discard`, so
 //! of the status queries only `fmi2GetRealStatus(fmi2LastSuccessfulTime)` and
-//! `fmi2GetBooleanStatus(fmi2Terminated)` have an answer; the others are errors.
+//! `fmi2GetBooleanStatus(fmi2Terminated)` have an answer. Every other status kind
+//! (also an invalid one) returns `fmi2Discard` with a `logStatusDiscard` message and
+//! leaves the instance as it was (FMI 2.0 §4.2.3: the information is not available);
+//! only a NULL `value` pointer is an error.
 
-use super::{out_pointer, with_instance};
+use super::{out_pointer, with_instance, with_instance_status, Answer};
 use crate::ffi;
 use crate::model::CoSimModel;
 use crate::state_machine::Function;
@@ -92,15 +95,16 @@ fn kind_name(kind: ffi::fmi2StatusKind) -> String {
     }
 }
 
+/// The `fmi2Discard` answer for a status kind without an answer here.
 #[cold]
-fn unsupported(kind: ffi::fmi2StatusKind) -> String {
-    format!(
+fn unsupported(kind: ffi::fmi2StatusKind) -> Answer {
+    Answer::Discard(format!(
         "{} is not supported here (fmi2DoStep is synchronous and never returns fmi2Pending or fmi2Discard)",
         kind_name(kind)
-    )
+    ))
 }
 
-/// `fmi2GetStatus`: not supported (no asynchronous steps).
+/// `fmi2GetStatus`: no kind is supported (no asynchronous steps): `fmi2Discard`.
 ///
 /// # Safety
 /// `c` must be NULL or a live component of this FMU.
@@ -111,14 +115,15 @@ pub unsafe fn get_status<M: CoSimModel>(
 ) -> ffi::fmi2Status {
     // SAFETY: per the contract.
     unsafe {
-        with_instance::<M, _>(c, Function::GetStatus, |_| {
+        with_instance_status::<M, _>(c, Function::GetStatus, |_| {
             out_pointer(value, "value")?;
-            Err(unsupported(kind))
+            Ok(unsupported(kind))
         })
     }
 }
 
-/// `fmi2GetRealStatus`: `fmi2LastSuccessfulTime` is the FMU's current time.
+/// `fmi2GetRealStatus`: `fmi2LastSuccessfulTime` is the FMU's current time (s); other
+/// kinds `fmi2Discard`.
 ///
 /// # Safety
 /// `value` must be NULL or writable.
@@ -129,18 +134,18 @@ pub unsafe fn get_real_status<M: CoSimModel>(
 ) -> ffi::fmi2Status {
     // SAFETY: per the contract.
     unsafe {
-        with_instance::<M, _>(c, Function::GetRealStatus, |inst| {
+        with_instance_status::<M, _>(c, Function::GetRealStatus, |inst| {
             out_pointer(value, "value")?;
             if kind != ffi::fmi2LastSuccessfulTime {
-                return Err(unsupported(kind));
+                return Ok(unsupported(kind));
             }
             *value = inst.layer.time;
-            Ok(())
+            Ok(Answer::Ok)
         })
     }
 }
 
-/// `fmi2GetIntegerStatus`: no integer status kind exists.
+/// `fmi2GetIntegerStatus`: no integer status kind exists: `fmi2Discard`.
 ///
 /// # Safety
 /// `c` must be NULL or a live component of this FMU.
@@ -151,15 +156,15 @@ pub unsafe fn get_integer_status<M: CoSimModel>(
 ) -> ffi::fmi2Status {
     // SAFETY: per the contract.
     unsafe {
-        with_instance::<M, _>(c, Function::GetIntegerStatus, |_| {
+        with_instance_status::<M, _>(c, Function::GetIntegerStatus, |_| {
             out_pointer(value, "value")?;
-            Err(unsupported(kind))
+            Ok(unsupported(kind))
         })
     }
 }
 
 /// `fmi2GetBooleanStatus`: `fmi2Terminated` is always `fmi2False` (the model never
-/// asks to end the simulation).
+/// asks to end the simulation); other kinds `fmi2Discard`.
 ///
 /// # Safety
 /// `value` must be NULL or writable.
@@ -170,18 +175,18 @@ pub unsafe fn get_boolean_status<M: CoSimModel>(
 ) -> ffi::fmi2Status {
     // SAFETY: per the contract.
     unsafe {
-        with_instance::<M, _>(c, Function::GetBooleanStatus, |_| {
+        with_instance_status::<M, _>(c, Function::GetBooleanStatus, |_| {
             out_pointer(value, "value")?;
             if kind != ffi::fmi2Terminated {
-                return Err(unsupported(kind));
+                return Ok(unsupported(kind));
             }
             *value = ffi::fmi2False;
-            Ok(())
+            Ok(Answer::Ok)
         })
     }
 }
 
-/// `fmi2GetStringStatus`: `fmi2PendingStatus` needs asynchronous steps; not supported.
+/// `fmi2GetStringStatus`: `fmi2PendingStatus` needs asynchronous steps: `fmi2Discard`.
 ///
 /// # Safety
 /// `c` must be NULL or a live component of this FMU.
@@ -192,9 +197,9 @@ pub unsafe fn get_string_status<M: CoSimModel>(
 ) -> ffi::fmi2Status {
     // SAFETY: per the contract.
     unsafe {
-        with_instance::<M, _>(c, Function::GetStringStatus, |_| {
+        with_instance_status::<M, _>(c, Function::GetStringStatus, |_| {
             out_pointer(value, "value")?;
-            Err(unsupported(kind))
+            Ok(unsupported(kind))
         })
     }
 }

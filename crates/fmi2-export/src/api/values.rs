@@ -3,11 +3,13 @@
 
 use super::{slice, slice_mut, with_instance};
 use crate::checks::unknown_vr;
+use crate::variables::VariableSpec;
 use crate::ffi;
 use crate::model::CoSimModel;
 use crate::state_machine::Function;
 
-/// `fmi2GetReal`.
+/// `fmi2GetReal`. A non-finite value (NaN, ±inf) is never returned with `fmi2OK`: it
+/// is an error naming the variable (the values before it have been written).
 ///
 /// # Safety
 /// `vr` and `value` must be valid for `nvr` elements (or NULL, which is reported).
@@ -26,17 +28,23 @@ pub unsafe fn get_real<M: CoSimModel>(
                 if inst.table.position(r).is_none() {
                     return Err(unknown_vr(r));
                 }
-                *v = inst.model.get_real(r);
+                let value = inst.model.get_real(r);
+                if !value.is_finite() {
+                    return Err(non_finite(inst.table.variable(r)?, value));
+                }
+                *v = value;
             }
             Ok(())
         })
     }
 }
 
-/// `fmi2SetReal`: each value is checked (known value reference, settable in this
-/// state for its causality and variability, finite, within min/max) before it is
-/// passed to the model. The first failing value stops the call (the values before
-/// it have been set) and puts the instance in the `error` state.
+/// `fmi2SetReal`, all or nothing: every value is checked first (known value
+/// reference, settable in this state for its causality and variability, finite,
+/// within min/max); only if all pass are they passed to the model, in order. If the
+/// model refuses one (`CoSimModel::set_real` → `Err`), the model is restored to what
+/// it was before the call. Any failure sets no value, puts the instance in the
+/// `error` state and returns `fmi2Error` with a message naming the variable.
 ///
 /// # Safety
 /// `vr` and `value` must be valid for `nvr` elements (or NULL, which is reported).
@@ -52,15 +60,34 @@ pub unsafe fn set_real<M: CoSimModel>(
             let vrs = slice(vr, nvr, "vr")?;
             let values = slice(value, nvr, "value")?;
             let state = inst.layer.machine;
+            let mut can_fail = false;
             for (&r, &v) in vrs.iter().zip(values) {
-                let var = inst.table.check_set(r, v, state)?;
-                inst.model
-                    .set_real(r, v)
-                    .map_err(|e| format!("variable {}: {e}", var.name))?;
+                inst.table.check_set(r, v, state)?;
+                can_fail |= M::set_real_can_fail(r);
+            }
+            // A single value needs no copy: a refused `set_real` changes nothing.
+            let backup = (can_fail && nvr > 1).then(|| inst.model.clone());
+            for (&r, &v) in vrs.iter().zip(values) {
+                if let Err(e) = inst.model.set_real(r, v) {
+                    if let Some(backup) = backup {
+                        inst.model = backup;
+                    }
+                    let name = &inst.table.variable(r)?.name;
+                    return Err(format!("variable {name}: {e} (no value of this call was set)"));
+                }
             }
             Ok(())
         })
     }
+}
+
+/// The message for a non-finite value of `var`.
+#[cold]
+fn non_finite(var: &VariableSpec, value: f64) -> String {
+    format!(
+        "variable {} has the non-finite value {value} (not defined at the current inputs and parameters); it is not returned",
+        var.name
+    )
 }
 
 /// The common body of the non-Real getters and setters: nothing to do for an empty
