@@ -10,7 +10,8 @@ use crate::surfaces::Surfaces;
 pub struct Operating {
     /// Longitudinal slip s = (ω·R − V)/|V| (1), ISO 8855: negative when braking, −1 locked.
     pub slip: f64,
-    /// Vertical load Fz (N), positive pressing the tyre on the rail; ≤ 0 = wheel lifted.
+    /// Vertical load Fz (N), positive pressing the tyre on the rail; below
+    /// [`LOAD_CONTACT_MIN_N`] (also ≤ 0) = wheel lifted.
     pub load_n: f64,
     /// Longitudinal speed V (m/s); the surfaces use |V|.
     pub speed_mps: f64,
@@ -18,14 +19,70 @@ pub struct Operating {
     pub wetness: f64,
 }
 
+/// Largest vertical load the model evaluates (N): a larger load acts as this one.
+/// The plausibility limit of the parameter loads
+/// ([`crate::validation::LOAD_MAX_PLAUSIBLE_N`], 100 t on one tyre), so every output
+/// stays finite up to `f64::MAX`.
+pub const LOAD_INPUT_MAX_N: f64 = crate::validation::LOAD_MAX_PLAUSIBLE_N;
+
+/// Smallest vertical load that counts as contact (N): a smaller load (also a
+/// denormal one) is a lifted wheel with zero force, so `mu` = force/load stays finite
+/// while a lagged force decays.
+pub const LOAD_CONTACT_MIN_N: f64 = 1.0e-3;
+
+/// Largest speed magnitude |V| the model evaluates (m/s, 360 km/h): a faster speed
+/// acts as ±this one (the surfaces clamp further, to their validity range).
+pub const SPEED_INPUT_MAX_MPS: f64 = 100.0;
+
+/// Largest slip magnitude the model evaluates (1): a larger slip acts as ±this one.
+/// The curve and every effect but the slip lag already hold beyond |s| = 1.
+pub const SLIP_INPUT_MAX: f64 = 100.0;
+
+/// `x` limited to [−max, max] by comparisons; NaN stays NaN.
+#[inline(always)]
+fn symmetric_limit(x: f64, max: f64) -> f64 {
+    if x > max {
+        max
+    } else if x < -max {
+        -max
+    } else {
+        x
+    }
+}
+
+impl Operating {
+    /// The inputs as the model evaluates them, finite outputs over the whole `f64`
+    /// range: slip limited to ±[`SLIP_INPUT_MAX`] (1), load below
+    /// [`LOAD_CONTACT_MIN_N`] set to 0 (lifted) and above [`LOAD_INPUT_MAX_N`] limited
+    /// to it (N), speed limited to ±[`SPEED_INPUT_MAX_MPS`] (m/s); wetness is clamped
+    /// to [0, 1] where it is used. Inputs within these ranges are unchanged (bit for
+    /// bit); a NaN stays NaN.
+    #[inline(always)]
+    pub fn bounded(&self) -> Operating {
+        let load_n = if self.load_n < LOAD_CONTACT_MIN_N {
+            0.0
+        } else if self.load_n > LOAD_INPUT_MAX_N {
+            LOAD_INPUT_MAX_N
+        } else {
+            self.load_n
+        };
+        Operating {
+            slip: symmetric_limit(self.slip, SLIP_INPUT_MAX),
+            load_n,
+            speed_mps: symmetric_limit(self.speed_mps, SPEED_INPUT_MAX_MPS),
+            wetness: self.wetness,
+        }
+    }
+}
+
 /// Outputs of one evaluation.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Outputs {
     /// Longitudinal force (N), positive forward, odd in slip.
     pub force_n: f64,
-    /// Force / load (1); 0 when load ≤ 0.
+    /// Force / load (1); 0 when the wheel is lifted (load < [`LOAD_CONTACT_MIN_N`]).
     pub mu: f64,
-    /// Steady-state slip stiffness ∂F/∂s (N); 0 when load ≤ 0.
+    /// Steady-state slip stiffness ∂F/∂s (N); 0 when the wheel is lifted.
     pub slip_stiffness_n: f64,
     /// Current peak slip x1 (1).
     pub x1: f64,
@@ -97,9 +154,11 @@ impl Model {
     }
 
     /// Steady-state outputs at `op` (no relaxation; with effects: their equilibrium,
-    /// i.e. no stored sliding work and judder phase 0).
+    /// i.e. no stored sliding work and judder phase 0). Like every evaluation it uses
+    /// [`Operating::bounded`] inputs, so finite inputs give finite outputs.
     #[inline(always)]
     pub fn steady(&self, op: &Operating) -> Outputs {
+        let op = &op.bounded();
         // The two paths join as plain numbers, not as an `Outputs` returned through
         // memory by the effects path, so that the plain path, inlined into a caller's
         // loop, writes its outputs once and directly.
@@ -119,6 +178,7 @@ impl Model {
 
     /// The state in equilibrium at `op`: the steady force (N).
     pub fn initial_state(&self, op: &Operating) -> TyreState {
+        let op = &op.bounded();
         if self.effects_on {
             return crate::effects::initial_state(self, op);
         }
@@ -133,6 +193,7 @@ impl Model {
     /// steady force; with load ≤ 0 (wheel lifted) it becomes 0; a non-finite state
     /// is reset to the steady force. Finite as V → 0 (the force holds).
     pub fn advance(&self, state: &mut TyreState, op: &Operating, h_s: f64) {
+        let op = &op.bounded();
         if self.effects_on {
             return crate::effects::advance(self, state, op, h_s);
         }
@@ -149,6 +210,7 @@ impl Model {
     /// otherwise the force is the lagged state (0 while load ≤ 0), `mu` = force/load,
     /// and the slip stiffness is the steady-state one.
     pub fn output(&self, state: &TyreState, op: &Operating) -> Outputs {
+        let op = &op.bounded();
         if self.effects_on {
             return crate::effects::output(self, state, op);
         }
@@ -170,6 +232,7 @@ impl Model {
     /// |s| = 1, V = 0) the one-sided value of one side. With σ > 0 the force is a state,
     /// so its partials are 0 and `mu` = F/load has only ∂/∂load = −F/load².
     pub fn output_partials(&self, state: &TyreState, op: &Operating) -> [Outputs; 4] {
+        let op = &op.bounded();
         if self.effects_on {
             return crate::effects::output_partials(self, state, op);
         }
