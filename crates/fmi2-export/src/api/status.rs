@@ -19,7 +19,8 @@ fn time_tolerance(t: f64) -> f64 {
 }
 
 /// `fmi2DoStep`: `h` must be positive and finite, `current` equal to the FMU's time
-/// (within 1e-9 · max(1, |t|)), `current + h` not beyond a defined stop time; then
+/// (within 1e-9 · max(1, |t|)), `current + h` finite and not beyond a defined stop
+/// time; then
 /// `CoSimModel::do_step(current, h)` and the FMU's time becomes `current + h`.
 ///
 /// Taking the master's `current` (rather than accumulating `time += h`, which
@@ -52,6 +53,12 @@ pub unsafe fn do_step<M: CoSimModel>(
             }
             // Within the tolerance: continue on the master's clock.
             let t = current;
+            if !(t + h).is_finite() {
+                return Err(format!(
+                    "a step of {h} from {t} ends at {}, not a finite time",
+                    t + h
+                ));
+            }
             if let Some(stop) = inst.layer.stop_time {
                 if t + h > stop + time_tolerance(stop) {
                     return Err(format!(
