@@ -167,9 +167,9 @@ fn instantiate_argument_errors() {
     assert!(inst(null(), ffi::fmi2CoSimulation, guid.as_ptr(), &cb).is_null());
     assert_logged("?", "fmi2Instantiate: missing instance name");
     assert!(inst(empty.as_ptr(), ffi::fmi2CoSimulation, guid.as_ptr(), &cb).is_null());
-    let blank = CString::new(" \t\n ").unwrap();
+    let blank = CString::new(" \t\n\x0b\x0c\r ").unwrap();
     assert!(inst(blank.as_ptr(), ffi::fmi2CoSimulation, guid.as_ptr(), &cb).is_null());
-    assert_logged(" \t\n ", "instanceName consists of white space only");
+    assert_logged(" \t\n\x0b\x0c\r ", "instanceName consists of white space only");
 
     clear_logs("inst-err");
     assert!(inst(name.as_ptr(), ffi::fmi2CoSimulation, null(), &cb).is_null());

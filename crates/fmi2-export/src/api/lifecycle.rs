@@ -78,7 +78,8 @@ pub unsafe fn instantiate<M: CoSimModel>(
         name,
         logging_on,
     );
-    if name.to_bytes().iter().all(u8::is_ascii_whitespace) {
+    // White space as C's isspace: space, \t, \n, \v, \f, \r.
+    if name.to_bytes().iter().all(|b| matches!(b, b' ' | b'\t'..=b'\r')) {
         logger.error(
             "fmi2Instantiate: instanceName consists of white space only; it needs a non-white-space character",
         );
