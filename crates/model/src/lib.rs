@@ -60,6 +60,7 @@ pub mod coefficients;
 pub mod curve;
 pub mod effects;
 mod error;
+pub mod kinematics;
 pub mod magic_formula;
 pub mod model;
 pub mod params;
