@@ -5,6 +5,8 @@
 //! - [`read`]: the reader, with every error located by line and column and rows left
 //!   out on purpose (non-finite values) counted in [`SkippedRows`].
 //! - [`write`](mod@write): the writer (fixed decimal places, deterministic text).
+//! - [`raw`]: raw rig channels (wheel speed instead of slip): reader, writer, and the
+//!   campaign they give with a known rolling radius (the kinematic slip of the model).
 //! - [`scenario`]: grouping runs into [`Scenario`]s (by the `scenario` column, or by
 //!   nominal load, speed and wetness), readable stable names, selection by name.
 //! - [`rig`]: the virtual rig, a time-domain simulation of the braked wheel towed at
@@ -20,6 +22,7 @@
 pub mod effects;
 pub mod error;
 pub mod format;
+pub mod raw;
 pub mod read;
 pub mod rig;
 pub mod scenario;

@@ -20,7 +20,7 @@ use crate::format::{self, Campaign, Run, Sample, SkippedRow, SkippedRows, NUMERI
 use crate::scenario::scenario_name;
 
 /// UTF-8 byte order mark, ignored at the start of the file.
-const BOM: &[u8] = b"\xEF\xBB\xBF";
+pub(crate) const BOM: &[u8] = b"\xEF\xBB\xBF";
 
 /// Reads the campaign file at `path`; messages name it as given.
 pub fn read_path(path: &Path) -> Result<Campaign, CampaignError> {
@@ -90,7 +90,7 @@ fn layout(headers: &csv::ByteRecord, source: &str) -> Result<Layout, CampaignErr
 }
 
 /// Turns a csv error into a located message.
-fn csv_error(source: &str, err: csv::Error) -> CampaignError {
+pub(crate) fn csv_error(source: &str, err: csv::Error) -> CampaignError {
     match err.kind() {
         csv::ErrorKind::UnequalLengths {
             pos,
@@ -112,7 +112,7 @@ fn csv_error(source: &str, err: csv::Error) -> CampaignError {
 }
 
 /// A text field (run, scenario): trimmed, valid UTF-8, not empty.
-fn text_field<'a>(
+pub(crate) fn text_field<'a>(
     record: &'a csv::ByteRecord,
     index: usize,
     name: &str,
@@ -136,13 +136,13 @@ fn text_field<'a>(
 }
 
 /// The outcome of parsing one numeric field.
-enum Number {
+pub(crate) enum Number {
     Finite(f64),
     /// A number that parses but is not finite (`NaN`, `inf`): the row is skipped.
     NonFinite(String),
 }
 
-fn number_field(
+pub(crate) fn number_field(
     record: &csv::ByteRecord,
     index: usize,
     name: &str,

@@ -44,19 +44,24 @@
 //!   nothing and reproduce the rig before effect families bit for bit. The
 //!   `channel_delay` effect delays the recorded force channel in the fine internal
 //!   signal (as the skew does for the slip channel).
+//! - Raw channels ([`simulate_with_raw`], `qualityrail rig --raw`): the same runs with the
+//!   wheel speed ω instead of the slip, for `qualityrail import`; the rolling-radius
+//!   error becomes the wheel's true radius R/(1 + ε) ([`raw_radius_m`]) and the slip
+//!   noise the encoder's noise on ω ([`simulate_run_with_raw`]).
 
 pub mod measurement;
 pub mod schedule;
 pub mod truth;
 pub mod wheel;
 
-use qualityrail_model::{ParamError, Params};
+use qualityrail_model::{kinematics, ParamError, Params};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::effects::Effects;
 use crate::format::{Campaign, Run, Sample};
+use crate::raw::{RawCampaign, RawRun};
 use crate::scenario::{scenario_name, VALIDATION_PREFIX};
 pub use measurement::{Decimation, Measurement, Profile, ProfileError, RampShape};
 use schedule::{Braking, Phases, Schedule};
@@ -330,6 +335,60 @@ pub fn simulate_run(
     repeat: usize,
     direction: Direction,
 ) -> Run {
+    simulate_recorded(truth, config, spec, repeat, direction, false).0
+}
+
+/// [`simulate_run`] and the same run's raw channels ([`crate::raw`]): the wheel speed ω
+/// (rad/s) instead of the slip, the other channels as in the run (the same draws).
+///
+/// The wheel of the raw channels has the scenario's true rolling radius
+/// [`raw_radius_m`] = R/(1 + ε), ε the measurement's rolling-radius error: whoever
+/// computes the slip with the nominal R = 0.49 m instead of calibrating it records the
+/// normal path's (1 + ε)(1 + s) − 1. ω = (1 + s)·V/R_true from the recorded (skewed,
+/// filtered) slip s before noise; the slip noise is the encoder's: ω gets
+/// `slip_noise`·V/R_true rad/s RMS (same draws and colour as the slip noise), so the
+/// slip computed from ω with R_true and an exact V carries noise `slip_noise`, and a
+/// noisy speed channel adds (1 + s)·`speed_noise` on top. The noise is added at lock
+/// too (ω then a little either side of 0), as the normal path adds it to s = −1.
+pub fn simulate_run_with_raw(
+    truth: &Truth,
+    config: &RigConfig,
+    spec: &ScenarioSpec,
+    repeat: usize,
+    direction: Direction,
+) -> (Run, RawRun) {
+    let (run, omega) = simulate_recorded(truth, config, spec, repeat, direction, true);
+    let raw = RawRun {
+        name: run.name.clone(),
+        scenario: Some(run.scenario.clone()),
+        first_line: 0,
+        time_s: run.time_s.clone(),
+        wheel_speed_radps: omega,
+        speed_mps: run.speed_mps.clone(),
+        load_n: run.load_n.clone(),
+        wetness: run.wetness.clone(),
+        force_n: run.force_n.clone(),
+    };
+    (run, raw)
+}
+
+/// The true rolling radius (m) of the wheel in the raw channels of scenario `scenario`:
+/// R/(1 + ε) with the wheel's R and the scenario's rolling-radius error ε
+/// ([`Measurement::slip_offset_for`]); R itself when the profile has no radius error.
+pub fn raw_radius_m(config: &RigConfig, scenario: &str) -> f64 {
+    let epsilon = config.measurement.slip_offset_for(config.seed, scenario);
+    config.wheel.radius_m / (1.0 + epsilon)
+}
+
+/// The recorded run and, if `raw`, its wheel-speed channel (rad/s; empty otherwise).
+fn simulate_recorded(
+    truth: &Truth,
+    config: &RigConfig,
+    spec: &ScenarioSpec,
+    repeat: usize,
+    direction: Direction,
+    raw: bool,
+) -> (Run, Vec<f64>) {
     let name = format!("{}/{}{}", spec.name, direction.word(), repeat + 1);
     let seed = run_seed(config.seed, &name);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -467,12 +526,15 @@ pub fn simulate_run(
         .map(|fc| (-2.0 * std::f64::consts::PI * fc * dt).exp());
     let mut slip_state = 0.0;
     let mut run = Run::new(&name, &spec.name);
+    let radius_true = wheel.radius_m / (1.0 + epsilon);
+    let mut omega = Vec::with_capacity(if raw { samples } else { 0 });
     for k in 0..samples {
         let centre = k * substeps;
         let mut force = record(&fine_force, centre, force_delay, substeps, m.decimation)
             + config.force_noise_n * force_normal[k];
         let mut slip = record(&fine_slip, centre, delay, substeps, m.decimation);
         let n: [f64; 4] = std::array::from_fn(|_| StandardNormal.sample(&mut noise));
+        let clean = slip;
         if epsilon != 0.0 {
             slip = (1.0 + epsilon) * (1.0 + slip) - 1.0;
         }
@@ -483,6 +545,14 @@ pub fn simulate_run(
                 Some(a) => a * slip_state + (1.0 - a * a).sqrt() * n[0],
             };
             slip += m.slip_noise * slip_state;
+        }
+        if raw {
+            let mut w = kinematics::wheel_speed(clean, radius_true, v);
+            if m.slip_noise > 0.0 {
+                w += m.slip_noise * slip_state * v.abs().max(kinematics::SLIP_SPEED_FLOOR_MPS)
+                    / radius_true;
+            }
+            omega.push(w);
         }
         if force_rel_n > 0.0 {
             force += force_rel_n * n[3];
@@ -504,7 +574,7 @@ pub fn simulate_run(
             force_n: force,
         });
     }
-    run
+    (run, omega)
 }
 
 /// Simulates every repeat of `spec` (and the driving runs if `config.drive`).
@@ -517,6 +587,56 @@ pub fn simulate_scenario(truth: &Truth, config: &RigConfig, spec: &ScenarioSpec)
         }
     }
     runs
+}
+
+/// [`simulate_scenario`] with every run's raw channels ([`simulate_run_with_raw`]).
+pub fn simulate_scenario_with_raw(
+    truth: &Truth,
+    config: &RigConfig,
+    spec: &ScenarioSpec,
+) -> (Vec<Run>, Vec<RawRun>) {
+    let mut out = (Vec::new(), Vec::new());
+    for repeat in 0..config.repeats {
+        let mut directions = vec![Direction::Brake];
+        if config.drive {
+            directions.push(Direction::Drive);
+        }
+        for direction in directions {
+            let (run, raw) = simulate_run_with_raw(truth, config, spec, repeat, direction);
+            out.0.push(run);
+            out.1.push(raw);
+        }
+    }
+    out
+}
+
+/// [`simulate`] with the raw channels of the same runs ([`simulate_run_with_raw`]).
+pub fn simulate_with_raw(
+    truth: &Params,
+    config: &RigConfig,
+    specs: &[ScenarioSpec],
+) -> Result<(Campaign, RawCampaign), ParamError> {
+    let truth = Truth::drawn(truth.clone(), config.effects, config.seed)?;
+    let (mut runs, mut raw) = (Vec::new(), Vec::new());
+    for spec in specs {
+        let (r, w) = simulate_scenario_with_raw(&truth, config, spec);
+        runs.extend(r);
+        raw.extend(w);
+    }
+    let source = format!("virtual rig (seed {})", config.seed);
+    Ok((
+        Campaign {
+            source: source.clone(),
+            runs,
+            scenario_column: true,
+            skipped: Default::default(),
+        },
+        RawCampaign {
+            source,
+            runs: raw,
+            scenario_column: true,
+        },
+    ))
 }
 
 /// Simulates the scenarios `specs` with the truth parameter set `truth` (validated).

@@ -26,9 +26,11 @@ impl Default for Wheel {
 }
 
 impl Wheel {
-    /// Slip (1) at angular speed `omega` (rad/s) and towed speed `speed_mps` (m/s, > 0).
+    /// Slip (1) at angular speed `omega` (rad/s) and towed speed `speed_mps` (m/s, > 0):
+    /// the model's kinematic slip ([`qualityrail_model::kinematics::longitudinal_slip`]),
+    /// (ω·R − V)/V at every rig speed (all above its 0.3 m/s floor).
     pub fn slip(&self, omega: f64, speed_mps: f64) -> f64 {
-        (omega * self.radius_m - speed_mps) / speed_mps
+        qualityrail_model::kinematics::longitudinal_slip(omega, self.radius_m, speed_mps)
     }
 
     /// Angular speed (rad/s) of slip `slip` (1) at `speed_mps` (m/s).
