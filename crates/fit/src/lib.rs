@@ -19,12 +19,15 @@
 //! Measured inputs: [`noise`] estimates every run's slip offset and slip and force noise
 //! from its free rolling; with a noisy slip, steps 1 and 3 fit by errors in variables
 //! ([`eiv`]: orthogonal distance with the measured variances) instead of regressing the
-//! force on the noisy slip, which would flatten the initial slope.
+//! force on the noisy slip, which would flatten the initial slope. Raw channels (wheel
+//! speed instead of slip): [`calibration`] finds each run's rolling radius from the same
+//! free rolling.
 //!
 //! Units: forces in N, loads in N, speeds in m/s; slips, friction coefficients and
 //! factor coefficients dimensionless. Sign convention ISO 8855 (braking negative).
 #![warn(missing_docs)]
 
+pub mod calibration;
 pub mod data;
 pub mod eiv;
 pub mod lm;

@@ -184,10 +184,26 @@ fn stretches(free: &[bool], edge: usize, min_len: usize) -> Vec<(usize, usize)> 
     out
 }
 
-/// Estimates the measurement noise of `run` from its free rolling (see the module
-/// documentation). An error names the run when it has less than [`MIN_FREE_S`] of free
-/// rolling, non-finite values, or a force channel that is constant there.
-pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
+/// The free rolling of one run, as [`free_rolling`] finds it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FreeRolling {
+    /// The contiguous free-rolling stretches, as sample ranges (start, end exclusive),
+    /// edges cut.
+    pub stretches: Vec<(usize, usize)>,
+    /// The run's median sample step (s).
+    pub dt_s: f64,
+    /// Samples in the stretches.
+    pub samples: usize,
+    /// Free rolling in the stretches (s): samples × the median step.
+    pub free_s: f64,
+}
+
+/// Finds the free-rolling stretches of `run` from its slip and force (steps 1–4 of the
+/// module documentation): the stretches the noise is estimated from, and those
+/// `calibration` takes the rolling radius from. An error names the run when it has
+/// non-finite values, no increasing time, no sample near zero slip, or less than
+/// [`MIN_FREE_S`] of free rolling.
+pub fn free_rolling(run: &Run) -> Result<FreeRolling, NoiseError> {
     let n = run.len();
     let fail = |why: String| Err(NoiseError(format!("run '{}': {why}", run.name)));
     if run.slip.iter().chain(&run.force_n).chain(&run.time_s).any(|v| !v.is_finite()) {
@@ -243,6 +259,15 @@ pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
             "only {free_s:.2} s of free rolling found (at least {MIN_FREE_S} s are needed to estimate the slip and force noise)"
         ));
     }
+    Ok(FreeRolling { stretches: segs, dt_s: dt, samples, free_s })
+}
+
+/// Estimates the measurement noise of `run` from its free rolling (see the module
+/// documentation). An error names the run when it has less than [`MIN_FREE_S`] of free
+/// rolling, non-finite values, or a force channel that is constant there.
+pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
+    let fail = |why: String| Err(NoiseError(format!("run '{}': {why}", run.name)));
+    let FreeRolling { stretches: segs, dt_s: dt, samples, free_s } = free_rolling(run)?;
     // The noise: what a centred moving average of HIGH_PASS_S leaves, so that the wheel's
     // own slow motion in free rolling (the spin-up after a lagged release swings for
     // seconds) does not count as sensor noise; white noise keeps (1 − 1/k) of its variance.
