@@ -4,7 +4,7 @@
 use clap::{Parser, Subcommand};
 
 use crate::commands::{
-    check_params::CheckParamsArgs, diagnose::{BenchArgs, DiagnoseArgs}, eval::EvalArgs, fit::FitArgs, plot::PlotArgs, rig::RigArgs,
+    check_params::CheckParamsArgs, diagnose::{BenchArgs, DiagnoseArgs}, eval::EvalArgs, fit::FitArgs, import::ImportArgs, plot::PlotArgs, rig::RigArgs,
     validate::ValidateArgs,
 };
 
@@ -36,6 +36,10 @@ pub enum Command {
     /// campaign CSV file.
     #[command(long_about = crate::commands::rig::LONG_ABOUT)]
     Rig(RigArgs),
+    /// Make a campaign CSV file from raw rig channels (wheel speed instead of slip):
+    /// rolling radius per run calibrated from free rolling, slip computed as the FMU does.
+    #[command(long_about = crate::commands::import::LONG_ABOUT)]
+    Import(ImportArgs),
     /// Fit the parameters to a campaign CSV file; report the errors and chosen forms.
     Fit(FitArgs),
     /// Report a parameter file's errors on held-out scenarios and draw PNG figures.

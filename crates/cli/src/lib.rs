@@ -3,7 +3,7 @@
 //!
 //! - [`cli`]: the clap definitions (one subcommand per module in [`commands`]).
 //! - [`commands`]: one module per subcommand (`eval`, `plot`, `check-params`, `rig`,
-//!   `fit`, `validate`).
+//!   `import`, `fit`, `validate`, `diagnose`).
 //! - [`io`]: shared input/output helpers: CSV tables with located errors, atomic file
 //!   writes, loading parameter files and campaigns.
 //! - [`figures`]: the validation figures; [`markdown`]: report tables; [`progress`]:
@@ -46,6 +46,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Plot(args) => commands::plot::run(args),
         Command::CheckParams(args) => commands::check_params::run(args),
         Command::Rig(args) => commands::rig::run(args),
+        Command::Import(args) => commands::import::run(args),
         Command::Fit(args) => commands::fit::run(args),
         Command::Validate(args) => commands::validate::run(args),
         Command::Diagnose(args) => commands::diagnose::run(args),

@@ -117,6 +117,7 @@ pub fn calibrate_run(raw: &RawRun, source: &str) -> Result<RadiusCalibration, Ca
                 let why =
                     e.0.strip_prefix(&format!("run '{}': ", raw.name))
                         .unwrap_or(&e.0);
+                let why = why.replace(" to estimate the slip and force noise", "");
                 return fail(format!("no free rolling: {why}"));
             }
         };

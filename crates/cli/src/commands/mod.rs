@@ -6,6 +6,7 @@ pub mod diagnose;
 pub mod diagnosis_report;
 pub mod eval;
 pub mod fit;
+pub mod import;
 pub mod plot;
 pub mod rig;
 pub mod validate;

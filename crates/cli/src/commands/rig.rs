@@ -11,8 +11,11 @@
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 use qualityrail_campaign::effects::{Effects, FormPool, RigEffect};
+use qualityrail_campaign::raw::{write_raw, RawCampaign};
 use qualityrail_campaign::rig::measurement::{check_value, parse_shapes, range_of};
-use qualityrail_campaign::rig::{self, test_matrix, truth::Truth, Profile, RigConfig};
+use qualityrail_campaign::rig::{
+    self, test_matrix, truth::Truth, Profile, RigConfig, ScenarioSpec,
+};
 use qualityrail_campaign::{write::write_campaign, Campaign};
 use qualityrail_model::Params;
 use std::path::PathBuf;
@@ -49,6 +52,11 @@ The options --slip-noise, --slip-noise-cutoff-Hz (0 = white), --load-noise, --sp
 sqrt(noise-N^2 + (force-noise-rel x load)^2) RMS; the rig integrates at an integer multiple of \
 the recorded rate, >= 2 kHz.
 
+RAW CHANNELS (--raw FILE.csv, with or without --out): the same runs with wheel_speed_radps (rad/s) \
+in place of the slip, for `qualityrail import`. The scenario's rolling-radius error eps becomes \
+the wheel's true radius R/(1 + eps) (printed), the slip noise the encoder's noise on omega \
+(slip-noise x V/R rad/s RMS); the other channels are the campaign's.
+
 EFFECTS (--effect NAME[=LEVEL][@FORM], repeatable; LEVEL 0 = off, 1 = nominal (the default), \
 0.3 = weak, or the words off/weak/nominal/strong; FORM one of the effect's functional forms, the \
 first listed being the default; e.g. --effect judder=0.5@random_frequency). Level 1 of the default \
@@ -83,9 +91,13 @@ summary prints each active effect's form and its drawn parameters.";
 /// Arguments of `qualityrail rig`.
 #[derive(Args, Debug, Clone)]
 pub struct RigArgs {
-    /// Output campaign CSV (written atomically).
-    #[arg(long, value_name = "campaign.csv")]
-    pub out: PathBuf,
+    /// Output campaign CSV (written atomically); needed unless --raw is given.
+    #[arg(long, value_name = "campaign.csv", required_unless_present = "raw")]
+    pub out: Option<PathBuf>,
+    /// Also (or only) write the same runs' raw channels, the wheel speed instead of the
+    /// slip, for `qualityrail import` (written atomically).
+    #[arg(long, value_name = "raw.csv")]
+    pub raw: Option<PathBuf>,
     /// Seed of the noise and of the ramp variation: the same seed gives the same file.
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub seed: u64,
@@ -327,26 +339,84 @@ pub fn run(args: &RigArgs) -> Result<()> {
         Truth::drawn(truth_params, config.effects, config.seed).context("the truth parameters")?;
     let specs = test_matrix();
     let bar = progress::bar(specs.len(), "simulating scenarios");
-    let mut runs = Vec::new();
+    let (mut runs, mut raw_runs) = (Vec::new(), Vec::new());
     for spec in &specs {
-        runs.extend(rig::simulate_scenario(&truth, &config, spec));
+        if args.raw.is_some() {
+            let (r, w) = rig::simulate_scenario_with_raw(&truth, &config, spec);
+            runs.extend(r);
+            raw_runs.extend(w);
+        } else {
+            runs.extend(rig::simulate_scenario(&truth, &config, spec));
+        }
         bar.inc(1);
     }
     bar.finish_and_clear();
+    let first = args
+        .out
+        .as_ref()
+        .or(args.raw.as_ref())
+        .expect("clap requires one");
     let campaign = Campaign {
-        source: args.out.display().to_string(),
+        source: first.display().to_string(),
         runs,
         scenario_column: true,
         skipped: Default::default(),
     };
     let spinner = progress::spinner("writing campaign");
-    write_atomically(&args.out, |out| Ok(write_campaign(out, &campaign)?))?;
+    if let Some(out) = &args.out {
+        write_atomically(out, |w| Ok(write_campaign(w, &campaign)?))?;
+    }
+    if let Some(path) = &args.raw {
+        let raw = RawCampaign {
+            source: path.display().to_string(),
+            runs: raw_runs,
+            scenario_column: true,
+        };
+        write_atomically(path, |w| Ok(write_raw(w, &raw)?))?;
+    }
     spinner.finish_and_clear();
     print!(
         "{}",
         summary(&campaign, &config, &truth_name, specs.len(), &profile_name)
     );
+    if let Some(path) = &args.raw {
+        print!("{}", raw_summary(path, &config, &specs));
+    }
     Ok(())
+}
+
+/// The lines printed about the raw channels written to `path`: the wheel speed's noise
+/// and the true rolling radius of every scenario whose radius differs from the wheel's.
+pub fn raw_summary(path: &std::path::Path, config: &RigConfig, specs: &[ScenarioSpec]) -> String {
+    let m = &config.measurement;
+    let noise = if m.slip_noise == 0.0 {
+        "no encoder noise".to_string()
+    } else {
+        format!(
+            "encoder noise {} x V/R rad/s RMS (slip noise {})",
+            m.slip_noise, m.slip_noise
+        )
+    };
+    let mut out = format!(
+        "raw channels: {} (wheel_speed_radps in place of slip; {noise})\n",
+        path.display()
+    );
+    let differs: Vec<String> = specs
+        .iter()
+        .map(|s| (s, rig::raw_radius_m(config, &s.name)))
+        .filter(|(_, r)| *r != config.wheel.radius_m)
+        .map(|(s, r)| format!("  {:<24} {r:.6} m\n", s.name))
+        .collect();
+    if differs.is_empty() {
+        out.push_str(&format!(
+            "  true rolling radius {} m in every scenario\n",
+            config.wheel.radius_m
+        ));
+    } else {
+        out.push_str("  true rolling radius R/(1 + eps) per scenario:\n");
+        out.extend(differs);
+    }
+    out
 }
 
 /// The text printed after a campaign was written; `profile` names the measurement
