@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{0045f4f1-0f6b-cacb-c789-a62541e62d83}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{b210f4e7-e680-d90e-efb8-45e6e19b68b7}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="QualityRail" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -24,13 +24,13 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
   <ModelVariables>
-    <ScalarVariable name="slip" valueReference="1" description="Longitudinal slip s = (omega*R - V)/|V| (1), ISO 8855: negative when braking, -1 = locked wheel" causality="input" variability="continuous">
+    <ScalarVariable name="slip" valueReference="1" description="Longitudinal slip s = (omega*R - V)/|V| (1), ISO 8855: negative when braking, -1 = locked wheel; |s| &gt; 100 acts as +-100" causality="input" variability="continuous">
       <Real start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="load" valueReference="2" description="Vertical wheel load (N); &lt;= 0 means the wheel is lifted off and gives zero force" causality="input" variability="continuous">
+    <ScalarVariable name="load" valueReference="2" description="Vertical wheel load (N); below 1 mN (also &lt;= 0) the wheel is lifted off and gives zero force; above 1e6 N it acts as 1e6 N" causality="input" variability="continuous">
       <Real unit="N" displayUnit="kN" start="25500"/>
     </ScalarVariable>
-    <ScalarVariable name="speed" valueReference="3" description="Travel speed V (m/s); the surfaces use |V|" causality="input" variability="continuous">
+    <ScalarVariable name="speed" valueReference="3" description="Travel speed V (m/s); the surfaces use |V|; beyond +-100 m/s it acts as +-100 m/s" causality="input" variability="continuous">
       <Real unit="m/s" displayUnit="km/h" start="2.3333"/>
     </ScalarVariable>
     <ScalarVariable name="wetness" valueReference="4" description="Rail wetness (1): 0 dry, 1 wet, linear blend of the dry and wet defining points" causality="input" variability="continuous">
@@ -39,7 +39,7 @@
     <ScalarVariable name="force" valueReference="10" description="Longitudinal tyre force (N), positive forward (negative when braking)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
-    <ScalarVariable name="mu" valueReference="11" description="Friction coefficient force/load (1); 0 when the load is &lt;= 0" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="mu" valueReference="11" description="Friction coefficient force/load (1); 0 when the wheel is lifted (load below 1 mN)" causality="output" variability="continuous" initial="calculated">
       <Real/>
     </ScalarVariable>
     <ScalarVariable name="slip_stiffness" valueReference="12" description="Steady-state slip stiffness dF/ds at the current slip (N per unit slip)" causality="output" variability="continuous" initial="calculated">
