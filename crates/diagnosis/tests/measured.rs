@@ -24,6 +24,19 @@ fn relaxation_lag_is_named_on_a_realistic_campaign() {
     assert!(r.shrink >= 0.6, "shrink {}", r.shrink);
 }
 
+/// A campaign whose forces the base laws cannot follow (a load-dependent relaxation lag,
+/// rig seed 9): the chosen wet laws made an invalid set even with wet y2 constant (its
+/// tangent point needs y2 < 2·y1/x1 at the validity corner), and the base fit failed;
+/// the fit's assembly now simplifies wet y1 as well, and the lag is named.
+#[test]
+fn a_base_fit_with_an_invalid_tangent_point_falls_back_and_the_lag_is_named() {
+    use qualityrail_campaign::{Form, RigEffect};
+    use qualityrail_diagnosis::bench::run_truth;
+    let form = Form::from_name(RigEffect::RelaxationLag, "load_length").unwrap();
+    let r = run_truth(&[(RigEffect::RelaxationLag, form)], 1.0, 9, &realistic()).unwrap();
+    assert_eq!(r.verdict, "relaxation_lag", "{:?}", r.candidates);
+}
+
 /// Bad input: without free rolling the noise cannot be measured from the data; the
 /// diagnosis says so in its notes rather than trusting a floor silently, and a constant
 /// force channel is refused with a message.

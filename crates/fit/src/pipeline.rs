@@ -302,45 +302,49 @@ pub fn fit_campaign(
         let Some((condition, coordinate, factor)) = law_of_field(&e.field) else {
             return Err(FitError(format!("the fitted parameters are invalid: {e}")));
         };
-        let Some(law) = laws
-            .iter_mut()
-            .find(|l| l.condition == condition && l.coordinate == coordinate)
-        else {
-            return Err(FitError(format!("the fitted parameters are invalid: {e}")));
-        };
-        let mut forms = law.choice.forms;
         // One step simpler: quadratic → linear → constant (a linear factor too steep for a
-        // valid set, e.g. friction falling faster than 1/load, is dropped).
+        // valid set, e.g. friction falling faster than 1/load, is dropped). The field's own
+        // factor first, then its law's both factors; a constraint that still fails with
+        // that law constant (the tangent point needs y2 < 2·y1/x1) simplifies the other
+        // laws of the condition, y1 then x1 then y2.
         let linear = |f: Form| match f {
             Form::Quadratic => Form::Linear,
             Form::Linear => Form::Constant,
             Form::Constant => Form::Constant,
         };
-        match factor {
-            Some("load") => forms.load = linear(forms.load),
-            Some("speed") => forms.speed = linear(forms.speed),
-            _ => {
-                forms = Forms {
-                    load: linear(forms.load),
-                    speed: linear(forms.speed),
-                }
-            }
-        }
-        if forms == law.choice.forms {
+        let simpler = |forms: Forms, factor: Option<&str>| match factor {
+            Some("load") => Forms { load: linear(forms.load), ..forms },
+            Some("speed") => Forms { speed: linear(forms.speed), ..forms },
+            _ => Forms { load: linear(forms.load), speed: linear(forms.speed) },
+        };
+        let attempts = [
+            (coordinate, factor),
+            (coordinate, None),
+            (Coordinate::Y1, None),
+            (Coordinate::X1, None),
+            (Coordinate::Y2, None),
+        ];
+        let step = attempts.iter().find_map(|&(c, f)| {
+            let i = laws.iter().position(|l| l.condition == condition && l.coordinate == c)?;
+            let forms = simpler(laws[i].choice.forms, f);
+            (forms != laws[i].choice.forms).then_some((i, forms))
+        });
+        let Some((i, forms)) = step else {
             return Err(FitError(format!("the fitted parameters are invalid: {e}")));
-        }
+        };
+        let law = &mut laws[i];
         let obs: Vec<Observation> = law.observations.iter().map(|(_, o)| *o).collect();
         law.choice = surface::fit_forced(&obs, forms)
             .expect("a linear law has fewer coefficients than the quadratic one");
         law.forced_linear = true;
         notes.push(format!(
             "{}.{}: the chosen form gave an invalid parameter set ({e}); refitted with {} load / {} speed factors",
-            condition.name(),
-            coordinate.name(),
+            law.condition.name(),
+            law.coordinate.name(),
             forms.load.name(),
             forms.speed.name()
         ));
-        set_law(&mut params, condition, coordinate, law.choice.law.clone());
+        set_law(&mut params, law.condition, law.coordinate, law.choice.law.clone());
     }
     params
         .validate()

@@ -94,3 +94,4 @@ fn the_slip_offset_and_noise_are_measured_from_free_rolling() {
     assert!((slip_ratio - 1.0).abs() < 0.04, "mean slip noise / truth {slip_ratio}");
     assert!((force_ratio - 1.0).abs() < 0.04, "mean force noise / truth {force_ratio}");
 }
+
