@@ -16,6 +16,9 @@
 //! has the per-scenario errors (RMSE in N, RMSE / peak force) and a noise estimate.
 //! [`lm`] is the small Levenberg–Marquardt solver all fits use.
 //!
+//! [`bootstrap`] gives every fitted coefficient an uncertainty by resampling whole runs
+//! within each scenario and refitting (in parallel).
+//!
 //! Measured inputs: [`noise`] estimates every run's slip offset and slip and force noise
 //! from its free rolling; with a noisy slip, steps 1 and 3 fit by errors in variables
 //! ([`eiv`]: orthogonal distance with the measured variances) instead of regressing the
@@ -25,6 +28,7 @@
 //! factor coefficients dimensionless. Sign convention ISO 8855 (braking negative).
 #![warn(missing_docs)]
 
+pub mod bootstrap;
 pub mod data;
 pub mod eiv;
 pub mod lm;

@@ -159,6 +159,20 @@ pub fn fit_campaign(
     options: &FitOptions,
     progress: &mut dyn FnMut(Stage, usize, usize),
 ) -> Result<Fit, FitError> {
+    fit_campaign_adjusted(campaign, template, options, progress, &|_, _, value| value)
+}
+
+/// [`fit_campaign`] with the step-2 observations passed through `adjust(scenario,
+/// coordinate, value) -> value` (1) before the laws are fitted: the hook of the
+/// bootstrap's scenario-level residuals ([`crate::bootstrap`]). The identity gives
+/// [`fit_campaign`]; [`ScenarioFit::extracted`] keeps the unadjusted points.
+pub fn fit_campaign_adjusted(
+    campaign: &Campaign,
+    template: &Params,
+    options: &FitOptions,
+    progress: &mut dyn FnMut(Stage, usize, usize),
+    adjust: &(dyn Fn(&str, Coordinate, f64) -> f64 + Sync),
+) -> Result<Fit, FitError> {
     let scenarios = scenario::group(campaign);
     if scenarios.len() == 1 {
         let s = &scenarios[0];
@@ -261,7 +275,7 @@ pub fn fit_campaign(
                         Observation {
                             dl,
                             dv,
-                            value: coordinate.of(&f.extracted.points),
+                            value: adjust(&f.name, coordinate, coordinate.of(&f.extracted.points)),
                         },
                     )
                 })
