@@ -4,7 +4,7 @@
 use clap::{Parser, Subcommand};
 
 use crate::commands::{
-    check_params::CheckParamsArgs, diagnose::{BenchArgs, DiagnoseArgs}, eval::EvalArgs, fit::FitArgs, plot::PlotArgs, rig::RigArgs,
+    check_params::CheckParamsArgs, diagnose::{BenchArgs, DiagnoseArgs}, eval::EvalArgs, export_ssv::ExportSsvArgs, fit::FitArgs, plot::PlotArgs, rig::RigArgs,
     validate::ValidateArgs,
 };
 
@@ -38,6 +38,8 @@ pub enum Command {
     Rig(RigArgs),
     /// Fit the parameters to a campaign CSV file; report the errors and chosen forms.
     Fit(FitArgs),
+    /// Write a parameter file as an SSP 1.0 parameter set (.ssv) under the FMU's variable names.
+    ExportSsv(ExportSsvArgs),
     /// Report a parameter file's errors on held-out scenarios and draw PNG figures.
     Validate(ValidateArgs),
     /// Diagnose the sim-to-real gap of a campaign: where it lies, which unmodelled effect

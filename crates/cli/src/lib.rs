@@ -47,6 +47,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::CheckParams(args) => commands::check_params::run(args),
         Command::Rig(args) => commands::rig::run(args),
         Command::Fit(args) => commands::fit::run(args),
+        Command::ExportSsv(args) => commands::export_ssv::run(args),
         Command::Validate(args) => commands::validate::run(args),
         Command::Diagnose(args) => commands::diagnose::run(args),
         Command::BenchDiagnosis(args) => commands::diagnose::run_bench(args),

@@ -7,19 +7,23 @@
 //! tests named `val_…`) are not used at all. `--compare-mf` also fits a pure-longitudinal
 //! Magic Formula to the same scenarios and prints both models' errors side by side as a
 //! Markdown table; `--truth` compares the fit with a known truth (for rig campaigns).
+//! `--samples N --samples-out DIR` adds the uncertainty of every fitted coefficient from
+//! a seeded two-level bootstrap (`qualityrail_fit::bootstrap`: whole runs within
+//! scenarios, scenario-level law residuals) and writes its N parameter sets to DIR.
 
-use anyhow::{Context, Result};
-use clap::Args;
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
 use qualityrail_campaign::scenario::{self, Scenario};
 use qualityrail_campaign::Campaign;
 use qualityrail_fit::metrics::{model_forces, scenario_error, ScenarioError};
 use qualityrail_fit::params::Coordinate;
+use qualityrail_fit::bootstrap::{bootstrap, intervals};
 use qualityrail_fit::{default_holdout, fit_campaign, magic, Condition, Fit, FitOptions, Stage};
 use qualityrail_model::{Model, Params};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::io::{atomic::write_atomically, campaign::load_campaign, params::load_params};
+use crate::io::{atomic::write_atomically, campaign::load_campaign, params::load_params, ssv::ssv_document};
 use crate::markdown::Table;
 use crate::progress;
 
@@ -55,6 +59,34 @@ pub struct FitArgs {
     /// Truth parameter file to compare the fit with (for virtual-rig campaigns).
     #[arg(long, value_name = "P.toml")]
     pub truth: Option<PathBuf>,
+    /// Number of bootstrap parameter sets to draw (whole runs resampled within scenarios,
+    /// plus scenario-level law residuals; fitted in parallel); prints every coefficient's
+    /// uncertainty and writes the sets to --samples-out.
+    #[arg(long, value_name = "N", requires = "samples_out")]
+    pub samples: Option<usize>,
+    /// Folder for the bootstrap sets (sample_000.toml, …): created; it must not exist or
+    /// be empty. Written as a whole or not at all.
+    #[arg(long, value_name = "DIR", requires = "samples")]
+    pub samples_out: Option<PathBuf>,
+    /// Format of the bootstrap sets: TOML parameter files as --out, or SSP 1.0 `.ssv`
+    /// parameter sets under the FMU's variable names.
+    #[arg(long, value_enum, default_value = "toml")]
+    pub samples_format: SamplesFormat,
+    /// Seed of the bootstrap: the same seed, data and options give the same sets.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Central probability of the printed intervals (1), in (0, 1).
+    #[arg(long, default_value_t = 0.9)]
+    pub level: f64,
+}
+
+/// File format of the bootstrap parameter sets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SamplesFormat {
+    /// TOML parameter files (as `fit --out`).
+    Toml,
+    /// SSP 1.0 parameter sets (`.ssv`, as `export-ssv`).
+    Ssv,
 }
 
 /// The scenario names a `--holdout`/`--scenarios` value lists (`none` = no scenario).
@@ -111,11 +143,21 @@ pub fn run(args: &FitArgs) -> Result<()> {
         spinner.finish_and_clear();
         report.push_str(&comparison_report(&campaign, &groups, &fit, &model, &mf));
     }
+    let samples = match (args.samples, &args.samples_out) {
+        (Some(n), Some(dir)) => Some(bootstrap_samples(args, &campaign, &template, &options, &fit, n, dir, &mut report)?),
+        _ => None,
+    };
     let text = params_file(&fit, &args.data, args.template.as_deref(), args.refine);
     Params::from_toml_str(&text, &args.out.display().to_string())
         .context("the written parameter file reads back")?;
+    if let Some((dir, files)) = &samples {
+        write_dir_atomically(dir, files)?;
+    }
     write_atomically(&args.out, |out| Ok(out.write_all(text.as_bytes())?))?;
     print!("{report}");
+    if let Some((dir, files)) = &samples {
+        println!("wrote {} bootstrap parameter sets to {}", files.len(), dir.display());
+    }
     println!(
         "wrote {} ({} coefficients fitted)",
         args.out.display(),
@@ -477,4 +519,138 @@ pub fn params_file(fit: &Fit, data: &Path, template: Option<&Path>, refined: boo
     out.push('\n');
     out.push_str(&fit.params.to_toml_string());
     out
+}
+
+/// The bootstrap of `fit`: appends the coefficients' intervals to `report` and returns
+/// the folder and its files (name, content), nothing written yet. Replicates are not
+/// refined (`--refine` would add about a second per replicate; the refinement moves the
+/// coefficients by less than their bootstrap spread), which the report says.
+#[allow(clippy::too_many_arguments)]
+fn bootstrap_samples(
+    args: &FitArgs,
+    campaign: &Campaign,
+    template: &Params,
+    options: &FitOptions,
+    fit: &Fit,
+    n: usize,
+    dir: &Path,
+    report: &mut String,
+) -> Result<(PathBuf, Vec<(String, String)>)> {
+    if n == 0 {
+        bail!("--samples: 0 sets asked for; give at least 1");
+    }
+    if !(args.level > 0.0 && args.level < 1.0) {
+        bail!("--level: {} is not in (0, 1)", args.level);
+    }
+    check_empty_dir(dir)?;
+    let boot_options = FitOptions { refine: false, ..options.clone() };
+    // The level-2 residuals come from the unrefined fit, the one the replicates repeat.
+    let unrefined;
+    let nominal = if options.refine {
+        unrefined = fit_campaign(campaign, template, &boot_options, &mut |_, _, _| {}).map_err(anyhow::Error::msg)?;
+        &unrefined
+    } else {
+        fit
+    };
+    let bar = progress::bar(n, "bootstrap");
+    let start = std::time::Instant::now();
+    let boot = bootstrap(campaign, template, &boot_options, nominal, n, args.seed, &|done| bar.set_position(done as u64))
+        .map_err(anyhow::Error::msg)?;
+    bar.finish_and_clear();
+    let seconds = start.elapsed().as_secs_f64();
+    let _ = writeln!(
+        report,
+        "Uncertainty: {} bootstrap replicates (seed {}; whole runs resampled within scenarios, plus scenario-level \
+         residuals of the laws; forms re-chosen per replicate{}) in {seconds:.1} s on {} threads\n",
+        boot.replicates.len(),
+        args.seed,
+        if options.refine { "; replicates not refined" } else { "" },
+        rayon_threads()
+    );
+    for (i, e) in &boot.failed {
+        let _ = writeln!(report, "note: bootstrap replicate {i} could not be fitted and is left out: {e}");
+    }
+    let pct_level = format!("{:.0} % interval", 100.0 * args.level);
+    let mut t = Table::new(&["coefficient", ">estimate", ">std. error", &format!(">{pct_level} low"), &format!(">{pct_level} high")]);
+    for i in intervals(&fit.params, &boot, args.level) {
+        if i.upper > i.lower || i.estimate != 0.0 {
+            t.row(vec![
+                i.name.to_string(),
+                format!("{:.5}", i.estimate),
+                format!("{:.5}", i.std_error),
+                format!("{:.5}", i.lower),
+                format!("{:.5}", i.upper),
+            ]);
+        }
+    }
+    report.push_str(&t.render());
+    report.push('\n');
+    let width = (n.max(2) - 1).to_string().len().max(3);
+    let mut files = Vec::new();
+    for (i, params) in &boot.replicates {
+        let stem = format!("sample_{i:0width$}");
+        let header = format!(
+            "bootstrap replicate {i} of {n} (seed {}) of the fit to {}",
+            args.seed,
+            args.data.display()
+        );
+        let (name, text) = match args.samples_format {
+            SamplesFormat::Toml => {
+                let text = format!("# QUALITYRAIL parameters: {header}.\n\n{}", params.to_toml_string());
+                Params::from_toml_str(&text, &stem).context("a bootstrap parameter file reads back")?;
+                (format!("{stem}.toml"), text)
+            }
+            SamplesFormat::Ssv => (format!("{stem}.ssv"), ssv_document(params, &stem, &header)?),
+        };
+        files.push((name, text));
+    }
+    Ok((dir.to_path_buf(), files))
+}
+
+/// The number of threads rayon's global pool uses.
+fn rayon_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// Fails unless `dir` does not exist or is an empty folder.
+fn check_empty_dir(dir: &Path) -> Result<()> {
+    match std::fs::read_dir(dir) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(anyhow::anyhow!("{}: cannot read the --samples-out folder: {e}", dir.display())),
+        Ok(mut entries) => {
+            if entries.next().is_some() {
+                bail!("{}: the --samples-out folder is not empty; remove it or give another", dir.display());
+            }
+            Ok(())
+        }
+    }
+}
+
+/// Writes `files` (name, content) into the new folder `dir` as a whole: into a hidden
+/// temporary folder beside it, renamed to `dir` only when every file is written and
+/// synced; on failure the temporary folder is removed and `dir` is left as it was.
+pub fn write_dir_atomically(dir: &Path, files: &[(String, String)]) -> Result<()> {
+    check_empty_dir(dir)?;
+    let name = dir.file_name().with_context(|| format!("{}: not a folder name", dir.display()))?;
+    let mut temp_name = std::ffi::OsString::from(".");
+    temp_name.push(name);
+    temp_name.push(format!(".tmp-{}", std::process::id()));
+    let temp = dir.with_file_name(temp_name);
+    let result = (|| -> Result<()> {
+        std::fs::create_dir_all(&temp).with_context(|| format!("{}: cannot create folder", temp.display()))?;
+        for (file, text) in files {
+            let path = temp.join(file);
+            let mut f = std::fs::File::create(&path).with_context(|| format!("{}: cannot create", path.display()))?;
+            std::io::Write::write_all(&mut f, text.as_bytes()).with_context(|| format!("{}: cannot write", path.display()))?;
+            f.sync_all().with_context(|| format!("{}: cannot write", path.display()))?;
+        }
+        if dir.exists() {
+            std::fs::remove_dir(dir).with_context(|| format!("{}: cannot replace the empty folder", dir.display()))?;
+        }
+        std::fs::rename(&temp, dir).with_context(|| format!("{}: cannot move the samples into place", dir.display()))
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&temp);
+    }
+    result
 }

@@ -5,6 +5,7 @@ pub mod check_params;
 pub mod diagnose;
 pub mod diagnosis_report;
 pub mod eval;
+pub mod export_ssv;
 pub mod fit;
 pub mod plot;
 pub mod rig;

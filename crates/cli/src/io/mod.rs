@@ -3,4 +3,5 @@
 pub mod atomic;
 pub mod campaign;
 pub mod params;
+pub mod ssv;
 pub mod table;
