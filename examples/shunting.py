@@ -3,6 +3,14 @@ Müller Bergmann GT starting a train of Tagnpps wagons on gradients of 0-3 %, on
 on a wet rail, with the QualityRail FMU as the tyre of each driven road axle.
 
     python examples/shunting.py [target/fmu/QualityRail.fmu] [--out out] [--wagons both]
+    python examples/shunting.py FMU --params-dir DIR [--scheduler ADDRESS | --workers N | --serial]
+
+With --params-dir (a folder of parameter sets, .ssv or .toml, e.g. from `qualityrail fit
+--samples`), the table is run once per set on dask.distributed (a local cluster of
+--workers processes, or the cluster at --scheduler) and reported as the 5th / 50th / 95th
+percentile of the wagon count over the sets, with OUT/shunting_capacity_bands.csv and
+OUT/shunting_capacity_bands.png; sets that fail validation are listed and skipped
+(examples/shunting_sweep.py, examples/ssv_params.py).
 
 Prints the capacity table (the largest number of wagons that the vehicle starts from
 standstill and accelerates to 5 km/h within 60 s), writes it to OUT/shunting_capacity.csv,
@@ -84,6 +92,8 @@ import os
 import sys
 import time
 from dataclasses import replace
+
+import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
@@ -202,6 +212,95 @@ def plot_time_histories(path, runs) -> None:
     plt.close(fig)
 
 
+def run_bands(args, kinds, gradients, base) -> int:
+    """--params-dir: the capacity table per parameter set on Dask, as percentile bands."""
+    import shunting_sweep as sw
+    start = time.perf_counter()
+    sets, rejected = sw.load_sets(args.params_dir, args.fmu, args.cli)
+    for r in rejected:
+        print(f"skipped {r.path}: {r.reason}")
+    if not sets:
+        print(f"{args.params_dir}: no usable parameter set")
+        return 1
+    cases = build_cases(kinds, gradients, base)
+    if args.serial:
+        counts, sims = sw.serial_sweep(args.fmu, sets, cases)
+        where = "serially in this process"
+    else:
+        from distributed import Client, LocalCluster
+        if args.scheduler:
+            client, cluster = Client(args.scheduler), None
+        else:
+            cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+            client = Client(cluster)
+        try:
+            workers = len(client.scheduler_info()["workers"])
+            where = f"on Dask ({args.scheduler or 'local cluster'}, {workers} workers)"
+            counts, sims = sw.dask_sweep(args.fmu, sets, cases, client)
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    seconds = time.perf_counter() - start
+    band = sw.bands(counts)
+    idx = {}
+    for j, case in enumerate(cases):
+        cond = "dry" if case.wetness == 0.0 else "wet"
+        kind = "empty" if case.wagon == sm.EMPTY else "laden"
+        idx[(kind, cond, round(case.gradient * 100.0, 6))] = j
+    print(f"\nWagons started and accelerated to 5 km/h over {len(sets)} parameter sets "
+          f"({len(rejected)} skipped): 5th / 50th / 95th percentile")
+    head = ["gradient"] + [f"{c} {k}" for k in kinds for c, _ in CONDITIONS]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---:|" * len(head)]
+    for g in gradients:
+        row = [f"{g:.1f} %"]
+        for k in kinds:
+            for c, _ in CONDITIONS:
+                p5, p50, p95 = band[:, idx[(k, c, round(g, 6))]]
+                row.append(f"{p5} / {p50} / {p95}")
+        lines.append("| " + " | ".join(row) + " |")
+    print("\n".join(lines))
+    print(f"\n{sims} co-simulations {where} in {seconds:.1f} s ({sims / seconds:.1f} per second)")
+    os.makedirs(args.out, exist_ok=True)
+    path = os.path.join(args.out, "shunting_capacity_bands.csv")
+    with open(path + ".tmp", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["wagons", "rail", "gradient_percent", "sets", "p5", "p50", "p95"])
+        for k in kinds:
+            for c, _ in CONDITIONS:
+                for g in gradients:
+                    w.writerow([k, c, g, len(sets), *band[:, idx[(k, c, round(g, 6))]]])
+    os.replace(path + ".tmp", path)
+    if not args.no_plots:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(7, 4.2))
+        colours = {"empty": "C0", "laden": "C3"}
+        for k in kinds:
+            for c, _ in CONDITIONS:
+                b = np.array([band[:, idx[(k, c, round(g, 6))]] for g in gradients]).T
+                ls = "-" if c == "dry" else "--"
+                ax.fill_between(gradients, b[0], b[2], color=colours[k], alpha=0.15 if c == "dry" else 0.3, lw=0)
+                ax.plot(gradients, b[1], color=colours[k], ls=ls, marker="o" if c == "dry" else "s",
+                        label=f"{k}, {c} rail: median, 5-95 % band")
+        ax.set_xlabel("gradient (%)")
+        ax.set_ylabel("max. wagons to 5 km/h in 60 s")
+        ax.set_title(f"Capacity over {len(sets)} fitted parameter sets (synthetic rig data, ASSUMED vehicle)", fontsize=9)
+        ax.grid(True, alpha=0.3)
+        ax.set_ylim(bottom=0)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        png = os.path.join(args.out, "shunting_capacity_bands.png")
+        fig.savefig(png + ".tmp.png", dpi=110)
+        plt.close(fig)
+        os.replace(png + ".tmp.png", png)
+        print(f"plot: {png}")
+    print(f"table: {path}")
+    return 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("fmu", nargs="?", default="target/fmu/QualityRail.fmu")
@@ -213,6 +312,10 @@ def main(argv=None) -> int:
     p.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
     p.add_argument("--plot-gradient", type=float, default=1.0, help="percent; the time histories are drawn there")
     p.add_argument("--no-plots", action="store_true")
+    p.add_argument("--params-dir", help="folder of parameter sets (.ssv, .toml): percentile bands over them")
+    p.add_argument("--scheduler", help="with --params-dir: address of a running Dask scheduler (default: a local cluster)")
+    p.add_argument("--serial", action="store_true", help="with --params-dir: no Dask, one process")
+    p.add_argument("--cli", help="qualityrail binary for .toml sets (default $CARGO_TARGET_DIR/release/qualityrail)")
     args = p.parse_args(argv)
 
     start = time.perf_counter()
@@ -228,6 +331,8 @@ def main(argv=None) -> int:
     print(f"Criterion: start from standstill and reach {base.target_speed_mps * 3.6:.0f} km/h within "
           f"{args.time_limit:g} s; dt = {args.dt * 1e3:g} ms; {args.workers} worker(s).")
 
+    if args.params_dir:
+        return run_bands(args, kinds, gradients, base)
     cases = build_cases(kinds, gradients, base)
     results = sm.capacities(args.fmu, cases, workers=args.workers)
     caps = {}

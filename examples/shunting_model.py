@@ -196,10 +196,15 @@ class Axle:
         self._set, self._step, self._get = self.fmu.fmi2SetReal, self.fmu.fmi2DoStep, self.fmu.fmi2GetReal
         self._c = self.fmu.component
         self.initialised = False
+        self._vr = vr
+        self.params: dict[str, float] = {}
 
     def start(self, load: float, speed: float, wetness: float) -> None:
         if self.initialised:
             self.fmu.reset()
+        if self.params:  # a parameter set (by FMU variable name), applied after every reset
+            names = list(self.params)
+            self.fmu.setReal([self._vr[n] for n in names], [self.params[n] for n in names])
         self.fmu.setupExperiment(startTime=0.0)
         self.fmu.enterInitializationMode()
         self.fmu.setReal(list(self._vin), [0.0, load, speed, wetness])
@@ -227,6 +232,12 @@ class Rig:
         unzipdir = extract(fmu_path, unzipdir=self._tmp)
         self.front = Axle(unzipdir, self.md, "front_axle")
         self.rear = Axle(unzipdir, self.md, "rear_axle")
+
+    def set_params(self, params: dict[str, float] | None) -> None:
+        """Use the parameter set `params` (FMU variable name -> value, e.g. from an .ssv)
+        for the following runs instead of the packed one; None or {} = the packed set."""
+        self.front.params = dict(params or {})
+        self.rear.params = dict(params or {})
 
     def close(self) -> None:
         self.front.close()
