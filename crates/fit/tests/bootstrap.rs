@@ -67,7 +67,9 @@ fn resampling_draws_whole_runs_within_scenarios_reproducibly() {
 
 #[test]
 fn a_small_bootstrap_is_reproducible_and_its_intervals_hold_the_truth() {
-    let c = campaign("realistic", 7);
+    // `exact`: the profile where the estimand is the truth (on `realistic` the per-campaign
+    // form deviation, skew and filter bias every scenario alike; see the module docs).
+    let c = campaign("exact", 7);
     let opts = options(&c);
     let nominal = fit_campaign(&c, &Params::default_tyre(), &opts, &mut |_, _, _| {}).unwrap();
     let boot = bootstrap(&c, &Params::default_tyre(), &opts, &nominal, 24, 5, &|_| {}).unwrap();
