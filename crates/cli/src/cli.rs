@@ -4,8 +4,8 @@
 use clap::{Parser, Subcommand};
 
 use crate::commands::{
-    check_params::CheckParamsArgs, diagnose::{BenchArgs, DiagnoseArgs}, eval::EvalArgs, fit::FitArgs, import::ImportArgs, plot::PlotArgs, rig::RigArgs,
-    validate::ValidateArgs,
+    check_params::CheckParamsArgs, diagnose::{BenchArgs, DiagnoseArgs}, eval::EvalArgs, export_ssv::ExportSsvArgs, fit::FitArgs, import::ImportArgs, plot::PlotArgs,
+    rig::RigArgs, validate::ValidateArgs,
 };
 
 /// QUALITYRAIL tyre-to-rail longitudinal force model: evaluate, plot and check parameters;
@@ -42,6 +42,8 @@ pub enum Command {
     Import(ImportArgs),
     /// Fit the parameters to a campaign CSV file; report the errors and chosen forms.
     Fit(FitArgs),
+    /// Write a parameter file as an SSP 1.0 parameter set (.ssv) under the FMU's variable names.
+    ExportSsv(ExportSsvArgs),
     /// Report a parameter file's errors on held-out scenarios and draw PNG figures.
     Validate(ValidateArgs),
     /// Diagnose the sim-to-real gap of a campaign: where it lies, which unmodelled effect

@@ -48,6 +48,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<()> {
         Command::Rig(args) => commands::rig::run(args),
         Command::Import(args) => commands::import::run(args),
         Command::Fit(args) => commands::fit::run(args),
+        Command::ExportSsv(args) => commands::export_ssv::run(args),
         Command::Validate(args) => commands::validate::run(args),
         Command::Diagnose(args) => commands::diagnose::run(args),
         Command::BenchDiagnosis(args) => commands::diagnose::run_bench(args),
