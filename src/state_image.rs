@@ -5,10 +5,14 @@
 use qualityrail_model::params::{Params, COEFFICIENTS};
 use qualityrail_model::{Model, Operating, TyreState};
 
-use crate::tyre_fmu::TyreFmu;
+use qualityrail_model::kinematics::TransientSlip;
+
+use crate::tyre_fmu::{Kinematic, TyreFmu};
 
 /// Format version of the image; bump on any layout change.
-const VERSION: u32 = 1;
+/// Version 2 appends the kinematic mode: slip source (0/1), rolling radius (m),
+/// relaxation length (m), low-speed damping (s/m), wheel_speed (rad/s), deformation (m).
+const VERSION: u32 = 2;
 
 /// Writes the image of an instance.
 pub(crate) fn write(fmu: &TyreFmu) -> Vec<u8> {
@@ -25,6 +29,17 @@ pub(crate) fn write(fmu: &TyreFmu) -> Vec<u8> {
     }
     out.extend_from_slice(&(state.len() as u32).to_le_bytes());
     for v in state {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    let k = &fmu.kin;
+    for v in [
+        k.on as u8 as f64,
+        k.slip.rolling_radius_m,
+        k.slip.relaxation_length_m,
+        k.slip.low_speed_damping_spm,
+        k.wheel_speed,
+        k.deformation_m,
+    ] {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out
@@ -79,10 +94,26 @@ pub(crate) fn read(bytes: &[u8], base: &Params) -> Result<TyreFmu, String> {
     for _ in 0..m {
         state.push(r.f64()?);
     }
+    let on = match r.f64()? {
+        v if v == 0.0 => false,
+        v if v == 1.0 => true,
+        v => return Err(format!("model state image has an invalid slip source {v}")),
+    };
+    let slip = TransientSlip {
+        rolling_radius_m: r.f64()?,
+        relaxation_length_m: r.f64()?,
+        low_speed_damping_spm: r.f64()?,
+    };
+    slip.validate().map_err(|e| format!("model state image kinematics: {e}"))?;
+    let (wheel_speed, deformation_m) = (r.f64()?, r.f64()?);
+    if !(wheel_speed.is_finite() && deformation_m.is_finite()) {
+        return Err("model state image has a non-finite wheel speed or deformation".into());
+    }
+    let kin = Kinematic { on, slip, wheel_speed, deformation_m };
     if !r.bytes.is_empty() {
         return Err(format!("model state image has {} trailing bytes", r.bytes.len()));
     }
     let state = TyreState::from_slice(&state).ok_or("model state image has a malformed tyre state")?;
     let model = Model::new(params.clone()).map_err(|e| format!("model state image parameters: {e}"))?;
-    Ok(TyreFmu { params, model, op, state, initialized })
+    Ok(TyreFmu { params, model, op, state, initialized, kin })
 }

@@ -3,11 +3,13 @@
 
 use fmi2_export::{CoSimModel, InstantiateContext, ModelInterface};
 use qualityrail_model::params::{Params, COEFFICIENTS};
+use qualityrail_model::kinematics::TransientSlip;
+use qualityrail_model::model::SPEED_INPUT_MAX_MPS;
 use qualityrail_model::{Model, Operating, Outputs, TyreState};
 
 use crate::guid::guid_for;
 use crate::state_image;
-use crate::variables::{self, Input, Output, Role};
+use crate::variables::{self, Input, Output, Parameter, Role};
 use crate::PARAMS_RESOURCE;
 
 /// One FMU instance: current parameters, the validated model built from them,
@@ -24,6 +26,38 @@ pub struct TyreFmu {
     pub(crate) state: TyreState,
     /// Whether fmi2ExitInitializationMode has run.
     pub(crate) initialized: bool,
+    /// The binding's kinematic mode: slip source, wheel and transient-slip state.
+    pub(crate) kin: Kinematic,
+}
+
+/// The kinematic mode's parameters, input and state.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Kinematic {
+    /// `slip_source` = 1: the slip comes from the wheel kinematics, not the `slip` input.
+    pub(crate) on: bool,
+    /// Rolling radius, relaxation length and low-speed damping (m, m, s/m).
+    pub(crate) slip: TransientSlip,
+    /// Input `wheel_speed` ω (rad/s).
+    pub(crate) wheel_speed: f64,
+    /// Transient-slip state: contact deformation u (m); meaningful once initialised.
+    pub(crate) deformation_m: f64,
+}
+
+impl Kinematic {
+    /// Off, the default wheel, free rolling at `speed_mps` (m/s).
+    fn new(speed_mps: f64) -> Kinematic {
+        let slip = TransientSlip::default();
+        Kinematic { on: false, wheel_speed: speed_mps / slip.rolling_radius_m, slip, deformation_m: 0.0 }
+    }
+
+    /// ω (rad/s) and V (m/s) as the transient slip evaluates them: ω·R and V limited to
+    /// ±[`SPEED_INPUT_MAX_MPS`] (so every result stays finite); unchanged within.
+    fn bounded(&self, speed_mps: f64) -> (f64, f64) {
+        let r = self.slip.rolling_radius_m;
+        let lim = SPEED_INPUT_MAX_MPS;
+        let w = self.wheel_speed.clamp(-lim / r, lim / r);
+        (w, speed_mps.clamp(-lim, lim))
+    }
 }
 
 /// Start values of the inputs for a parameter set: zero slip, dry rail, the
@@ -46,6 +80,8 @@ fn output_field(o: &Outputs, which: Output) -> f64 {
         Output::Y1 => o.y1,
         Output::Y2 => o.y2,
         Output::X0 => o.x0,
+        // Filled in by the callers (they know the slip and the radius).
+        Output::SlipUsed | Output::WheelTorque => f64::NAN,
     }
 }
 
@@ -55,24 +91,85 @@ impl TyreFmu {
         let model = Model::new(params.clone()).map_err(|e| e.to_string())?;
         let op = start_inputs(&params);
         let state = model.initial_state(&op);
-        Ok(TyreFmu { params, model, op, state, initialized: false })
+        let kin = Kinematic::new(op.speed_mps);
+        Ok(TyreFmu { params, model, op, state, initialized: false, kin })
+    }
+
+    /// The transient-slip deformation (m): the state once initialised, else its
+    /// equilibrium at the inputs.
+    fn deformation(&self) -> f64 {
+        if self.initialized {
+            self.kin.deformation_m
+        } else {
+            let (w, v) = self.kin.bounded(self.op.speed_mps);
+            self.kin.slip.initial_deformation(w, v)
+        }
+    }
+
+    /// The inputs the tyre model evaluates: in slip mode the inputs as set (bit for
+    /// bit); in the kinematic mode with the transient slip in place of `slip`.
+    pub fn effective_op(&self) -> Operating {
+        if !self.kin.on {
+            return self.op;
+        }
+        let (w, v) = self.kin.bounded(self.op.speed_mps);
+        Operating { slip: self.kin.slip.slip(self.deformation(), w, v), ..self.op }
     }
 
     fn current_state(&self) -> TyreState {
         if self.initialized {
             self.state.clone()
         } else {
-            self.model.initial_state(&self.op)
+            self.model.initial_state(&self.effective_op())
         }
     }
 
     /// Current outputs (before initialisation ends: the steady state at the inputs).
     pub fn outputs(&self) -> Outputs {
+        let op = self.effective_op();
         if self.initialized {
-            self.model.output(&self.state, &self.op)
+            self.model.output(&self.state, &op)
         } else {
-            self.model.steady(&self.op)
+            self.model.steady(&op)
         }
+    }
+
+    /// The value of output `which` now.
+    fn output_value(&self, which: Output) -> f64 {
+        match which {
+            Output::SlipUsed => self.effective_op().slip,
+            Output::WheelTorque => -self.outputs().force_n * self.kin.slip.rolling_radius_m,
+            _ => output_field(&self.outputs(), which),
+        }
+    }
+
+    fn parameter(&self, which: Parameter) -> f64 {
+        match which {
+            Parameter::SlipSource => self.kin.on as u8 as f64,
+            Parameter::RollingRadius => self.kin.slip.rolling_radius_m,
+            Parameter::SlipRelaxationLength => self.kin.slip.relaxation_length_m,
+        }
+    }
+
+    fn set_parameter(&mut self, which: Parameter, value: f64) -> Result<(), String> {
+        let mut kin = self.kin.clone();
+        match which {
+            Parameter::SlipSource => {
+                kin.on = match value {
+                    v if v == 0.0 => false,
+                    v if v == 1.0 => true,
+                    v => return Err(format!("{v} is not a slip source: must be 0 (slip input) or 1 (kinematic)")),
+                }
+            }
+            Parameter::RollingRadius => kin.slip.rolling_radius_m = value,
+            Parameter::SlipRelaxationLength => kin.slip.relaxation_length_m = value,
+        }
+        kin.slip.validate().map_err(|e| match which {
+            Parameter::RollingRadius => format!("rolling radius {value} m {}", e.message),
+            _ => format!("{value} m {}", e.message),
+        })?;
+        self.kin = kin;
+        Ok(())
     }
 
     fn input_mut(&mut self, which: Input) -> &mut f64 {
@@ -81,6 +178,7 @@ impl TyreFmu {
             Input::Load => &mut self.op.load_n,
             Input::Speed => &mut self.op.speed_mps,
             Input::Wetness => &mut self.op.wetness,
+            Input::WheelSpeed => &mut self.kin.wheel_speed,
         }
     }
 }
@@ -118,9 +216,11 @@ impl CoSimModel for TyreFmu {
                 Input::Load => self.op.load_n,
                 Input::Speed => self.op.speed_mps,
                 Input::Wetness => self.op.wetness,
+                Input::WheelSpeed => self.kin.wheel_speed,
             },
-            Some(Role::Output(o)) => output_field(&self.outputs(), o),
+            Some(Role::Output(o)) => self.output_value(o),
             Some(Role::Coefficient(i)) => (COEFFICIENTS[i].get)(&self.params),
+            Some(Role::Parameter(p)) => self.parameter(p),
             None => f64::NAN,
         }
     }
@@ -145,6 +245,7 @@ impl CoSimModel for TyreFmu {
                 self.params = params;
                 Ok(())
             }
+            Some(Role::Parameter(p)) => self.set_parameter(p, value),
             Some(Role::Output(_)) | None => Err("not settable".to_string()),
         }
     }
@@ -157,13 +258,19 @@ impl CoSimModel for TyreFmu {
 
     fn exit_initialization_mode(&mut self, _start_time: f64) -> Result<(), String> {
         self.model = Model::new(self.params.clone()).map_err(|e| format!("invalid parameters: {e}"))?;
-        self.state = self.model.initial_state(&self.op);
+        self.kin.deformation_m = self.deformation();
+        self.state = self.model.initial_state(&self.effective_op());
         self.initialized = true;
         Ok(())
     }
 
     fn do_step(&mut self, _t: f64, h: f64) -> Result<(), String> {
-        self.model.advance(&mut self.state, &self.op, h);
+        if self.kin.on {
+            let (w, v) = self.kin.bounded(self.op.speed_mps);
+            self.kin.slip.advance(&mut self.kin.deformation_m, w, v, h);
+        }
+        let op = self.effective_op();
+        self.model.advance(&mut self.state, &op, h);
         Ok(())
     }
 
@@ -174,8 +281,44 @@ impl CoSimModel for TyreFmu {
         let Some(Role::Input(i)) = variables::role_of(known_vr) else {
             return Err(format!("value reference {known_vr} is not an input"));
         };
-        let partials = self.model.output_partials(&self.current_state(), &self.op);
-        Ok(output_field(&partials[i as usize], o))
+        let op = self.effective_op();
+        let p = self.model.output_partials(&self.current_state(), &op);
+        let r = self.kin.slip.rolling_radius_m;
+        // ∂(model input k)/∂(FMU input i): identity, except that in the kinematic mode
+        // the slip is not the `slip` input but a function of wheel_speed and speed.
+        let (ds_dw, ds_dv) = if self.kin.on {
+            let (w, v) = self.kin.bounded(self.op.speed_mps);
+            let (dw, dv) = self.kin.slip.slip_partials(self.deformation(), w, v);
+            // Beyond the bounds ω and V act as constants.
+            let r_lim = SPEED_INPUT_MAX_MPS / r;
+            (if self.kin.wheel_speed.abs() < r_lim { dw } else { 0.0 },
+             if self.op.speed_mps.abs() < SPEED_INPUT_MAX_MPS { dv } else { 0.0 })
+        } else {
+            (0.0, 0.0)
+        };
+        let via_slip = |k: usize, field: &dyn Fn(&Outputs) -> f64| -> f64 {
+            let direct = if k < 4 { field(&p[k]) } else { 0.0 };
+            if !self.kin.on {
+                return direct;
+            }
+            match k {
+                0 => 0.0, // the slip input is ignored
+                2 => direct + field(&p[0]) * ds_dv,
+                4 => field(&p[0]) * ds_dw,
+                _ => direct,
+            }
+        };
+        let k = i as usize;
+        Ok(match o {
+            Output::SlipUsed => match (self.kin.on, i) {
+                (false, Input::Slip) => 1.0,
+                (true, Input::Speed) => ds_dv,
+                (true, Input::WheelSpeed) => ds_dw,
+                _ => 0.0,
+            },
+            Output::WheelTorque => -r * via_slip(k, &|x: &Outputs| x.force_n),
+            _ => via_slip(k, &|x: &Outputs| output_field(x, o)),
+        })
     }
 
     fn serialize_state(&self) -> Vec<u8> {

@@ -20,6 +20,19 @@ pub enum Role {
     Output(Output),
     /// Model coefficient, index into `qualityrail_model::params::COEFFICIENTS`.
     Coefficient(usize),
+    /// A parameter of the binding itself (the kinematic mode), not of the tyre file.
+    Parameter(Parameter),
+}
+
+/// The binding's own parameters (fixed): the slip source and the wheel kinematics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Parameter {
+    /// Slip source (1): 0 = the `slip` input, 1 = kinematic (from `wheel_speed`, `speed`).
+    SlipSource,
+    /// Rolling radius R (m) of the kinematic mode.
+    RollingRadius,
+    /// Relaxation length σ (m) of the kinematic mode's transient slip.
+    SlipRelaxationLength,
 }
 
 /// The four inputs, in the order of `Model::output_partials`.
@@ -33,6 +46,8 @@ pub enum Input {
     Speed = 2,
     /// Rail wetness (1): 0 dry, 1 wet.
     Wetness = 3,
+    /// Wheel angular speed ω (rad/s), used in the kinematic mode.
+    WheelSpeed = 4,
 }
 
 /// The outputs.
@@ -52,6 +67,10 @@ pub enum Output {
     Y2,
     /// Current tangent slip x0 (1).
     X0,
+    /// The slip the curve used (1): the `slip` input, or the kinematic transient slip.
+    SlipUsed,
+    /// Torque of the tyre force on the wheel about its axle (N·m), −force·R.
+    WheelTorque,
 }
 
 /// Value reference of the first coefficient; coefficient i has `COEFFICIENT_VR_BASE + i`.
@@ -77,6 +96,8 @@ const FIXED: &[Fixed] = &[
         description: "Travel speed V (m/s); the surfaces use |V|; beyond +-100 m/s it acts as +-100 m/s" },
     Fixed { name: "wetness", vr: 4, role: Role::Input(Input::Wetness), unit: None, display_unit: None, min: Some(0.0), max: Some(1.0),
         description: "Rail wetness (1): 0 dry, 1 wet, linear blend of the dry and wet defining points" },
+    Fixed { name: "wheel_speed", vr: 5, role: Role::Input(Input::WheelSpeed), unit: Some("rad/s"), display_unit: None, min: None, max: None,
+        description: "Wheel angular speed omega (rad/s), positive rolling forwards; used when slip_source = 1 (kinematic), ignored otherwise" },
     Fixed { name: "force", vr: 10, role: Role::Output(Output::Force), unit: Some("N"), display_unit: Some("kN"), min: None, max: None,
         description: "Longitudinal tyre force (N), positive forward (negative when braking)" },
     Fixed { name: "mu", vr: 11, role: Role::Output(Output::Mu), unit: None, display_unit: None, min: None, max: None,
@@ -91,6 +112,16 @@ const FIXED: &[Fixed] = &[
         description: "Current locked-wheel friction coefficient y2 of point C (1)" },
     Fixed { name: "x0", vr: 16, role: Role::Output(Output::X0), unit: None, display_unit: None, min: None, max: None,
         description: "Current tangent slip x0 of point D, where the parabola meets the straight line (1)" },
+    Fixed { name: "slip_used", vr: 17, role: Role::Output(Output::SlipUsed), unit: None, display_unit: None, min: None, max: None,
+        description: "Slip the curve used (1): the slip input (slip_source = 0) or the transient kinematic slip u/sigma + low-speed damping (slip_source = 1)" },
+    Fixed { name: "wheel_torque", vr: 18, role: Role::Output(Output::WheelTorque), unit: Some("N.m"), display_unit: None, min: None, max: None,
+        description: "Torque of the tyre force on the wheel about its axle (N.m), positive in the sense of positive wheel_speed: -force*rolling_radius (a driving force brakes the wheel)" },
+    Fixed { name: "slip_source", vr: 20, role: Role::Parameter(Parameter::SlipSource), unit: None, display_unit: None, min: Some(0.0), max: Some(1.0),
+        description: "Slip source (0 or 1): 0 = the slip input (default); 1 = kinematic: the transient slip from wheel_speed, speed and rolling_radius, well defined through standstill" },
+    Fixed { name: "rolling_radius", vr: 21, role: Role::Parameter(Parameter::RollingRadius), unit: Some("m"), display_unit: None, min: Some(0.0), max: None,
+        description: "Rolling radius R (m, > 0) of the kinematic mode: slip velocity omega*R - V" },
+    Fixed { name: "slip_relaxation_length", vr: 22, role: Role::Parameter(Parameter::SlipRelaxationLength), unit: Some("m"), display_unit: None, min: Some(0.0), max: None,
+        description: "Relaxation length sigma (m, >= 0) of the kinematic mode's transient slip: sigma ds/dt + |V| s = omega*R - V; 0 = the kinematic slip (omega*R - V)/max(|V|, 0.3 m/s) without a state" },
 ];
 
 /// The FMU's interface table, built once from the fixed inputs/outputs and the
@@ -106,6 +137,7 @@ fn build_interface() -> ModelInterface {
         .map(|f| {
             let (causality, variability, initial) = match f.role {
                 Role::Input(_) => (Causality::Input, Variability::Continuous, None),
+                Role::Parameter(_) => (Causality::Parameter, Variability::Fixed, Some(Initial::Exact)),
                 _ => (Causality::Output, Variability::Continuous, Some(Initial::Calculated)),
             };
             VariableSpec {
@@ -172,6 +204,8 @@ fn units() -> Vec<UnitSpec> {
             display_units: vec![DisplayUnitSpec { name: "km/h".into(), factor: 3.6, offset: 0.0 }],
         },
         UnitSpec { name: "m".into(), kg: 0, m: 1, s: 0, display_units: vec![] },
+        UnitSpec { name: "rad/s".into(), kg: 0, m: 0, s: -1, display_units: vec![] },
+        UnitSpec { name: "N.m".into(), kg: 1, m: 2, s: -2, display_units: vec![] },
     ]
 }
 
@@ -194,10 +228,12 @@ pub fn vr_of(role: Role) -> u32 {
 
 /// Input value references an output depends on (for ModelStructure).
 pub fn output_dependencies(vr: u32) -> Vec<u32> {
-    let all = [Input::Slip, Input::Load, Input::Speed, Input::Wetness];
+    // The union over both slip sources (slip_source is a fixed parameter).
+    let all = [Input::Slip, Input::Load, Input::Speed, Input::Wetness, Input::WheelSpeed];
     let deps: &[Input] = match role_of(vr) {
-        Some(Role::Output(Output::Force | Output::Mu | Output::SlipStiffness)) => &all,
-        Some(Role::Output(_)) => &all[1..],
+        Some(Role::Output(Output::Force | Output::Mu | Output::SlipStiffness | Output::WheelTorque)) => &all,
+        Some(Role::Output(Output::SlipUsed)) => &[Input::Slip, Input::Speed, Input::WheelSpeed],
+        Some(Role::Output(_)) => &all[1..4],
         _ => &[],
     };
     deps.iter().map(|&i| vr_of(Role::Input(i))).collect()
