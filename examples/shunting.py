@@ -20,7 +20,8 @@ Assumptions
 -----------
 Vehicle (Müller Bergmann GT): 10,946 kg gross (the paper); 70 % of the weight on the two
   driven road axles, 30 % on the rail guide wheels (the paper). Static wheel load
-  0.7 * 10,946 kg * g / 4 = 18.8 kN, the paper's 18.5 kN test load. Assumed: the guide
+  0.7 * 10,946 kg * g / 4 = 18.8 kN on average, the paper's 18.5 kN test load, split
+  45 / 55 front / rear (the paper's main-body mass per road axle, 4447 / 5453 kg). Assumed: the guide
   wheels are hydraulically pre-loaded, so their load stays constant and the road axles
   react the whole pitch moment; road wheelbase 2.0 m; drawbar 1.025 m above the rail head
   (within the UIC coupling height of 0.94-1.065 m); centre of gravity 1.2 m; tyre rolling
@@ -39,8 +40,8 @@ Weight transfer: the drawbar pull at its height, the vehicle's inertia and its d
 Drivetrain: a torque limit of 20 kN m per axle at the wheels (41 kN of tractive effort per
   axle); below 5 km/h an engine of 90 kW or more does not limit, so no power limit is
   modelled. On these defaults it is the adhesion, not the torque, that limits.
-Traction controller, per axle: integral action on the slip error, dT/dt = Ki (s* - s),
-  Ki = 90 kN m/s per unit slip, with torque rates of +20 / -60 kN m/s, clamped to
+Traction controller, per axle: PI action on the measured slip error, T = T_I + Kp (s* - s),
+  dT_I/dt = Ki (s* - s), Kp = 3 kN m and Ki = 90 kN m/s per unit slip, with torque rates of +20 / -60 kN m/s, clamped to
   [0, torque limit] (the clamp is the anti-windup). The target s* is 90 % of the peak slip
   x1 that the FMU outputs for the current load and speed: the controller stands in for an
   adhesion-slope estimator that keeps the tyre just below its peak, on dry and wet rail.
@@ -62,13 +63,14 @@ Train: one rigid body with the vehicle (taut screw couplings, no slack): at walk
   the coupler oscillations (~1-2 Hz) carry no energy that matters, and the rigid train is
   the conservative case for the start (slack lets wagons start one at a time). The drawbar
   force is what the rigid train needs: N (m_w + m_rot) a + R_train + N m_w g sin(theta).
-Low speed: the slip is s = (omega R - V) / max(|V|, 0.3 m/s): ISO 8855 above 0.3 m/s; below,
-  the denominator is held, so at standstill the slip is the slip velocity over 0.3 m/s and
-  the tyre acts as a stiff viscous coupling that starts the vehicle without a division by
-  zero. The FMU itself evaluates its surfaces at 0.5 m/s below 0.5 m/s. The stiff wheel
-  spin mode (time constant under 1 ms) is integrated linearly implicitly with the FMU's
-  slip_stiffness output as the Jacobian; the vehicle moves by explicit Euler with exactly
-  the FMU's forces, so the force balance holds step by step.
+Low speed: the FMU runs in its kinematic mode (slip_source = 1, rolling_radius = 0.49 m):
+  it gets the wheel speed omega and V and computes the slip itself, with a transient-slip
+  (relaxation length 0.15 m) state and low-speed damping that stay well defined through
+  V = 0 and omega = 0, so the wagons start from rest on the FMU's own low-speed handling.
+  The FMU evaluates its surfaces at 0.5 m/s below 0.5 m/s. The wheel spin is integrated
+  linearly implicitly with the FMU's directional derivative dF/d(wheel_speed) as the
+  Jacobian; the vehicle moves by explicit Euler with exactly the FMU's forces, so the force
+  balance holds step by step.
 Criterion: a count passes if the train reaches 5 km/h within 60 s of the brake release
   (a mean acceleration of at least 0.023 m/s^2) without rolling back 0.5 m. The capacity
   is found by bisection between 0 (the vehicle alone) and a count that must fail (the

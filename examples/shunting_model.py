@@ -8,25 +8,37 @@ Time stepping (communication step dt, default 5 ms), per step n:
 
 1. Wheel loads from the weight transfer of step n-1 (one step of lag breaks the
    algebraic loop load -> force -> drawbar force -> load).
-2. Slip of each axle, regularised at low speed:
-       s = (omega*R - V) / max(|V|, v_floor)
-   ISO 8855 above v_floor; below it the denominator is held at v_floor, so at
-   standstill the slip is the slip velocity divided by v_floor and the tyre
-   acts as a stiff viscous coupling instead of dividing by zero.
-3. Each axle's FMU instance gets (slip, wheel load, V, wetness), does
-   fmi2DoStep(t, dt) and returns the force of one tyre, its slope dF/ds and
-   the current peak slip x1. An axle has two identical tyres (left and right
-   are the same in a 1-D model), so axle force = 2 * tyre force.
-4. Traction controller per axle: integral action on the slip error
-       dT/dt = Ki * (s_target - s),  s_target = target_fraction * x1
-   with torque-rate limits, clamped to [0, torque limit] (the clamp is the
-   anti-windup). x1 comes from the FMU: the controller stands in for an
+2. Each axle's FMU instance runs in its kinematic mode (slip_source = 1,
+   rolling_radius = R): it gets (wheel speed omega, wheel load, V, wetness),
+   does fmi2DoStep(t, dt) and returns the force of one tyre, the slip it used
+   and the current peak slip x1. The FMU computes the slip itself, with its
+   transient slip (relaxation length) state that stays well defined through
+   V = 0 and omega = 0: the wagons start from rest on the FMU's own low-speed
+   handling, with no regularisation here. An axle has two identical tyres
+   (left and right are the same in a 1-D model), so axle force = 2 * tyre force.
+3. dF/d(omega), the FMU's directional derivative of force with respect to
+   wheel_speed (its low-speed damping feed-through), for the wheel step.
+4. Traction controller per axle: proportional-integral action on the slip error
+       T = T_I + Kp * (s_target - s_meas),  dT_I/dt = Ki * (s_target - s_meas),
+       s_target = target_fraction * x1
+   with torque-rate limits on T_I, both clamped to [0, torque limit] (the clamp
+   is the anti-windup), where s_meas = (omega*R - V)/max(|V|, v_sensor) is the slip a traction
+   control unit measures from its wheel- and ground-speed sensors (kept finite
+   at standstill by the sensor floor v_sensor = 0.3 m/s, as
+   qualityrail_model::kinematics does). It only steers the controller: the tyre
+   force comes from the FMU's own transient slip. (An integral controller on the
+   tyre's relaxed slip would be unstable at walking pace: the relaxation lag
+   sigma/|V| grows without bound as V -> 0.) The proportional term damps the
+   wheel's speed: with the tyre force lagging through the relaxation length, the
+   integral action alone lets the lightly loaded front wheel hunt (its measured
+   slip swings by +-1 at 5 ms and diverges at 10 ms); Kp = 3 kN m per unit slip
+   holds it within 0.001 of the target at 5 and 10 ms. x1 comes from the FMU: the controller stands in for an
    adhesion-slope estimator that keeps the tyre just below its peak.
-5. Wheel spin, linearly implicit in omega (the wheel mode is stiff: its time
-   constant J*v/(R^2*dF/ds) is below a millisecond):
-       J (omega' - omega)/dt = T - R (F + max(dF/ds, 0) * R (omega' - omega)/V_den)
-   The FMU's slip_stiffness output is the Jacobian; a negative slope (past
-   the peak) is taken explicitly so the step never divides by zero.
+5. Wheel spin, linearly implicit in omega (the FMU's low-speed damping is a
+   stiff viscous coupling on the wheel):
+       J (omega' - omega)/dt = T - R (F + max(dF/domega, 0) (omega' - omega))
+   with the FMU's directional derivative as the Jacobian (a negative one is
+   taken explicitly so the step never divides by zero).
 6. Vehicle + train as one rigid mass, explicit Euler with exactly the FMU's
    forces of step n (so the longitudinal force balance holds per step):
        M_eff * a = F_front + F_rear - R_vehicle(V) - R_train(V) - M g sin(theta)
@@ -57,6 +69,9 @@ class Vehicle:
 
     mass_kg: float = 10_946.0
     road_share: float = 0.70          # of the weight on the two driven road axles
+    # Static split of the road-axle share, front : rear = 4447 : 5453 kg (the paper's main
+    # body mass per road axle), i.e. 45 / 55.
+    front_static_share: float = 4447.0 / (4447.0 + 5453.0)
     # The other 30 % is on the rail guide wheels, hydraulically pre-loaded: their load is
     # constant, so the road axles react the whole pitch moment.
     wheelbase_m: float = 2.0          # road axles (assumed)
@@ -90,6 +105,7 @@ LADEN = replace(EMPTY, mass_kg=90_000.0)
 class Controller:
     target_fraction: float = 0.9      # of the current peak slip x1
     ki_Nm_per_s: float = 90_000.0     # integral gain (N*m/s per unit slip error)
+    kp_Nm: float = 3_000.0            # proportional gain (N*m per unit slip error), see step 4
     torque_rate_up_Nm_s: float = 20_000.0
     torque_rate_down_Nm_s: float = 60_000.0
 
@@ -103,8 +119,8 @@ class Run:
     dt: float = 0.005                 # communication step (s)
     time_limit_s: float = 60.0        # 5 km/h must be reached within this (mean >= 0.023 m/s^2)
     target_speed_mps: float = 5.0 * KMH
-    v_floor_mps: float = 0.3          # slip regularisation (see the module docstring)
     v_creep_mps: float = 0.01         # resistance regularisation: R * tanh(V / v_creep)
+    v_sensor_mps: float = 0.3         # floor of the controller's measured slip (not the tyre's)
     rollback_limit_m: float = 0.5     # rolled back this far: not started
     vehicle: Vehicle = field(default_factory=Vehicle)
     controller: Controller = field(default_factory=Controller)
@@ -159,7 +175,7 @@ def axle_loads_N(run: Run, drawbar_N: float, accel: float) -> tuple[float, float
     road = veh.road_share * veh.mass_kg * G * math.cos(theta)
     moment = drawbar_N * veh.drawbar_height_m + veh.mass_kg * (accel + G * math.sin(theta)) * veh.cg_height_m
     dn = moment / veh.wheelbase_m
-    front = max(road / 2.0 - dn, 0.0)
+    front = max(road * veh.front_static_share - dn, 0.0)
     return front, road - front
 
 
@@ -181,8 +197,8 @@ class Result:
 class Axle:
     """One FMU instance, the tyre of one driven road axle (fmpy's FMU2Slave, low-level calls)."""
 
-    INPUTS = ("slip", "load", "speed", "wetness")
-    OUTPUTS = ("force", "slip_stiffness", "x1")
+    INPUTS = ("wheel_speed", "load", "speed", "wetness")
+    OUTPUTS = ("force", "slip_used", "x1")
 
     def __init__(self, unzipdir: str, md, name: str):
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
@@ -193,25 +209,33 @@ class Axle:
         self._vout = (fmi2ValueReference * 3)(*[vr[n] for n in self.OUTPUTS])
         self.inputs = (fmi2Real * 4)()
         self.outputs = (fmi2Real * 3)()
+        self._vr = vr
+        self._dunknown = (fmi2ValueReference * 1)(vr["force"])
+        self._dknown = (fmi2ValueReference * 1)(vr["wheel_speed"])
+        self._seed = (fmi2Real * 1)(1.0)
+        self.dforce_domega = (fmi2Real * 1)()
+        self._dd = self.fmu.fmi2GetDirectionalDerivative
         self._set, self._step, self._get = self.fmu.fmi2SetReal, self.fmu.fmi2DoStep, self.fmu.fmi2GetReal
         self._c = self.fmu.component
         self.initialised = False
 
-    def start(self, load: float, speed: float, wetness: float) -> None:
+    def start(self, load: float, speed: float, wetness: float, radius: float, omega: float = 0.0) -> None:
         if self.initialised:
             self.fmu.reset()
         self.fmu.setupExperiment(startTime=0.0)
         self.fmu.enterInitializationMode()
-        self.fmu.setReal(list(self._vin), [0.0, load, speed, wetness])
+        self.fmu.setReal([self._vr["slip_source"], self._vr["rolling_radius"]], [1.0, radius])
+        self.fmu.setReal(list(self._vin), [omega, load, speed, wetness])
         self.fmu.exitInitializationMode()
         self.initialised = True
 
     def step(self, t: float, dt: float) -> None:
-        """Inputs in self.inputs; after the call self.outputs = (force, dF/ds, x1) of one tyre
-        for those inputs (steady state; with a relaxation length, the lagged force at t + dt)."""
+        """Inputs (omega, load, V, wetness) in self.inputs; after the call self.outputs =
+        (force, slip used, x1) of one tyre at t + dt and self.dforce_domega[0] = dF/domega."""
         self._set(self._c, self._vin, 4, self.inputs)
         self._step(self._c, t, dt, fmi2True)
         self._get(self._c, self._vout, 3, self.outputs)
+        self._dd(self._c, self._dunknown, 1, self._dknown, 1, self._seed, self.dforce_domega)
 
     def close(self) -> None:
         self.fmu.terminate()
@@ -254,9 +278,10 @@ def simulate(rig: Rig, run: Run, record: bool = False) -> Result:
     m_train = run.wagons * (run.wagon.mass_kg + run.wagon.rot_mass_kg)
     grav = gravity_N(run)
     grav_train = run.wagons * run.wagon.mass_kg * G * math.sin(math.atan(run.gradient))
-    t_max, ki = veh.torque_limit_Nm, ctl.ki_Nm_per_s
+    t_max, ki, kp = veh.torque_limit_Nm, ctl.ki_Nm_per_s, ctl.kp_Nm
     up, down = ctl.torque_rate_up_Nm_s * dt, ctl.torque_rate_down_Nm_s * dt
-    frac, v_floor, wet, v_target = ctl.target_fraction, run.v_floor_mps, run.wetness, run.target_speed_mps
+    frac, wet, v_target = ctl.target_fraction, run.wetness, run.target_speed_mps
+    v_sensor = run.v_sensor_mps
 
     # Start: standing, the brakes released at t = 0 with the drive already holding the
     # downhill pull of the whole combination (hill-start aid).
@@ -266,8 +291,8 @@ def simulate(rig: Rig, run: Run, record: bool = False) -> Result:
     lf, lr = axle_loads_N(run, drawbar, 0.0)
     hold = max(0.0, grav * R)  # split in proportion to the axle loads
     torque = [min(t_max, hold * lf / (lf + lr)), min(t_max, hold * lr / (lf + lr))]
-    rig.front.start(lf / 2.0, 0.0, wet)
-    rig.rear.start(lr / 2.0, 0.0, wet)
+    rig.front.start(lf / 2.0, 0.0, wet, R)
+    rig.rear.start(lr / 2.0, 0.0, wet, R)
     axles = (rig.front, rig.rear)
     h = {k: np.empty(n_max + 1) for k in RECORDED} if record else None
 
@@ -277,21 +302,24 @@ def simulate(rig: Rig, run: Run, record: bool = False) -> Result:
     for n in range(n_max + 1):
         t = n * dt
         loads = axle_loads_N(run, drawbar, a)
-        v_den = v if v > v_floor else (-v if -v > v_floor else v_floor)
         omega_now = (omega[0], omega[1])
+        v_den = v if v > v_sensor else (-v if -v > v_sensor else v_sensor)
         for i in (0, 1):
             axle = axles[i]
-            s = (omega[i] * R - v) / v_den
             inp = axle.inputs
-            inp[0], inp[1], inp[2], inp[3] = s, loads[i] / 2.0, v, wet
+            inp[0], inp[1], inp[2], inp[3] = omega[i], loads[i] / 2.0, v, wet
             axle.step(t, dt)
             out = axle.outputs
-            f_axle, k_axle, target = 2.0 * out[0], 2.0 * out[1], frac * out[2]
-            tq = torque_now = torque[i]
-            # Wheel spin over [t, t + dt], linearly implicit with the FMU's slope.
-            omega[i] += dt * (tq - R * f_axle) / (J + dt * R * R * (k_axle if k_axle > 0.0 else 0.0) / v_den)
+            f_axle, s, target = 2.0 * out[0], out[1], frac * out[2]
+            df_domega = 2.0 * axle.dforce_domega[0]
+            s_meas = (omega[i] * R - v) / v_den  # the controller's measurement (see 4.)
+            torque_now = torque[i] + kp * (target - s_meas)
+            torque_now = t_max if torque_now > t_max else (0.0 if torque_now < 0.0 else torque_now)
+            tq = torque[i]
+            # Wheel spin over [t, t + dt], linearly implicit with the FMU's dF/domega.
+            omega[i] += dt * (torque_now - R * f_axle) / (J + dt * R * (df_domega if df_domega > 0.0 else 0.0))
             # Traction controller: the torque for the next step.
-            dtq = dt * ki * (target - s)
+            dtq = dt * ki * (target - s_meas)
             tq += up if dtq > up else (-down if dtq < -down else dtq)
             torque[i] = t_max if tq > t_max else (0.0 if tq < 0.0 else tq)
             forces[i], slips[i], targets[i], applied[i] = f_axle, s, target, torque_now

@@ -1,6 +1,6 @@
 """The shunting example (examples/shunting.py, examples/shunting_model.py) in a short
-version: the physics of the co-simulation (force balance, weight transfer, slip
-regularisation, tyre forces really from the FMU) and the trends of the capacity table
+version: the physics of the co-simulation (force balance, weight transfer, the FMU's
+kinematic mode through the standstill start, tyre forces really from the FMU) and the trends of the capacity table
 (wet below dry, falling with gradient)."""
 
 import math
@@ -93,33 +93,63 @@ def test_weight_transfer_moves_load_from_front_to_rear(uphill_start):
     assert np.allclose(h["load_front"] + h["load_rear"], 2.0 * road_wheel, rtol=1e-12)
     moment = h["drawbar"][:-1] * veh.drawbar_height_m \
         + veh.mass_kg * (h["a"][:-1] + G * math.sin(theta)) * veh.cg_height_m
-    assert np.allclose(h["load_rear"][1:] - h["load_front"][1:], moment / veh.wheelbase_m, rtol=1e-9, atol=1e-6)
-    # Static 18.8 kN per wheel (the paper's 18.5 kN); under the pull at the dry limit the
-    # rear wheel approaches the paper's 30.5 kN.
+    # Static split 45 / 55 (the paper's 4447 / 5453 kg per road axle), then the transfer.
+    front_share = 4447.0 / (4447.0 + 5453.0)
+    static = 2.0 * road_wheel * (1.0 - 2.0 * front_share)
+    assert np.allclose(h["load_rear"][1:] - h["load_front"][1:], static + moment / veh.wheelbase_m,
+                       rtol=1e-9, atol=1e-6)
+    # Static 18.8 kN per wheel on average (the paper's 18.5 kN), 16.9 / 20.7 kN front / rear;
+    # under the pull at the dry limit the rear wheel passes the paper's 30.5 kN.
     assert road_wheel == pytest.approx(18.8e3, rel=0.01)
-    assert 28e3 < h["load_rear"][-1] < 32e3
+    assert 30e3 < h["load_rear"][-1] < 34e3
     assert h["load_front"][-1] < 10e3
 
 
 def test_standstill_start_is_regular(uphill_start):
-    """The slip is (omega R - V) / max(|V|, v_floor): finite at V = 0, ISO 8855 above."""
+    """The FMU's kinematic mode computes the slip from omega and V through the standstill:
+    finite from V = 0, and once |V| >= 1 m/s the transient slip it used is ISO 8855's
+    (omega R - V)/|V| (to the small lag of a 0.15 m relaxation length)."""
     res = uphill_start
     h, run = res.history, res.run
     R = run.vehicle.wheel_radius_m
-    den = np.maximum(np.abs(h["v"]), run.v_floor_mps)
+    assert h["v"][0] == 0.0 and h["omega_rear"][0] == 0.0
     for axle in ("front", "rear"):
         slip = h[f"slip_{axle}"]
         assert np.all(np.isfinite(slip))
-        assert np.allclose(slip, (h[f"omega_{axle}"] * R - h["v"]) / den, rtol=1e-12, atol=1e-12)
-        # Driving: positive slip, held near the controller's target after the start.
+        fast = np.abs(h["v"]) >= 1.0
+        assert fast.sum() > 100
+        kinematic = (h[f"omega_{axle}"] * R - h["v"]) / np.maximum(np.abs(h["v"]), 1e-9)
+        assert np.allclose(slip[fast], kinematic[fast], atol=2e-3), np.max(np.abs(slip - kinematic)[fast])
+        # Driving: positive slip; the controller's measured slip, (omega R - V) over
+        # max(|V|, 0.3 m/s), held at its target after the start (no hunting).
         late = h["t"] > 3.0
         assert np.all(slip[late] > 0.0)
-        assert np.allclose(slip[late], h[f"target_{axle}"][late], atol=0.01)
-    assert h["v"][0] == 0.0 and h["x"].min() > -0.01  # no rollback to speak of at the release
+        measured = (h[f"omega_{axle}"] * R - h["v"]) / np.maximum(np.abs(h["v"]), run.v_sensor_mps)
+        assert np.allclose(measured[late], h[f"target_{axle}"][late], atol=0.005)
+    assert h["x"].min() > -0.01  # no rollback to speak of at the release
+
+
+def test_start_has_no_chatter(uphill_start):
+    """The drive torque never reverses, so neither may the tyre forces: no step of the start
+    from rest shows a sign flip (the low-speed handling is the FMU's own), and no force
+    exceeds the friction limit of its load."""
+    h = uphill_start.history
+    for axle in ("front", "rear"):
+        f = h[f"force_{axle}"]
+        assert np.all(h[f"torque_{axle}"] >= 0.0)
+        assert np.all(f >= 0.0), f.min()
+        assert np.all(f[1:] > 0.0)
+        # Friction limit of the default dry set: y2 <= 0.7 at any load and speed here.
+        assert np.all(f <= 2.0 * 0.7 * h[f"load_{axle}"])
+        # Smooth through the release: no step-to-step jumps beyond the torque's own rate.
+        # After the release (the hold torque acts at once on a tyre that carries no force
+        # yet; its deformation catches up within ~20 ms), no step-to-step jump over 500 N.
+        assert np.max(np.abs(np.diff(f[5: int(1.0 / uphill_start.run.dt)]))) < 500.0
 
 
 def test_tyre_forces_are_the_fmus(uphill_start, fmu_path, tmp_path):
-    """A separate instance of the FMU gives the recorded force for the recorded inputs."""
+    """A separate instance of the FMU in its slip mode, fed the slip the kinematic mode
+    used, gives the recorded force bit for bit."""
     h = uphill_start.history
     md = read_model_description(str(fmu_path))
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu_path), unzipdir=str(tmp_path / "u")),
