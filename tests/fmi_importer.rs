@@ -97,3 +97,50 @@ fn fmu_state_round_trip_through_the_fmi_crate() {
     inst.get_real(&[force], &mut b).expect("get");
     assert_eq!(a[0].to_bits(), b[0].to_bits());
 }
+
+/// The kinematic mode (slip_source = 1) through the fmi crate: ω and V pass through zero
+/// both ways, and every step equals the model crate's `TransientSlip` + `Model` API;
+/// the wheel torque is −force·R.
+#[test]
+fn kinematic_mode_through_the_fmi_crate_matches_the_model_api() {
+    use qualityrail_model::kinematics::TransientSlip;
+    let import: Fmi2Import = fmi::import::from_path(fmu_path()).expect("import the FMU");
+    let params_file = import.archive_path().join("resources").join(qualityrail_fmu::PARAMS_RESOURCE);
+    let model = Model::new(Params::from_file(&params_file).expect("params")).expect("valid");
+    let inputs: Vec<u32> = ["wheel_speed", "load", "speed", "wetness"].iter().map(|n| vr(&import, n)).collect();
+    let outs: Vec<u32> = ["force", "slip_used", "wheel_torque"].iter().map(|n| vr(&import, n)).collect();
+    let radius = 0.5;
+    let ts = TransientSlip { rolling_radius_m: radius, relaxation_length_m: 0.2, ..TransientSlip::default() };
+
+    let mut inst = import.instantiate_cs("kinematic", false, true).expect("instantiate");
+    inst.setup_experiment(None, 0.0, None).expect("setup");
+    inst.enter_initialization_mode().expect("enter init");
+    let params = [vr(&import, "slip_source"), vr(&import, "rolling_radius"), vr(&import, "slip_relaxation_length")];
+    inst.set_real(&params, &[1.0, radius, 0.2]).expect("kinematic parameters");
+    inst.set_real(&inputs, &[0.0, 20_000.0, 0.0, 0.0]).expect("standing start");
+    inst.exit_initialization_mode().expect("exit init");
+
+    let dt = 0.005;
+    let mut u = ts.initial_deformation(0.0, 0.0);
+    let (mut fmin, mut fmax) = (0.0f64, 0.0f64);
+    for k in 0..800 {
+        let t = k as f64 * dt;
+        // Speed −1 → +1 m/s and back, the wheel 10 % braked, then locked for a while.
+        let v = (t * 1.5).sin() * 1.2;
+        let omega = if (2.0..2.5).contains(&t) { 0.0 } else { 0.9 * v / radius };
+        inst.set_real(&inputs, &[omega, 20_000.0, v, 0.0]).expect("set");
+        inst.do_step(t, dt, true).expect("doStep");
+        let mut out = [0.0; 3];
+        inst.get_real(&outs, &mut out).expect("get");
+        ts.advance(&mut u, omega, v, dt);
+        let s = ts.slip(u, omega, v);
+        let want = model.steady(&Operating { slip: s, load_n: 20_000.0, speed_mps: v, wetness: 0.0 });
+        assert_eq!(out[1], s, "slip_used at step {k}");
+        assert_eq!(out[0], want.force_n, "force at step {k}");
+        assert_eq!(out[2], -want.force_n * radius, "wheel_torque at step {k}");
+        fmin = fmin.min(out[0]);
+        fmax = fmax.max(out[0]);
+    }
+    assert!(fmin < -1_000.0 && fmax > 1_000.0, "both signs of force: {fmin} .. {fmax}");
+    inst.terminate().expect("terminate");
+}

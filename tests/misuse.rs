@@ -224,6 +224,7 @@ fn illegal_call_sequences_are_refused_and_logged() {
 fn bad_values_and_references_name_the_variable() {
     let cases: Vec<(&str, Box<dyn Fn(b::fmi2Component) -> b::fmi2Status>, &str)> = vec![
         ("nan", Box::new(|c| set(c, &[vr("slip")], &[f64::NAN])), "slip"),
+        ("nan-omega", Box::new(|c| set(c, &[vr("wheel_speed")], &[f64::NAN])), "wheel_speed"),
         ("inf", Box::new(|c| set(c, &[vr("load")], &[f64::INFINITY])), "load"),
         ("range", Box::new(|c| set(c, &[vr("wetness")], &[1.5])), "wetness"),
         ("output", Box::new(|c| set(c, &[vr("force")], &[1.0])), "force"),
@@ -239,6 +240,20 @@ fn bad_values_and_references_name_the_variable() {
         assert_eq!(misuse(c), b::fmi2Status_fmi2Error, "{name}");
         let log = messages(name);
         assert!(log.contains(needle), "{name}: log must mention {needle:?}: {log}");
+        free(c);
+    }
+    // The kinematic mode's parameters are checked when set (before initialisation ends).
+    let kinematic: [(&str, &str, f64, &str); 4] = [
+        ("radius-negative", "rolling_radius", -0.49, "rolling_radius"),
+        ("radius-zero", "rolling_radius", 0.0, "must be a finite number > 0"),
+        ("sigma-negative", "slip_relaxation_length", -0.1, "slip_relaxation_length"),
+        ("source-half", "slip_source", 0.5, "must be 0 (slip input) or 1 (kinematic)"),
+    ];
+    for (name, var, value, needle) in kinematic {
+        let c = instantiate(name);
+        assert_eq!(set(c, &[vr(var)], &[value]), b::fmi2Status_fmi2Error, "{name}");
+        let log = messages(name);
+        assert!(log.contains(needle) && log.contains(var), "{name}: log must mention {needle:?}: {log}");
         free(c);
     }
     // A tunable parameter may be changed during the simulation; an invalid value is refused.

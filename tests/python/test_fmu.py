@@ -281,3 +281,76 @@ def test_directional_derivative_matches_finite_difference(fmu_path, tmp_path):
     assert stiff == pytest.approx(dfds, rel=1e-12)
     fmu.terminate()
     fmu.freeInstance()
+
+
+def kinematic_instance(fmu_path, tmp_path, name, radius=0.49, sigma=None):
+    md, fmu = start(fmu_path, tmp_path, name=name)
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    names, values = ["slip_source", "rolling_radius"], [1.0, radius]
+    if sigma is not None:
+        names, values = names + ["slip_relaxation_length"], values + [sigma]
+    fmu.setReal(vrs(md, names), values)
+    return md, fmu
+
+
+def test_kinematic_mode_steady_state_equals_slip_mode(fmu_path, tmp_path):
+    """At |V| >= 1 m/s and in steady state the kinematic mode's force is the slip mode's at
+    s = (omega R - V)/|V|, to 1e-6 of the load."""
+    R, load = 0.49, 22000.0
+    md, kin = kinematic_instance(fmu_path, tmp_path, "kin", radius=R)
+    kin.setReal(vrs(md, ["wheel_speed", "load", "speed", "wetness"]), [1.0 / R, load, 1.0, 0.0])
+    kin.exitInitializationMode()
+    md, ref = start(fmu_path, tmp_path, name="ref")
+    init(ref, md)
+    worst, t = 0.0, 0.0
+    for v in (1.0, 2.5, -1.5, 8.0):
+        for s in (-1.0, -0.3, -0.05, 0.0, 0.08, 0.4):
+            omega = (v + s * abs(v)) / R
+            kin.setReal(vrs(md, ["wheel_speed", "load", "speed"]), [omega, load, v])
+            for _ in range(40):  # 40 x 0.1 s: many relaxation lengths at these speeds
+                kin.doStep(t, 0.1)
+                t += 0.1
+            f_kin, s_used = kin.getReal(vrs(md, ["force", "slip_used"]))
+            ref.setReal(vrs(md, INPUTS), [(omega * R - v) / abs(v), load, v, 0.0])
+            (f_ref,) = ref.getReal(vrs(md, ["force"]))
+            worst = max(worst, abs(f_kin - f_ref) / load)
+            assert s_used == pytest.approx(s, abs=1e-9)
+    assert worst <= 1e-6, worst
+    for f in (kin, ref):
+        f.terminate()
+        f.freeInstance()
+
+
+def test_kinematic_mode_standstill_and_bad_values(fmu_path, tmp_path):
+    """A locked wheel at rest gives zero force; a wheel spinning at rest the sliding force,
+    bounded by the friction limit; NaN omega and a negative radius are fmi2Error."""
+    md, fmu = kinematic_instance(fmu_path, tmp_path, "still")
+    with pytest.raises(FMICallException):
+        fmu.setReal(vrs(md, ["rolling_radius"]), [-0.49])
+    fmu.reset()
+    fmu.freeInstance()
+    md, fmu = kinematic_instance(fmu_path, tmp_path, "still2")
+    fmu.setReal(vrs(md, ["wheel_speed", "load", "speed", "wetness"]), [0.0, 20000.0, 0.0, 0.0])
+    fmu.exitInitializationMode()
+    t = 0.0
+    for _ in range(100):
+        fmu.doStep(t, 0.01)
+        t += 0.01
+    force, slip_used, torque = fmu.getReal(vrs(md, ["force", "slip_used", "wheel_torque"]))
+    assert force == 0.0 and slip_used == 0.0 and torque == 0.0
+    fmu.setReal(vrs(md, ["wheel_speed"]), [4.0])  # spinning at rest
+    for _ in range(300):
+        fmu.doStep(t, 0.01)
+        t += 0.01
+    force, y1, y2 = fmu.getReal(vrs(md, ["force", "y1", "y2"]))
+    (torque,) = fmu.getReal(vrs(md, ["wheel_torque"]))
+    assert 0.5 * max(y1, y2) * 20000.0 < force <= max(y1, y2) * 20000.0
+    assert torque == pytest.approx(-force * 0.49, rel=1e-15)
+    (dfdw,) = fmu.getDirectionalDerivative(vrs(md, ["force"]), vrs(md, ["wheel_speed"]), [1.0])
+    assert math.isfinite(dfdw)
+    with pytest.raises(FMICallException):
+        fmu.setReal(vrs(md, ["wheel_speed"]), [math.nan])
+    fmu.reset()
+    fmu.freeInstance()
