@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{b210f4e7-e680-d90e-efb8-45e6e19b68b7}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{c6935e75-77b8-bef0-4756-20ec0b295dea}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="QualityRail" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -12,6 +12,12 @@
     </Unit>
     <Unit name="m">
       <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
     </Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -36,6 +42,9 @@
     <ScalarVariable name="wetness" valueReference="4" description="Rail wetness (1): 0 dry, 1 wet, linear blend of the dry and wet defining points" causality="input" variability="continuous">
       <Real start="0" min="0" max="1"/>
     </ScalarVariable>
+    <ScalarVariable name="wheel_speed" valueReference="5" description="Wheel angular speed omega (rad/s), positive rolling forwards; used when slip_source = 1 (kinematic), ignored otherwise" causality="input" variability="continuous">
+      <Real unit="rad/s" start="4.761836734693878"/>
+    </ScalarVariable>
     <ScalarVariable name="force" valueReference="10" description="Longitudinal tyre force (N), positive forward (negative when braking)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N" displayUnit="kN"/>
     </ScalarVariable>
@@ -56,6 +65,21 @@
     </ScalarVariable>
     <ScalarVariable name="x0" valueReference="16" description="Current tangent slip x0 of point D, where the parabola meets the straight line (1)" causality="output" variability="continuous" initial="calculated">
       <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="slip_used" valueReference="17" description="Slip the curve used (1): the slip input (slip_source = 0) or the transient kinematic slip u/sigma + low-speed damping (slip_source = 1)" causality="output" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="wheel_torque" valueReference="18" description="Torque of the tyre force on the wheel about its axle (N.m), positive in the sense of positive wheel_speed: -force*rolling_radius (a driving force brakes the wheel)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="slip_source" valueReference="20" description="Slip source (0 or 1): 0 = the slip input (default); 1 = kinematic: the transient slip from wheel_speed, speed and rolling_radius, well defined through standstill" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0" min="0" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="rolling_radius" valueReference="21" description="Rolling radius R (m, &gt; 0) of the kinematic mode: slip velocity omega*R - V" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.49" min="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="slip_relaxation_length" valueReference="22" description="Relaxation length sigma (m, &gt;= 0) of the kinematic mode's transient slip: sigma ds/dt + |V| s = omega*R - V; 0 = the kinematic slip (omega*R - V)/max(|V|, 0.3 m/s) without a state" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="m" start="0.15" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="reference.load_N" valueReference="100" description="reference vertical load of the factors" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N" displayUnit="kN" start="25500"/>
@@ -222,22 +246,26 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="5" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
-      <Unknown index="6" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
-      <Unknown index="7" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
-      <Unknown index="8" dependencies="2 3 4" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="6" dependencies="1 2 3 4 5" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="7" dependencies="1 2 3 4 5" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="8" dependencies="1 2 3 4 5" dependenciesKind="dependent dependent dependent dependent dependent"/>
       <Unknown index="9" dependencies="2 3 4" dependenciesKind="dependent dependent dependent"/>
       <Unknown index="10" dependencies="2 3 4" dependenciesKind="dependent dependent dependent"/>
       <Unknown index="11" dependencies="2 3 4" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="12" dependencies="2 3 4" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="13" dependencies="1 3 5" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="14" dependencies="1 2 3 4 5" dependenciesKind="dependent dependent dependent dependent dependent"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="5"/>
       <Unknown index="6"/>
       <Unknown index="7"/>
       <Unknown index="8"/>
       <Unknown index="9"/>
       <Unknown index="10"/>
       <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>
