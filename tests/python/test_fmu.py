@@ -354,3 +354,50 @@ def test_kinematic_mode_standstill_and_bad_values(fmu_path, tmp_path):
         fmu.setReal(vrs(md, ["wheel_speed"]), [math.nan])
     fmu.reset()
     fmu.freeInstance()
+
+
+def test_kinematic_mode_state_round_trip_and_derivatives(fmu_path, tmp_path):
+    """The deformation state, omega and the kinematic parameters are in the FMU state
+    (bit for bit after a serialised round trip into a slip-mode instance); the directional
+    derivatives with respect to wheel_speed and speed match central differences."""
+    md, fmu = kinematic_instance(fmu_path, tmp_path, "kstate", radius=0.5, sigma=0.2)
+    fmu.setReal(vrs(md, ["wheel_speed", "load", "speed", "wetness"]), [0.0, 20000.0, 0.0, 0.0])
+    fmu.exitInitializationMode()
+    names = ["wheel_speed", "load", "speed", "wetness"]
+
+    def run(f, t0, n):
+        out = []
+        for k in range(n):
+            v = 0.6 * math.sin(0.5 * (t0 + k * 0.01))
+            f.setReal(vrs(md, names), [0.95 * v / 0.5 + 0.05, 20000.0, v, 0.0])
+            f.doStep(t0 + k * 0.01, 0.01)
+            out.append(f.getReal(vrs(md, ["force", "slip_used", "wheel_torque"])))
+        return out
+
+    run(fmu, 0.0, 30)
+    blob = fmu.serializeFMUstate(fmu.getFMUstate())
+    first = run(fmu, 0.3, 30)
+    md2, other = start(fmu_path, tmp_path, name="kother")
+    init(other, md2)  # slip mode, default wheel
+    other.setFMUstate(other.deSerializeFMUstate(blob))
+    assert run(other, 0.3, 30) == first
+    assert other.getReal(vrs(md, ["slip_source", "rolling_radius", "slip_relaxation_length"])) == [1.0, 0.5, 0.2]
+
+    # Derivatives at a low speed, where the damping feeds omega and V through.
+    fmu.setReal(vrs(md, names), [0.9, 20000.0, 0.4, 0.0])
+    for known, x0 in (("wheel_speed", 0.9), ("speed", 0.4)):
+        (d,) = fmu.getDirectionalDerivative(vrs(md, ["force"]), vrs(md, [known]), [1.0])
+        (dt,) = fmu.getDirectionalDerivative(vrs(md, ["wheel_torque"]), vrs(md, [known]), [1.0])
+        h = 1e-6
+        fmu.setReal(vrs(md, [known]), [x0 + h])
+        (fp,) = fmu.getReal(vrs(md, ["force"]))
+        fmu.setReal(vrs(md, [known]), [x0 - h])
+        (fm,) = fmu.getReal(vrs(md, ["force"]))
+        fmu.setReal(vrs(md, [known]), [x0])
+        assert d != 0.0 and d == pytest.approx((fp - fm) / (2 * h), rel=1e-5), known
+        assert dt == pytest.approx(-0.5 * d, rel=1e-12)
+    (d,) = fmu.getDirectionalDerivative(vrs(md, ["force"]), vrs(md, ["slip"]), [1.0])
+    assert d == 0.0  # the slip input is not used in the kinematic mode
+    for f in (fmu, other):
+        f.terminate()
+        f.freeInstance()

@@ -48,7 +48,10 @@
 //! Modules: [`curve`] (μ(s) for one point set), [`surfaces`] (points vs load, speed,
 //! wetness), [`params`] (TOML file, [`params::COEFFICIENTS`], errors),
 //! [`validation`] (the rules), [`state`] (state and relaxation step), [`model`]
-//! (the evaluation), [`magic_formula`] (comparison model).
+//! (the evaluation), [`magic_formula`] (comparison model), [`kinematics`] (the kinematic
+//! slip (ω·R − V)/max(|V|, 0.3 m/s) and the transient slip
+//! [`kinematics::TransientSlip`]: a relaxation-length deformation state that gives the
+//! slip from ω (rad/s), R (m) and V (m/s) through standstill, for the FMU's kinematic mode).
 //!
 //! Optional effects ([`effects`]: rolling resistance, relaxation lag, judder, thermal,
 //! sliding velocity, asymmetry): each an optional `[effects.*]` parameter table, off by
