@@ -281,3 +281,123 @@ def test_directional_derivative_matches_finite_difference(fmu_path, tmp_path):
     assert stiff == pytest.approx(dfds, rel=1e-12)
     fmu.terminate()
     fmu.freeInstance()
+
+
+def kinematic_instance(fmu_path, tmp_path, name, radius=0.49, sigma=None):
+    md, fmu = start(fmu_path, tmp_path, name=name)
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    names, values = ["slip_source", "rolling_radius"], [1.0, radius]
+    if sigma is not None:
+        names, values = names + ["slip_relaxation_length"], values + [sigma]
+    fmu.setReal(vrs(md, names), values)
+    return md, fmu
+
+
+def test_kinematic_mode_steady_state_equals_slip_mode(fmu_path, tmp_path):
+    """At |V| >= 1 m/s and in steady state the kinematic mode's force is the slip mode's at
+    s = (omega R - V)/|V|, to 1e-6 of the load."""
+    R, load = 0.49, 22000.0
+    md, kin = kinematic_instance(fmu_path, tmp_path, "kin", radius=R)
+    kin.setReal(vrs(md, ["wheel_speed", "load", "speed", "wetness"]), [1.0 / R, load, 1.0, 0.0])
+    kin.exitInitializationMode()
+    md, ref = start(fmu_path, tmp_path, name="ref")
+    init(ref, md)
+    worst, t = 0.0, 0.0
+    for v in (1.0, 2.5, -1.5, 8.0):
+        for s in (-1.0, -0.3, -0.05, 0.0, 0.08, 0.4):
+            omega = (v + s * abs(v)) / R
+            kin.setReal(vrs(md, ["wheel_speed", "load", "speed"]), [omega, load, v])
+            for _ in range(40):  # 40 x 0.1 s: many relaxation lengths at these speeds
+                kin.doStep(t, 0.1)
+                t += 0.1
+            f_kin, s_used = kin.getReal(vrs(md, ["force", "slip_used"]))
+            ref.setReal(vrs(md, INPUTS), [(omega * R - v) / abs(v), load, v, 0.0])
+            (f_ref,) = ref.getReal(vrs(md, ["force"]))
+            worst = max(worst, abs(f_kin - f_ref) / load)
+            assert s_used == pytest.approx(s, abs=1e-9)
+    assert worst <= 1e-6, worst
+    for f in (kin, ref):
+        f.terminate()
+        f.freeInstance()
+
+
+def test_kinematic_mode_standstill_and_bad_values(fmu_path, tmp_path):
+    """A locked wheel at rest gives zero force; a wheel spinning at rest the sliding force,
+    bounded by the friction limit; NaN omega and a negative radius are fmi2Error."""
+    md, fmu = kinematic_instance(fmu_path, tmp_path, "still")
+    with pytest.raises(FMICallException):
+        fmu.setReal(vrs(md, ["rolling_radius"]), [-0.49])
+    fmu.reset()
+    fmu.freeInstance()
+    md, fmu = kinematic_instance(fmu_path, tmp_path, "still2")
+    fmu.setReal(vrs(md, ["wheel_speed", "load", "speed", "wetness"]), [0.0, 20000.0, 0.0, 0.0])
+    fmu.exitInitializationMode()
+    t = 0.0
+    for _ in range(100):
+        fmu.doStep(t, 0.01)
+        t += 0.01
+    force, slip_used, torque = fmu.getReal(vrs(md, ["force", "slip_used", "wheel_torque"]))
+    assert force == 0.0 and slip_used == 0.0 and torque == 0.0
+    fmu.setReal(vrs(md, ["wheel_speed"]), [4.0])  # spinning at rest
+    for _ in range(300):
+        fmu.doStep(t, 0.01)
+        t += 0.01
+    force, y1, y2 = fmu.getReal(vrs(md, ["force", "y1", "y2"]))
+    (torque,) = fmu.getReal(vrs(md, ["wheel_torque"]))
+    assert 0.5 * max(y1, y2) * 20000.0 < force <= max(y1, y2) * 20000.0
+    assert torque == pytest.approx(-force * 0.49, rel=1e-15)
+    (dfdw,) = fmu.getDirectionalDerivative(vrs(md, ["force"]), vrs(md, ["wheel_speed"]), [1.0])
+    assert math.isfinite(dfdw)
+    with pytest.raises(FMICallException):
+        fmu.setReal(vrs(md, ["wheel_speed"]), [math.nan])
+    fmu.reset()
+    fmu.freeInstance()
+
+
+def test_kinematic_mode_state_round_trip_and_derivatives(fmu_path, tmp_path):
+    """The deformation state, omega and the kinematic parameters are in the FMU state
+    (bit for bit after a serialised round trip into a slip-mode instance); the directional
+    derivatives with respect to wheel_speed and speed match central differences."""
+    md, fmu = kinematic_instance(fmu_path, tmp_path, "kstate", radius=0.5, sigma=0.2)
+    fmu.setReal(vrs(md, ["wheel_speed", "load", "speed", "wetness"]), [0.0, 20000.0, 0.0, 0.0])
+    fmu.exitInitializationMode()
+    names = ["wheel_speed", "load", "speed", "wetness"]
+
+    def run(f, t0, n):
+        out = []
+        for k in range(n):
+            v = 0.6 * math.sin(0.5 * (t0 + k * 0.01))
+            f.setReal(vrs(md, names), [0.95 * v / 0.5 + 0.05, 20000.0, v, 0.0])
+            f.doStep(t0 + k * 0.01, 0.01)
+            out.append(f.getReal(vrs(md, ["force", "slip_used", "wheel_torque"])))
+        return out
+
+    run(fmu, 0.0, 30)
+    blob = fmu.serializeFMUstate(fmu.getFMUstate())
+    first = run(fmu, 0.3, 30)
+    md2, other = start(fmu_path, tmp_path, name="kother")
+    init(other, md2)  # slip mode, default wheel
+    other.setFMUstate(other.deSerializeFMUstate(blob))
+    assert run(other, 0.3, 30) == first
+    assert other.getReal(vrs(md, ["slip_source", "rolling_radius", "slip_relaxation_length"])) == [1.0, 0.5, 0.2]
+
+    # Derivatives at a low speed, where the damping feeds omega and V through.
+    fmu.setReal(vrs(md, names), [0.9, 20000.0, 0.4, 0.0])
+    for known, x0 in (("wheel_speed", 0.9), ("speed", 0.4)):
+        (d,) = fmu.getDirectionalDerivative(vrs(md, ["force"]), vrs(md, [known]), [1.0])
+        (dt,) = fmu.getDirectionalDerivative(vrs(md, ["wheel_torque"]), vrs(md, [known]), [1.0])
+        h = 1e-6
+        fmu.setReal(vrs(md, [known]), [x0 + h])
+        (fp,) = fmu.getReal(vrs(md, ["force"]))
+        fmu.setReal(vrs(md, [known]), [x0 - h])
+        (fm,) = fmu.getReal(vrs(md, ["force"]))
+        fmu.setReal(vrs(md, [known]), [x0])
+        assert d != 0.0 and d == pytest.approx((fp - fm) / (2 * h), rel=1e-5), known
+        assert dt == pytest.approx(-0.5 * d, rel=1e-12)
+    (d,) = fmu.getDirectionalDerivative(vrs(md, ["force"]), vrs(md, ["slip"]), [1.0])
+    assert d == 0.0  # the slip input is not used in the kinematic mode
+    for f in (fmu, other):
+        f.terminate()
+        f.freeInstance()
