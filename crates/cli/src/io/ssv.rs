@@ -3,9 +3,12 @@
 //!
 //! Names, units and the unit definitions come from the FMU's one variable table
 //! ([`qualityrail_fmu::interface`], the table `modelDescription.xml` is generated from):
-//! every variable of causality `parameter` is written, with the value of the coefficient
-//! of the same name ([`qualityrail_model::coefficients::coefficient`]) and the
-//! variable's unit (none for a dimensionless variable). The file validates against the
+//! every variable of causality `parameter` that is a coefficient of the parameter file
+//! ([`qualityrail_model::coefficients::coefficient`]) is written, with its value and the
+//! variable's unit (none for a dimensionless variable). The FMU's own set-up parameters
+//! that a parameter file does not hold (`slip_source`, `rolling_radius`,
+//! `slip_relaxation_length` of the kinematic mode) are left out, so that applying a set
+//! never resets how the master has configured the slip source. The file validates against the
 //! SSP 1.0 `SystemStructureParameterValues.xsd`.
 
 use anyhow::{anyhow, Result};
@@ -32,17 +35,16 @@ pub struct SsvParameter {
     pub unit: Option<String>,
 }
 
-/// The FMU's parameters with their values in `params`, in the variable table's order.
-/// Fails if a parameter variable has no coefficient of the same name (the table and the
-/// model disagree) or a value is not finite.
+/// The FMU's coefficient parameters with their values in `params`, in the variable
+/// table's order (set-up parameters without a coefficient are left out, see the module
+/// documentation). Fails if a value is not finite.
 pub fn parameters(params: &Params) -> Result<Vec<SsvParameter>> {
     qualityrail_fmu::interface()
         .variables
         .iter()
         .filter(|v| v.causality == Causality::Parameter)
-        .map(|v| {
-            let c = coefficient(&v.name)
-                .ok_or_else(|| anyhow!("FMU parameter '{}' has no coefficient of that name in the model", v.name))?;
+        .filter_map(|v| coefficient(&v.name).map(|c| (v, c)))
+        .map(|(v, c)| {
             let value = (c.get)(params);
             if !value.is_finite() {
                 return Err(anyhow!("parameter '{}': value {value} is not finite", v.name));
@@ -122,15 +124,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_fmu_parameter_is_written_once_with_its_unit() {
+    fn every_coefficient_parameter_is_written_once_with_its_unit() {
         let params = Params::default_tyre();
         let doc = ssv_document(&params, "default", "test").unwrap();
-        let n_params = qualityrail_fmu::interface()
-            .variables
-            .iter()
-            .filter(|v| v.causality == Causality::Parameter)
-            .count();
-        assert_eq!(doc.matches("<ssv:Parameter name=").count(), n_params);
+        let parameters: Vec<_> = qualityrail_fmu::interface().variables.iter().filter(|v| v.causality == Causality::Parameter).collect();
+        let coefficients = parameters.iter().filter(|v| coefficient(&v.name).is_some()).count();
+        assert_eq!(doc.matches("<ssv:Parameter name=").count(), coefficients);
+        // The kinematic mode's set-up parameters are the only ones without a coefficient.
+        let setup: Vec<&str> = parameters.iter().filter(|v| coefficient(&v.name).is_none()).map(|v| v.name.as_str()).collect();
+        assert_eq!(setup, ["slip_source", "rolling_radius", "slip_relaxation_length"]);
+        assert!(!doc.contains("slip_source"));
         assert!(doc.contains(r#"<ssv:Parameter name="reference.load_N">"#));
         assert!(doc.contains(r#"<ssv:Real value="25500" unit="N"/>"#), "{doc}");
         assert!(doc.contains(r#"<ssv:Real value="0.15"/>"#));
