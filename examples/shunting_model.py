@@ -243,7 +243,8 @@ class Axle:
         self._dd(self._c, self._dunknown, 1, self._dknown, 1, self._seed, self.dforce_domega)
 
     def close(self) -> None:
-        self.fmu.terminate()
+        if self.initialised:  # fmi2Terminate is not allowed before initialisation
+            self.fmu.terminate()
         self.fmu.freeInstance()
 
 

@@ -43,8 +43,9 @@ def model_check(rig: sm.Rig, params: dict[str, float]) -> None:
     (where the FMU validates the whole set); raises ParameterSetError."""
     rig.set_params(params)
     try:
-        rig.front.start(18e3, 1.0, 0.0)
-        rig.rear.start(18e3, 1.0, 0.0)
+        radius = sm.Vehicle().wheel_radius_m
+        rig.front.start(18e3, 1.0, 0.0, radius, omega=1.0 / radius)
+        rig.rear.start(18e3, 1.0, 0.0, radius, omega=1.0 / radius)
     except Exception as e:  # fmpy's FMICallException: the FMU logged the reason
         raise ssv_params.ParameterSetError(f"the FMU refuses the set at initialisation ({e}); "
                                            "its log above names the parameter") from None

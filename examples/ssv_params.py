@@ -29,9 +29,19 @@ class ParameterSetError(ValueError):
     """A parameter set that must not be used; the message names the file, line and variable."""
 
 
+# The FMU's set-up parameters of its kinematic mode: not in a parameter file, so
+# `qualityrail export-ssv` leaves them out (a set never resets the slip source).
+SETUP_PARAMETERS = ("slip_source", "rolling_radius", "slip_relaxation_length")
+
+
 def fmu_parameters(md) -> dict:
     """The FMU's parameter variables (causality "parameter") by name."""
     return {v.name: v for v in md.modelVariables if v.causality == "parameter"}
+
+
+def coefficient_parameters(md) -> dict:
+    """The FMU's parameters that a parameter file holds (all but SETUP_PARAMETERS), by name."""
+    return {n: v for n, v in fmu_parameters(md).items() if n not in SETUP_PARAMETERS}
 
 
 def _lines(path: str) -> dict[str, int]:

@@ -42,7 +42,8 @@ def test_ssv_is_valid_ssp_and_names_every_fmu_parameter(other_ssv, fmu_path):
     md = read_model_description(str(fmu_path))
     pset = fmpy_read_ssv(str(other_ssv), validate=True)  # SSP 1.0 schema
     names = [p.name for p in pset.parameters]
-    assert sorted(names) == sorted(ssv_params.fmu_parameters(md))
+    assert sorted(names) == sorted(ssv_params.coefficient_parameters(md))
+    assert set(ssv_params.SETUP_PARAMETERS) <= set(ssv_params.fmu_parameters(md))
     values = ssv_params.read_ssv(str(other_ssv), md)
     assert values["dry.y1.at_reference"] == 0.55 and values["reference.load_N"] == 25500.0
     units = {p.name: p.unit for p in pset.parameters}
