@@ -30,7 +30,7 @@
 use qualityrail_campaign::raw::{RawCampaign, RawRun};
 use qualityrail_campaign::Run;
 
-use crate::noise::free_rolling;
+use crate::noise::{free_rolling, median};
 
 /// Share of a run's samples (1), those of smallest |force|, that give the provisional
 /// radius R₀.
@@ -68,11 +68,6 @@ impl std::fmt::Display for CalibrationError {
 }
 
 impl std::error::Error for CalibrationError {}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    let mid = v.len() / 2;
-    *v.select_nth_unstable_by(mid, f64::total_cmp).1
-}
 
 /// The ratios V/ω (m) of the samples `idx` of `raw` with ω > 0.
 fn ratios(raw: &RawRun, idx: impl Iterator<Item = usize>) -> Vec<f64> {
