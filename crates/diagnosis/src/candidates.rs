@@ -267,7 +267,7 @@ pub fn fit_pair(
     weights: &HashMap<String, RunWeights>,
 ) -> Result<Params, String> {
     if a == Candidate::ChannelDelay || b == Candidate::ChannelDelay {
-        return Err("a channel delay is not paired: it is the recording's, fitted on the data alone".into());
+        return Err("a channel delay is not fitted jointly: it is the recording's; the diagnosis aligns the channels by it and fits the other effect on the aligned runs".into());
     }
     match (a == Candidate::Judder, b == Candidate::Judder) {
         (true, true) => Err("a pair needs two different effects".into()),

@@ -18,12 +18,14 @@
 //! - the verdict is the significant candidate with the largest shrink if that shrink is
 //!   at least [`EXPLAINED_SHRINK`], otherwise `unexplained`;
 //! - two effects: each candidate after the best whose improvement has t ≥
-//!   [`T_PAIR_SCREEN`] over the base and the refit (up to [`PAIR_CANDIDATES`]; not the
-//!   channel delay, which is the recording's) is fitted together with the best one; the best pair is named (both, ranked by their
-//!   single shrinks) when it beats the best one alone with t ≥ [`T_SIGNIFICANT`], gains at
+//!   [`T_PAIR_SCREEN`] over the base and the refit (up to [`PAIR_CANDIDATES`]) is fitted
+//!   together with the best one; the best pair is named (both, ranked by their single
+//!   shrinks) when it beats the best one alone with t ≥ [`T_SIGNIFICANT`], gains at
 //!   least [`PAIR_GAIN`] in shrink, and shrinks by at least [`EXPLAINED_SHRINK`] (so two
 //!   effects that each explain part of the gap are named even where neither alone would
-//!   reach it);
+//!   reach it); a pair with the channel delay is the recording's delay and a tyre
+//!   effect: the channels are aligned by the delay, the tyre effect is fitted on the
+//!   aligned runs ([`aligned_fit`]), and the verdict is the tyre effect, named first;
 //! - another significant candidate is indistinguishable from the verdict when the
 //!   verdict's advantage over it has t < [`T_DISTINCT`] and its own shrink is at least
 //!   [`EXPLAINED_SHRINK`].
@@ -125,7 +127,8 @@ pub struct CandidateResult {
 /// Two effects fitted together.
 #[derive(Clone, Debug, Serialize)]
 pub struct PairResult {
-    /// The two effects, the better single one first.
+    /// The two effects, the better single one first; with `channel_delay` (the
+    /// recording's, aligned before the other is fitted) the tyre's effect first.
     pub effects: [Candidate; 2],
     /// Held-out gap with both (1, relative to the held-out peak force).
     pub gap_after: f64,
@@ -431,12 +434,28 @@ fn evaluate_all(candidates: &[Candidate], s: &Scoring) -> Vec<CandidateResult> {
 /// The best pair of the verdict's candidate with a second one ([`best_pair`]), fitted
 /// and scored.
 fn pair_result(results: &[CandidateResult], s: &Scoring) -> Option<PairResult> {
+    // The delay the channel-delay candidate fitted (the same for every pair).
+    let delay = results
+        .iter()
+        .find(|r| r.effect == Candidate::ChannelDelay)
+        .and_then(|r| r.params.get("channel_delay.delay_s").copied());
     let (effects, fitted, scored) = best_pair(results, &|a, b| {
+        if a == Candidate::ChannelDelay || b == Candidate::ChannelDelay {
+            let tyre = if a == Candidate::ChannelDelay { b } else { a };
+            return aligned_fit(tyre, delay?, s);
+        }
         let fitted = candidates::fit_pair(a, b, s.refit, s.calib, s.sigma, s.weights).ok()?;
         let model = Model::new(fitted.clone()).ok()?;
         Some((fitted, score(&model, s.held, s.weights)))
     })?;
     let first = results.iter().find(|r| r.effect == effects[0]).expect("the pair's first is a candidate");
+    let mut params = coefficient_values(effects.iter().flat_map(|c| c.coefficients()), &fitted);
+    let mut effects = effects;
+    if let (true, Some(delay)) = (effects.contains(&Candidate::ChannelDelay), delay) {
+        params.insert("channel_delay.delay_s".into(), delay);
+        // The tyre's effect first: the delay is the recording's.
+        effects.sort_by_key(|&c| c == Candidate::ChannelDelay);
+    }
     Some(PairResult {
         effects,
         gap_after: scored.gap_n / s.peak,
@@ -444,9 +463,25 @@ fn pair_result(results: &[CandidateResult], s: &Scoring) -> Option<PairResult> {
         rmse_after_n: scored.rmse_n,
         shrink: s.shrink(scored.gap_n),
         t_over_first: paired_t(&first.units_sq, &scored.units_sq),
-        params: coefficient_values(effects.iter().flat_map(|c| c.coefficients()), &fitted),
+        params,
         fitted: Some(fitted),
     })
+}
+
+/// A tyre effect `tyre` under a recording's channel delay `delay` (s; the one fitted to
+/// the calibration runs against the refitted base, [`candidates::fit_delay`]): the
+/// channels of every run aligned by it ([`candidates::shifted`]), the base laws refitted on
+/// the aligned calibration runs and `tyre` fitted from them; scored on the aligned
+/// held-out runs. Returns the fitted set and its score; `None` when a fit fails.
+fn aligned_fit(tyre: Candidate, delay: f64, s: &Scoring) -> Option<(Params, Scored)> {
+    let aligned_calib: Vec<Run> = s.calib.iter().map(|r| candidates::shifted(r, delay)).collect();
+    let aligned_calib: Vec<&Run> = aligned_calib.iter().collect();
+    candidates::testable(tyre, &aligned_calib).ok()?;
+    let relaws = candidates::refit_base(s.refit, &aligned_calib, s.weights);
+    let fitted = candidates::fit(tyre, &relaws, &aligned_calib, s.sigma, s.weights).ok()?;
+    let model = Model::new(fitted.clone()).ok()?;
+    let aligned_held: Vec<Run> = s.held.iter().map(|r| candidates::shifted(r, delay)).collect();
+    Some((fitted, score(&model, &aligned_held.iter().collect::<Vec<_>>(), s.weights)))
 }
 
 /// Marks the significant candidates (shrink ≥ [`EXPLAINED_SHRINK`]) that the verdict's
@@ -580,18 +615,30 @@ pub fn diagnose(
     let pair_explains = pair.as_ref().is_some_and(|p| {
         p.t_over_first >= T_SIGNIFICANT && p.shrink >= EXPLAINED_SHRINK && p.shrink >= results[0].shrink + PAIR_GAIN
     });
+    // A pair with the recording's channel delay names the tyre's effect.
+    let aligned_pair = pair.as_ref().is_some_and(|p| p.effects.contains(&Candidate::ChannelDelay));
     // Within the noise floor alone nothing is named; within the model-form allowance only
     // what a library effect explains significantly.
     let within_noise = t_against(floor_n) < T_SIGNIFICANT && before.gap_n <= MAX_NONE_RATIO * floor_n;
     let verdict = if within_noise || (within_floor && !best_explains) {
         "none".to_string()
+    } else if pair_explains && aligned_pair {
+        pair.as_ref().map_or("unexplained", |p| p.effects[0].name()).to_string()
     } else if best_explains || pair_explains {
         results[0].effect.name().to_string()
     } else {
         "unexplained".to_string()
     };
-    if verdict != "none" && verdict != "unexplained" {
+    if verdict != "none" && verdict != "unexplained" && verdict == results[0].effect.name() {
         mark_indistinguishable(&mut results, pair.as_ref().filter(|_| pair_explains).map(|p| p.effects[1]));
+    }
+    if let (true, Some(p)) = (pair_explains && aligned_pair && verdict != "none", &pair) {
+        let d = p.params.get("channel_delay.delay_s").copied().unwrap_or(0.0);
+        notes.push(format!(
+            "channel_delay: the force channel runs {:.1} ms behind the slip channel in this recording (negative: ahead); {} was fitted on the channels aligned by that delay, and so is the augmented file — align the channels of the data it is compared with",
+            1e3 * d,
+            p.effects[0].name()
+        ));
     }
     if verdict == Candidate::ChannelDelay.name() {
         let d = results[0].params.get("channel_delay.delay_s").copied().unwrap_or(0.0);
@@ -656,7 +703,7 @@ fn best_pair(
     let seconds: Vec<Candidate> = results
         .iter()
         .skip(1)
-        .filter(|r| r.effect != Candidate::ChannelDelay && r.t_statistic >= T_PAIR_SCREEN && r.t_over_refit >= T_PAIR_SCREEN)
+        .filter(|r| r.t_statistic >= T_PAIR_SCREEN && r.t_over_refit >= T_PAIR_SCREEN)
         .take(PAIR_CANDIDATES)
         .map(|r| r.effect)
         .collect();

@@ -24,6 +24,20 @@ fn relaxation_lag_is_named_on_a_realistic_campaign() {
     assert!(r.shrink >= 0.6, "shrink {}", r.shrink);
 }
 
+/// On the `harsh` recorder the force and slip channels are 8 ms apart: the channel delay
+/// alone explains about a third of a rolling-resistance campaign's gap and the rolling
+/// resistance alone a fifth, so neither was named (`unexplained`). Paired, the channels are
+/// aligned by the fitted delay and the rolling resistance fitted on the aligned runs: the
+/// tyre's effect is the verdict, named first, the recording's delay second.
+#[test]
+fn under_a_channel_skew_the_tyre_effect_is_named_with_the_delay() {
+    let harsh = RigVariant { profile: Some(Profile::harsh()), ..RigVariant::default() };
+    let r = run_case_on(Some(Effect::RollingResistance), 1.0, 1, &harsh).unwrap();
+    assert_eq!(r.verdict, "rolling_resistance", "{:?}", r.candidates);
+    assert_eq!(r.effects, ["rolling_resistance", "channel_delay"]);
+    assert!(r.shrink >= 0.5, "shrink {}", r.shrink);
+}
+
 /// A campaign whose forces the base laws cannot follow (a load-dependent relaxation lag,
 /// rig seed 9): the chosen wet laws made an invalid set even with wet y2 constant (its
 /// tangent point needs y2 < 2·y1/x1 at the validity corner), and the base fit failed;
