@@ -487,9 +487,9 @@ mod tests {
         let v: Vec<f64> = (0..n).map(|i| 0.01 * i as f64 + if i % 2 == 0 { 1e-3 } else { -1e-3 }).collect();
         for lag in [0.3, -0.4, 1.25, -2.5] {
             let m = moved(&v, lag, dt);
-            for i in 20..n - 20 {
+            for (i, mi) in m.iter().enumerate().take(n - 20).skip(20) {
                 let ramp = 0.01 * (i as f64 - lag);
-                let noise = m[i] - ramp;
+                let noise = mi - ramp;
                 // the noise is one sample's own ±1e-3 (up to the little the moving
                 // average leaves of it), not an interpolation that halves it
                 assert!((noise.abs() - 1e-3).abs() < 0.25e-3, "lag {lag} i {i}: {noise}");
