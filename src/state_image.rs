@@ -115,5 +115,6 @@ pub(crate) fn read(bytes: &[u8], base: &Params) -> Result<TyreFmu, String> {
     }
     let state = TyreState::from_slice(&state).ok_or("model state image has a malformed tyre state")?;
     let model = Model::new(params.clone()).map_err(|e| format!("model state image parameters: {e}"))?;
-    Ok(TyreFmu { params, model, op, state, initialized, kin })
+    // Nothing derived is stored: the restored instance computes it afresh.
+    Ok(TyreFmu::from_parts(params, model, op, state, initialized, kin))
 }

@@ -1,11 +1,13 @@
 //! `TyreFmu`: the tyre model behind the generic FMI layer. Maps value references to
 //! inputs, outputs and coefficients, and steps the model's internal states.
 
+use std::cell::OnceCell;
+
 use fmi2_export::{CoSimModel, InstantiateContext, ModelInterface};
 use qualityrail_model::params::{Params, COEFFICIENTS};
 use qualityrail_model::kinematics::TransientSlip;
 use qualityrail_model::model::SPEED_INPUT_MAX_MPS;
-use qualityrail_model::{Model, Operating, Outputs, TyreState};
+use qualityrail_model::{Model, Operating, Outputs, PointsAt, TyreState};
 
 use crate::guid::guid_for;
 use crate::state_image;
@@ -28,6 +30,35 @@ pub struct TyreFmu {
     pub(crate) initialized: bool,
     /// The binding's kinematic mode: slip source, wheel and transient-slip state.
     pub(crate) kin: Kinematic,
+    /// Values derived from all of the above, kept between calls (never serialised).
+    derived: Derived,
+}
+
+/// Number of outputs ([`Output`] as an index).
+const N_OUTPUTS: usize = Output::WheelTorque as usize + 1;
+
+/// What the outputs are computed from, kept so that a get of several outputs and a step
+/// with nothing to advance do not compute them again: a cache, derived from the
+/// instance's parameters, inputs and states and from nothing else.
+///
+/// * `outputs`: every output's value, computed at the first get (or step) after a
+///   change. Emptied by every change of what the outputs depend on: a set of an input,
+///   coefficient or kinematic parameter, a step, the end of initialisation; a restored
+///   FMU state (`deserialize_state`) starts without one.
+/// * `points`: the model's defining points (and curve) at the load, speed and wetness
+///   of the last step, keyed on their bounded values; reused while those are unchanged
+///   (`Model::*_at` recompute them when they are not). Emptied when the model (the
+///   parameter set) changes. Kept by steps only (a get reads them), so that a get
+///   borrows the instance without copying them.
+///
+/// A clone of the instance (the layer's copy for an all-or-nothing set, an FMU state)
+/// clones the cache with what it was derived from, so it stays right.
+#[derive(Clone, Default)]
+struct Derived {
+    /// The outputs, indexed by `Output as usize`.
+    outputs: OnceCell<[f64; N_OUTPUTS]>,
+    /// The model's points at the last step's load, speed and wetness.
+    points: Option<PointsAt>,
 }
 
 /// The kinematic mode's parameters, input and state.
@@ -71,6 +102,20 @@ pub(crate) fn start_inputs(params: &Params) -> Operating {
     }
 }
 
+/// Every output, in the order of its index (`Output as usize`).
+#[cfg(test)]
+const OUTPUTS: [Output; N_OUTPUTS] = [
+    Output::Force,
+    Output::Mu,
+    Output::SlipStiffness,
+    Output::X1,
+    Output::Y1,
+    Output::Y2,
+    Output::X0,
+    Output::SlipUsed,
+    Output::WheelTorque,
+];
+
 fn output_field(o: &Outputs, which: Output) -> f64 {
     match which {
         Output::Force => o.force_n,
@@ -92,7 +137,77 @@ impl TyreFmu {
         let op = start_inputs(&params);
         let state = model.initial_state(&op);
         let kin = Kinematic::new(op.speed_mps);
-        Ok(TyreFmu { params, model, op, state, initialized: false, kin })
+        Ok(TyreFmu::from_parts(params, model, op, state, false, kin))
+    }
+
+    /// An instance from its parts (nothing derived yet).
+    pub(crate) fn from_parts(
+        params: Params,
+        model: Model,
+        op: Operating,
+        state: TyreState,
+        initialized: bool,
+        kin: Kinematic,
+    ) -> TyreFmu {
+        TyreFmu { params, model, op, state, initialized, kin, derived: Derived::default() }
+    }
+
+    /// Forgets the outputs (after a change of inputs, parameters or states).
+    #[inline]
+    fn outputs_changed(&mut self) {
+        self.derived.outputs = OnceCell::new();
+    }
+
+    /// Forgets everything derived (after a change of the model).
+    fn model_changed(&mut self) {
+        self.derived = Derived::default();
+    }
+
+    /// Every output's value now, computed once per change.
+    #[inline]
+    fn output_values(&self) -> &[f64; N_OUTPUTS] {
+        self.derived.outputs.get_or_init(|| {
+            let kinematic;
+            let op = if self.kin.on {
+                kinematic = self.kinematic_op();
+                &kinematic
+            } else {
+                &self.op
+            };
+            let fresh;
+            let at = match &self.derived.points {
+                Some(at) => at,
+                None => {
+                    fresh = self.model.points_at(op);
+                    &fresh
+                }
+            };
+            self.compute_output_values(op, at)
+        })
+    }
+
+    /// Every output's value at the effective inputs `op` (what
+    /// [`TyreFmu::output_values`] keeps), with the points `at` (used where they are for
+    /// `op`'s load, speed and wetness, else the model computes fresh ones).
+    #[inline]
+    fn compute_output_values(&self, op: &Operating, at: &PointsAt) -> [f64; N_OUTPUTS] {
+        let o = if self.initialized {
+            self.model.output_at(&self.state, op, at)
+        } else {
+            self.model.steady_at(op, at)
+        };
+        // In the order of `Output as usize`.
+        [
+            o.force_n,
+            o.mu,
+            o.slip_stiffness_n,
+            o.x1,
+            o.y1,
+            o.y2,
+            o.x0,
+            op.slip,
+            -o.force_n * self.kin.slip.rolling_radius_m,
+        ]
     }
 
     /// The transient-slip deformation (m): the state once initialised, else its
@@ -108,10 +223,16 @@ impl TyreFmu {
 
     /// The inputs the tyre model evaluates: in slip mode the inputs as set (bit for
     /// bit); in the kinematic mode with the transient slip in place of `slip`.
+    #[inline]
     pub fn effective_op(&self) -> Operating {
         if !self.kin.on {
             return self.op;
         }
+        self.kinematic_op()
+    }
+
+    /// The inputs with the kinematic mode's transient slip in place of `slip`.
+    fn kinematic_op(&self) -> Operating {
         let (w, v) = self.kin.bounded(self.op.speed_mps);
         Operating { slip: self.kin.slip.slip(self.deformation(), w, v), ..self.op }
     }
@@ -126,21 +247,23 @@ impl TyreFmu {
 
     /// Current outputs (before initialisation ends: the steady state at the inputs).
     pub fn outputs(&self) -> Outputs {
-        let op = self.effective_op();
-        if self.initialized {
-            self.model.output(&self.state, &op)
-        } else {
-            self.model.steady(&op)
+        let v = self.output_values();
+        let at = |o: Output| v[o as usize];
+        Outputs {
+            force_n: at(Output::Force),
+            mu: at(Output::Mu),
+            slip_stiffness_n: at(Output::SlipStiffness),
+            x1: at(Output::X1),
+            y1: at(Output::Y1),
+            y2: at(Output::Y2),
+            x0: at(Output::X0),
         }
     }
 
     /// The value of output `which` now.
+    #[inline]
     fn output_value(&self, which: Output) -> f64 {
-        match which {
-            Output::SlipUsed => self.effective_op().slip,
-            Output::WheelTorque => -self.outputs().force_n * self.kin.slip.rolling_radius_m,
-            _ => output_field(&self.outputs(), which),
-        }
+        self.output_values()[which as usize]
     }
 
     fn parameter(&self, which: Parameter) -> f64 {
@@ -151,6 +274,7 @@ impl TyreFmu {
         }
     }
 
+    #[inline(never)]
     fn set_parameter(&mut self, which: Parameter, value: f64) -> Result<(), String> {
         let mut kin = self.kin.clone();
         match which {
@@ -172,6 +296,26 @@ impl TyreFmu {
         Ok(())
     }
 
+    /// Sets coefficient `i` (a new model). Not inlined into `set_real`, whose input
+    /// path (every step) then stays a small function.
+    #[inline(never)]
+    fn set_coefficient(&mut self, i: usize, value: f64) -> Result<(), String> {
+        let mut params = self.params.clone();
+        (COEFFICIENTS[i].set)(&mut params, value);
+        if self.initialized {
+            // Tunable during the simulation: must leave a valid model.
+            self.model = Model::new(params.clone()).map_err(|e| e.to_string())?;
+        } else if let Ok(model) = Model::new(params.clone()) {
+            // Before initialisation ends an intermediate set may be invalid;
+            // it is checked at fmi2ExitInitializationMode.
+            self.model = model;
+        }
+        self.params = params;
+        self.model_changed();
+        Ok(())
+    }
+
+    #[inline]
     fn input_mut(&mut self, which: Input) -> &mut f64 {
         match which {
             Input::Slip => &mut self.op.slip,
@@ -229,23 +373,15 @@ impl CoSimModel for TyreFmu {
         match variables::role_of(vr) {
             Some(Role::Input(i)) => {
                 *self.input_mut(i) = value;
+                self.outputs_changed();
                 Ok(())
             }
-            Some(Role::Coefficient(i)) => {
-                let mut params = self.params.clone();
-                (COEFFICIENTS[i].set)(&mut params, value);
-                if self.initialized {
-                    // Tunable during the simulation: must leave a valid model.
-                    self.model = Model::new(params.clone()).map_err(|e| e.to_string())?;
-                } else if let Ok(model) = Model::new(params.clone()) {
-                    // Before initialisation ends an intermediate set may be invalid;
-                    // it is checked at fmi2ExitInitializationMode.
-                    self.model = model;
-                }
-                self.params = params;
+            Some(Role::Coefficient(i)) => self.set_coefficient(i, value),
+            Some(Role::Parameter(p)) => {
+                self.set_parameter(p, value)?;
+                self.outputs_changed();
                 Ok(())
             }
-            Some(Role::Parameter(p)) => self.set_parameter(p, value),
             Some(Role::Output(_)) | None => Err("not settable".to_string()),
         }
     }
@@ -261,6 +397,7 @@ impl CoSimModel for TyreFmu {
         self.kin.deformation_m = self.deformation();
         self.state = self.model.initial_state(&self.effective_op());
         self.initialized = true;
+        self.model_changed();
         Ok(())
     }
 
@@ -268,9 +405,40 @@ impl CoSimModel for TyreFmu {
         if self.kin.on {
             let (w, v) = self.kin.bounded(self.op.speed_mps);
             self.kin.slip.advance(&mut self.kin.deformation_m, w, v, h);
+            // The transient slip moved, and with it the outputs.
+            self.outputs_changed();
         }
-        let op = self.effective_op();
-        self.model.advance(&mut self.state, &op, h);
+        let base_without_lag = !self.model.effects_on() && self.model.relaxation_length_m() <= 0.0;
+        if base_without_lag {
+            // The base model without a lag: its state is the steady force at the inputs
+            // (`Model::advance`), which is the force output, and the outputs do not
+            // depend on the state, so they stay as they are (computed if need be).
+            if let Some(values) = self.derived.outputs.get() {
+                self.state.force_n = values[Output::Force as usize];
+                return Ok(());
+            }
+        }
+        // The effective inputs, borrowed in slip mode (the fields as the sets wrote them).
+        let kinematic;
+        let op = if self.kin.on {
+            kinematic = self.kinematic_op();
+            &kinematic
+        } else {
+            &self.op
+        };
+        // Keep the points at these inputs (reused while load, speed and wetness hold).
+        if !self.derived.points.as_ref().is_some_and(|at| at.matches(op)) {
+            self.derived.points = Some(self.model.points_at(op));
+        }
+        let at = self.derived.points.as_ref().expect("just kept");
+        if base_without_lag {
+            let values = self.compute_output_values(op, at);
+            self.state.force_n = values[Output::Force as usize];
+            self.derived.outputs = OnceCell::from(values);
+            return Ok(());
+        }
+        self.model.advance_at(&mut self.state, op, h, at);
+        self.outputs_changed();
         Ok(())
     }
 
@@ -330,3 +498,6 @@ impl CoSimModel for TyreFmu {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod cache_tests;

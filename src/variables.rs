@@ -209,13 +209,33 @@ fn units() -> Vec<UnitSpec> {
     ]
 }
 
-/// What value reference `vr` stands for, or `None` if it is not in the table.
-pub fn role_of(vr: u32) -> Option<Role> {
-    if let Some(f) = FIXED.iter().find(|f| f.vr == vr) {
-        return Some(f.role);
+/// The roles of the fixed variables indexed by value reference (every fixed value
+/// reference is below [`COEFFICIENT_VR_BASE`]; checked, with their uniqueness, at
+/// compile time).
+const FIXED_ROLES: [Option<Role>; COEFFICIENT_VR_BASE as usize] = {
+    let mut roles = [None; COEFFICIENT_VR_BASE as usize];
+    let mut i = 0;
+    while i < FIXED.len() {
+        let vr = FIXED[i].vr as usize;
+        assert!(vr < COEFFICIENT_VR_BASE as usize, "a fixed value reference is not below COEFFICIENT_VR_BASE");
+        assert!(roles[vr].is_none(), "a fixed value reference is used twice");
+        roles[vr] = Some(FIXED[i].role);
+        i += 1;
     }
-    let i = vr.checked_sub(COEFFICIENT_VR_BASE)? as usize;
-    (i < COEFFICIENTS.len()).then_some(Role::Coefficient(i))
+    roles
+};
+
+/// What value reference `vr` stands for, or `None` if it is not in the table: an
+/// index, not a search (every fmi2GetReal/fmi2SetReal value asks).
+#[inline]
+pub fn role_of(vr: u32) -> Option<Role> {
+    match FIXED_ROLES.get(vr as usize) {
+        Some(role) => *role,
+        None => {
+            let i = (vr - COEFFICIENT_VR_BASE) as usize;
+            (i < COEFFICIENTS.len()).then_some(Role::Coefficient(i))
+        }
+    }
 }
 
 /// Value reference of a fixed input or output.

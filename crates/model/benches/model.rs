@@ -8,12 +8,19 @@
 //! parabola and straight part; along a simulated run consecutive slips are close and
 //! that branch is well predicted too.
 //!
+//! The row "points reused" is the co-simulation's usual case (issue #11): load, speed and
+//! wetness held over blocks of [`BLOCK`] evaluations while the slip changes, the
+//! defining points computed once per block ([`Model::points_at`], checked per evaluation)
+//! and every evaluation [`Model::steady_at`] (equal to `steady` bit for bit).
+//!
 //! Run: `cargo bench -p qualityrail-model --bench model -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use qualityrail_model::{MagicFormula, Model, Operating, Params};
 
 const N: usize = 1024;
+/// Evaluations per held load, speed and wetness in the "points reused" row.
+const BLOCK: usize = 16;
 
 /// N operating points spread over slip, load, speed and wetness (a fixed LCG).
 fn inputs() -> Vec<Operating> {
@@ -32,10 +39,24 @@ fn inputs() -> Vec<Operating> {
         .collect()
 }
 
+/// [`inputs`] with load, speed and wetness held over blocks of [`BLOCK`] (those of the
+/// block's first point), the slips as they are.
+fn held_inputs() -> Vec<Operating> {
+    let ops = inputs();
+    ops.iter()
+        .enumerate()
+        .map(|(k, op)| Operating { slip: op.slip, ..ops[k - k % BLOCK] })
+        .collect()
+}
+
 fn bench(c: &mut Criterion) {
     let model = Model::new(Params::default_tyre()).unwrap();
     let mf = MagicFormula::default();
     let ops = inputs();
+    let held = held_inputs();
+    for op in &held {
+        assert_eq!(model.steady_at(op, &model.points_at(op)), model.steady(op));
+    }
     let mut g = c.benchmark_group("per evaluation");
     g.throughput(Throughput::Elements(N as u64));
     g.bench_function("qualityrail steady (all outputs, surfaces incl.)", |b| {
@@ -49,6 +70,18 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             for op in &ops {
                 black_box(model.steady(black_box(op)).force_n);
+            }
+        })
+    });
+    g.bench_function("qualityrail steady_at, points reused (load, speed, wetness held per 16)", |b| {
+        b.iter(|| {
+            let mut at = model.points_at(&held[0]);
+            for op in &held {
+                let op = black_box(op);
+                if !at.matches(op) {
+                    at = model.points_at(op);
+                }
+                black_box(model.steady_at(op, &at));
             }
         })
     });

@@ -367,11 +367,13 @@ pub fn validate(p: &Params) -> Result<(), ParamError> {
 }
 
 /// The curve force with the effects at `state` and `op`: (force N, slip stiffness N, points).
+/// `base` are the model's defining points at `op`'s load, speed and wetness
+/// (`model.points(op.load_n, op.speed_mps, op.wetness)`): they depend on nothing else
+/// (no state), so a caller evaluating several slips or states there computes them once.
 #[inline]
-fn curve(model: &Model, state: &TyreState, op: &Operating) -> (f64, f64, DefiningPoints, f64) {
+fn curve(model: &Model, state: &TyreState, op: &Operating, base: DefiningPoints) -> (f64, f64, DefiningPoints, f64) {
     let e = &model.params().effects;
     let slip = if e.relaxation_lag.is_off() { op.slip } else { state.slip_lag };
-    let base = model.points(op.load_n, op.speed_mps, op.wetness);
     let mut p = e.asymmetry.points(base, slip);
     let k = e.thermal.factor(state.sliding_work_j);
     p.y1 *= k;
@@ -397,9 +399,21 @@ fn extras(model: &Model, state: &TyreState, op: &Operating, slip: f64, x1: f64) 
     f
 }
 
+/// The model's defining points at `op`'s load, speed and wetness (1).
+#[inline]
+fn base_points(model: &Model, op: &Operating) -> DefiningPoints {
+    model.points(op.load_n, op.speed_mps, op.wetness)
+}
+
 /// Outputs with the effects on (called by [`Model::output`] when any effect is on).
 pub fn output(model: &Model, state: &TyreState, op: &Operating) -> Outputs {
-    let (curve_n, stiffness_n, p, slip) = curve(model, state, op);
+    output_with(model, state, op, base_points(model, op))
+}
+
+/// [`output`] with the defining points `base` at `op`'s load, speed and wetness given
+/// (as `model.points(op.load_n, op.speed_mps, op.wetness)` returns them).
+pub fn output_with(model: &Model, state: &TyreState, op: &Operating, base: DefiningPoints) -> Outputs {
+    let (curve_n, stiffness_n, p, slip) = curve(model, state, op, base);
     let lifted = op.load_n <= 0.0;
     let curve_n = if model.relaxation_length_m() > 0.0 {
         if lifted {
@@ -425,31 +439,46 @@ pub fn output(model: &Model, state: &TyreState, op: &Operating) -> Outputs {
 /// The equilibrium state at `op` with the effects (lagged slip = slip, no stored work,
 /// judder phase 0, lagged force = the steady curve force).
 pub fn initial_state(model: &Model, op: &Operating) -> TyreState {
+    initial_state_with(model, op, base_points(model, op))
+}
+
+/// [`initial_state`] with the defining points `base` at `op` given (see [`output_with`]).
+pub fn initial_state_with(model: &Model, op: &Operating, base: DefiningPoints) -> TyreState {
     let mut state = TyreState {
         force_n: 0.0,
         slip_lag: op.slip,
         sliding_work_j: 0.0,
         judder_phase_rad: 0.0,
     };
-    state.force_n = curve(model, &state, op).0;
+    state.force_n = curve(model, &state, op, base).0;
     state
 }
 
 /// Steady outputs with the effects (equilibrium state at `op`).
 pub fn steady(model: &Model, op: &Operating) -> Outputs {
-    let state = initial_state(model, op);
-    output(model, &state, op)
+    steady_with(model, op, base_points(model, op))
+}
+
+/// [`steady`] with the defining points `base` at `op` given (see [`output_with`]).
+pub fn steady_with(model: &Model, op: &Operating, base: DefiningPoints) -> Outputs {
+    let state = initial_state_with(model, op, base);
+    output_with(model, &state, op, base)
 }
 
 /// Advances the effect states and the lagged force over `h_s` (s) with `op` held: exact
 /// for the slip lag, the base force lag and the cooling with constant sliding power.
 pub fn advance(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64) {
+    advance_with(model, state, op, h_s, base_points(model, op))
+}
+
+/// [`advance`] with the defining points `base` at `op` given (see [`output_with`]).
+pub fn advance_with(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64, base: DefiningPoints) {
     let e = &model.params().effects;
     let h = h_s.max(0.0);
     if !state.slip_lag.is_finite() {
         state.slip_lag = op.slip;
     }
-    let (curve_n, _, _, _) = curve(model, state, op);
+    let (curve_n, _, _, _) = curve(model, state, op, base);
     // Base force lag (the model's own relaxation length) on the curve force.
     let sigma = model.relaxation_length_m();
     state.force_n = if sigma <= 0.0 || op.load_n <= 0.0 || !state.force_n.is_finite() {

@@ -42,6 +42,13 @@
 //!   (equals `steady` when relaxation length is 0),
 //!   `Model::output_partials(&self, state: &TyreState, op: &Operating) -> [Outputs; 4]`
 //!   (∂outputs/∂slip, ∂/∂load_n, ∂/∂speed_mps, ∂/∂wetness).
+//! - `Model::points_at(&self, op: &Operating) -> PointsAt` (the defining points, and for the
+//!   base model the curve, at op's bounded load, speed and wetness) and the evaluations
+//!   reusing them, each equal bit for bit to the one without `_at`:
+//!   `Model::steady_at(&self, op, &PointsAt) -> Outputs`,
+//!   `Model::output_at(&self, state, op, &PointsAt) -> Outputs`,
+//!   `Model::advance_at(&self, &mut state, op, h_s, &PointsAt)`
+//!   (points for another load, speed or wetness are not used: fresh ones are computed).
 //! - `magic_formula::MagicFormula` (pure-longitudinal Fx0 with load-dependent B,C,D,E) for
 //!   the benchmark and later comparison: `MagicFormula::force(&self, slip, load_n) -> f64`.
 //!
@@ -75,6 +82,6 @@ pub mod validation;
 pub use coefficients::{Coefficient, COEFFICIENTS};
 pub use curve::DefiningPoints;
 pub use magic_formula::MagicFormula;
-pub use model::{Model, Operating, Outputs};
+pub use model::{Model, Operating, Outputs, PointsAt};
 pub use params::{ParamError, Params};
 pub use state::TyreState;

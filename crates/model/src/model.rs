@@ -94,6 +94,64 @@ pub struct Outputs {
     pub x0: f64,
 }
 
+/// The defining points, and for the base model the curve through them, at one load,
+/// speed and wetness: what [`Model::steady_at`], [`Model::output_at`] and
+/// [`Model::advance_at`] reuse while only the slip or the states change (the usual
+/// case inside one communication step of a co-simulation master, where load, speed
+/// and wetness are held).
+///
+/// Made by [`Model::points_at`] for one model and valid only for that model (a new
+/// parameter set needs new points). It is keyed on the bit patterns of the
+/// [`Operating::bounded`] load, speed and wetness; an evaluation given points for
+/// other inputs computes fresh ones, so a stale value costs time, never accuracy.
+/// None of the effects makes the points depend on a state: the thermal factor, the
+/// asymmetry and the sliding-velocity factor act on a copy of them inside each
+/// evaluation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointsAt {
+    /// Bit patterns of the bounded load (N), speed (m/s) and wetness (1).
+    key: [u64; 3],
+    /// The defining points there (1), as [`Model::points`] returns them.
+    points: DefiningPoints,
+    /// The curve through `points`, for the base model (no effect on); `None` with effects.
+    curve: Option<Curve>,
+}
+
+impl PointsAt {
+    /// The defining points (1).
+    pub fn points(&self) -> DefiningPoints {
+        self.points
+    }
+
+    /// Whether these are the points for `op`'s load, speed and wetness (compared as
+    /// [`Operating::bounded`] bit patterns; the slip does not matter).
+    #[inline]
+    pub fn matches(&self, op: &Operating) -> bool {
+        self.matches_bounded(&op.bounded())
+    }
+
+    /// [`PointsAt::matches`] for inputs already bounded.
+    #[inline(always)]
+    fn matches_bounded(&self, op: &Operating) -> bool {
+        // Three scalar comparisons (not an array compare, which the compiler would
+        // assemble in memory first).
+        (self.key[0] == op.load_n.to_bits())
+            & (self.key[1] == op.speed_mps.to_bits())
+            & (self.key[2] == op.wetness.to_bits())
+    }
+}
+
+/// The base model's outputs (force N, μ 1, slip stiffness N, x1, y1, y2, x0) at bounded
+/// `op` from the curve through its defining points.
+#[inline(always)]
+fn base_outputs(op: &Operating, curve: &Curve) -> [f64; 7] {
+    let points = curve.points;
+    let (mu, slope) = curve.mu_and_slope(op.slip);
+    let load = if op.load_n > 0.0 { op.load_n } else { 0.0 };
+    let mu = if load > 0.0 { mu } else { 0.0 };
+    [mu * load, mu, slope * load, points.x1, points.y1, points.y2, curve.x0]
+}
+
 /// A validated parameter set, ready to evaluate.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
@@ -167,11 +225,52 @@ impl Model {
             [o.force_n, o.mu, o.slip_stiffness_n, o.x1, o.y1, o.y2, o.x0]
         } else {
             let points = self.points(op.load_n, op.speed_mps, op.wetness);
-            let curve = Curve::new(points);
-            let (mu, slope) = curve.mu_and_slope(op.slip);
-            let load = if op.load_n > 0.0 { op.load_n } else { 0.0 };
-            let mu = if load > 0.0 { mu } else { 0.0 };
-            [mu * load, mu, slope * load, points.x1, points.y1, points.y2, curve.x0]
+            base_outputs(op, &Curve::new(points))
+        };
+        Outputs { force_n, mu, slip_stiffness_n, x1, y1, y2, x0 }
+    }
+
+    /// The defining points (and for the base model the curve) at `op`'s load, speed
+    /// and wetness, for [`Model::steady_at`], [`Model::output_at`] and
+    /// [`Model::advance_at`] at any slip and state there.
+    #[inline(always)]
+    pub fn points_at(&self, op: &Operating) -> PointsAt {
+        let op = &op.bounded();
+        let points = self.points(op.load_n, op.speed_mps, op.wetness);
+        PointsAt {
+            key: [op.load_n.to_bits(), op.speed_mps.to_bits(), op.wetness.to_bits()],
+            points,
+            curve: (!self.effects_on).then(|| Curve::new(points)),
+        }
+    }
+
+    /// The base model's outputs at bounded `op` with the points `at` (for `op`).
+    #[inline(always)]
+    fn base_at(&self, op: &Operating, at: &PointsAt) -> [f64; 7] {
+        match &at.curve {
+            Some(curve) => base_outputs(op, curve),
+            None => base_outputs(op, &Curve::new(at.points)),
+        }
+    }
+
+    /// [`Model::steady`] with the points `at` computed beforehand
+    /// ([`Model::points_at`]): equal to it bit for bit. Points for another load,
+    /// speed or wetness are not used (fresh ones are computed).
+    #[inline]
+    pub fn steady_at(&self, op: &Operating, at: &PointsAt) -> Outputs {
+        let op = &op.bounded();
+        let fresh;
+        let at = if at.matches_bounded(op) {
+            at
+        } else {
+            fresh = self.points_at(op);
+            &fresh
+        };
+        let [force_n, mu, slip_stiffness_n, x1, y1, y2, x0] = if self.effects_on {
+            let o = crate::effects::steady_with(self, op, at.points);
+            [o.force_n, o.mu, o.slip_stiffness_n, o.x1, o.y1, o.y2, o.x0]
+        } else {
+            self.base_at(op, at)
         };
         Outputs { force_n, mu, slip_stiffness_n, x1, y1, y2, x0 }
     }
@@ -198,12 +297,37 @@ impl Model {
             return crate::effects::advance(self, state, op, h_s);
         }
         let steady = self.steady(op).force_n;
+        self.relax_to(state, op, steady, h_s);
+    }
+
+    /// The base model's force lag towards `steady` (N) over `h_s` (s) at bounded `op`.
+    #[inline(always)]
+    fn relax_to(&self, state: &mut TyreState, op: &Operating, steady: f64, h_s: f64) {
         let sigma = self.relaxation_length_m();
         state.force_n = if sigma <= 0.0 || op.load_n <= 0.0 || !state.force_n.is_finite() {
             steady
         } else {
             relax(state.force_n, steady, op.speed_mps, sigma, h_s)
         };
+    }
+
+    /// [`Model::advance`] with the points `at` computed beforehand
+    /// ([`Model::points_at`]): equal to it bit for bit (see [`Model::steady_at`]).
+    #[inline]
+    pub fn advance_at(&self, state: &mut TyreState, op: &Operating, h_s: f64, at: &PointsAt) {
+        let op = &op.bounded();
+        let fresh;
+        let at = if at.matches_bounded(op) {
+            at
+        } else {
+            fresh = self.points_at(op);
+            &fresh
+        };
+        if self.effects_on {
+            return crate::effects::advance_with(self, state, op, h_s, at.points);
+        }
+        let steady = self.base_at(op, at)[0];
+        self.relax_to(state, op, steady, h_s);
     }
 
     /// Outputs at `op` with the current state. Equals [`Model::steady`] when σ = 0;
@@ -214,7 +338,14 @@ impl Model {
         if self.effects_on {
             return crate::effects::output(self, state, op);
         }
-        let mut out = self.steady(op);
+        let out = self.steady(op);
+        self.lagged(out, state, op)
+    }
+
+    /// The base model's outputs with the lagged force of `state`, from the steady
+    /// outputs `out` at bounded `op`.
+    #[inline(always)]
+    fn lagged(&self, mut out: Outputs, state: &TyreState, op: &Operating) -> Outputs {
         if self.relaxation_length_m() > 0.0 {
             if op.load_n > 0.0 {
                 out.force_n = state.force_n;
@@ -225,6 +356,25 @@ impl Model {
             }
         }
         out
+    }
+
+    /// [`Model::output`] with the points `at` computed beforehand
+    /// ([`Model::points_at`]): equal to it bit for bit (see [`Model::steady_at`]).
+    #[inline]
+    pub fn output_at(&self, state: &TyreState, op: &Operating, at: &PointsAt) -> Outputs {
+        let op = &op.bounded();
+        let fresh;
+        let at = if at.matches_bounded(op) {
+            at
+        } else {
+            fresh = self.points_at(op);
+            &fresh
+        };
+        if self.effects_on {
+            return crate::effects::output_with(self, state, op, at.points);
+        }
+        let [force_n, mu, slip_stiffness_n, x1, y1, y2, x0] = self.base_at(op, at);
+        self.lagged(Outputs { force_n, mu, slip_stiffness_n, x1, y1, y2, x0 }, state, op)
     }
 
     /// ∂(each [`Outputs`] field)/∂(slip, load_n, speed_mps, wetness), in that order
