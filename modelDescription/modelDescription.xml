@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{45b94e60-fb55-8bfa-0525-dd56bca6d6d9}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{cfc35a72-edc9-20df-bd6e-88c5e647edbf}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="QualityRail" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="N">
