@@ -21,7 +21,8 @@
 //! inside one communication step of a master) and `step_only`, and the ratios to
 //! Dahlquist when it ran. Not a test: nothing is asserted about the times.
 //!
-//! Run (after `cargo run --release -p fmu-build`, which packs QualityRail.fmu):
+//! Run (after `cargo run --release -p fmu-build`, which packs QualityRail.fmu, and
+//! `source scripts/env.sh`, which provides libclang for fmu-build's dev-dependencies):
 //! `cargo bench -p fmu-build --bench c_importer`
 //! Environment: `C_BENCH_STEPS` (steps per round, default 2000000), `C_BENCH_ROUNDS`
 //! (default 7), `C_BENCH_CPU` (the core to pin to, default the last one),
