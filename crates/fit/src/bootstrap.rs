@@ -30,8 +30,10 @@
 //!
 //! What no resampling can show is an error common to every scenario of a campaign, such
 //! as a model-form deviation of the real curve from QUALITYRAIL's parabola-and-line
-//! shape: the intervals are those of the best QUALITYRAIL curve for the data, not of a
-//! curve the model cannot represent.
+//! shape. Level 3 ([`crate::form`]) carries what the data reveal of it: the curve
+//! residual common to different scenarios sizes a random smooth deviation (drawn once
+//! per replicate for the whole campaign), whose effect on every scenario's points is
+//! added to them. On data whose curve is a QUALITYRAIL curve the term is near zero.
 //!
 //! Replicates are fitted in parallel (rayon); each replicate's random stream depends only
 //! on the seed and its index, so the result does not depend on the number of threads.
@@ -47,6 +49,7 @@ use rayon::prelude::*;
 use std::collections::HashMap;
 
 use crate::data::Condition;
+use crate::form::{form_term, FormTerm, HALF_WAVES};
 use crate::params::Coordinate;
 use crate::pipeline::{fit_campaign_adjusted, Fit, FitError, FitOptions};
 use crate::surface::law_value;
@@ -60,6 +63,24 @@ pub struct Bootstrap {
     pub failed: Vec<(usize, String)>,
     /// Smallest number of runs in a resampled scenario (1).
     pub runs_per_scenario: usize,
+    /// Level 3, the model-form term ([`FormTerm::zero`] when left out).
+    pub form: FormTerm,
+}
+
+/// Which levels a bootstrap resamples beyond level 1 (whole runs, always).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Levels {
+    /// Level 2: the scenario-level residuals of the laws.
+    pub scenario_residuals: bool,
+    /// Level 3: the campaign-level model-form term ([`crate::form`]).
+    pub form: bool,
+}
+
+impl Default for Levels {
+    /// All three levels.
+    fn default() -> Self {
+        Levels { scenario_residuals: true, form: true }
+    }
 }
 
 /// The random stream of replicate `index` for `seed` (independent of the thread count).
@@ -130,11 +151,22 @@ fn residual_factors(nominal: &Fit, residuals: &HashMap<(Condition, Coordinate), 
     out
 }
 
-/// Fits `replicates` two-level resamples of `campaign` (see the module documentation)
+/// The shape coefficients a* ~ N(0, σ²) of replicate `index` (Box–Muller, own stream).
+fn form_draw(sigma: f64, seed: u64, index: usize) -> [f64; HALF_WAVES] {
+    let mut rng = replicate_rng(seed ^ 0xF0A3_0000_0000_0000, index);
+    std::array::from_fn(|_| {
+        let u: f64 = 1.0 - rng.random::<f64>();
+        let v: f64 = rng.random::<f64>();
+        sigma * (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
+    })
+}
+
+/// Fits `replicates` three-level resamples of `campaign` (see the module documentation)
 /// in parallel with `options` and `template`, as [`crate::fit_campaign`] does (`nominal` is the
-/// fit of the whole campaign with the same options; its law residuals are level 2).
-/// `progress(done)` is called from the worker threads as replicates finish. Fails only
-/// when no replicate could be fitted.
+/// fit of the whole campaign with the same options; its law residuals are level 2, its
+/// curve residuals common to the scenarios size level 3). `progress(done)` is called
+/// from the worker threads as replicates finish. Fails only when no replicate could be
+/// fitted.
 pub fn bootstrap(
     campaign: &Campaign,
     template: &Params,
@@ -144,14 +176,34 @@ pub fn bootstrap(
     seed: u64,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<Bootstrap, FitError> {
+    bootstrap_levels(campaign, template, options, nominal, replicates, seed, Levels::default(), progress)
+}
+
+/// [`bootstrap`] with the levels beyond level 1 chosen by `levels` (for comparisons).
+#[allow(clippy::too_many_arguments)]
+pub fn bootstrap_levels(
+    campaign: &Campaign,
+    template: &Params,
+    options: &FitOptions,
+    nominal: &Fit,
+    replicates: usize,
+    seed: u64,
+    levels: Levels,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<Bootstrap, FitError> {
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let residuals = law_residuals(nominal);
+    let residuals = if levels.scenario_residuals { law_residuals(nominal) } else { HashMap::new() };
+    let form = if levels.form { form_term(campaign, nominal) } else { FormTerm::zero() };
     let results: Vec<(usize, Result<Params, FitError>)> = (0..replicates)
         .into_par_iter()
         .map(|i| {
             let sample = resample_runs(campaign, seed, i);
             let factors = residual_factors(nominal, &residuals, seed, i);
-            let adjust = |name: &str, c: Coordinate, v: f64| v * factors.get(&(name.to_string(), c)).copied().unwrap_or(1.0);
+            let a = form_draw(form.sigma, seed, i);
+            let adjust = |name: &str, c: Coordinate, v: f64| {
+                let k = Coordinate::ALL.iter().position(|x| *x == c).unwrap_or(0);
+                v * factors.get(&(name.to_string(), c)).copied().unwrap_or(1.0) + form.shift(name, k, &a)
+            };
             let fit = fit_campaign_adjusted(&sample, template, options, &mut |_, _, _| {}, &adjust).map(|f| f.params);
             progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
             (i, fit)
@@ -161,6 +213,7 @@ pub fn bootstrap(
         replicates: Vec::new(),
         failed: Vec::new(),
         runs_per_scenario: scenario::group(campaign).iter().map(|g| g.runs.len()).min().unwrap_or(0),
+        form,
     };
     for (i, r) in results {
         match r {

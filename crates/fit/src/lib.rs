@@ -17,7 +17,8 @@
 //! [`lm`] is the small Levenberg–Marquardt solver all fits use.
 //!
 //! [`bootstrap`] gives every fitted coefficient an uncertainty by resampling whole runs
-//! within each scenario and refitting (in parallel).
+//! within each scenario and refitting (in parallel), plus scenario-level residuals of the
+//! laws and a campaign-level model-form term ([`form`]).
 //!
 //! Measured inputs: [`noise`] estimates every run's slip offset and slip and force noise
 //! from its free rolling; with a noisy slip, steps 1 and 3 fit by errors in variables
@@ -34,6 +35,7 @@ pub mod bootstrap;
 pub mod calibration;
 pub mod data;
 pub mod eiv;
+pub mod form;
 pub mod lm;
 pub mod magic;
 pub mod metrics;
