@@ -19,14 +19,19 @@
 //!   an exactly recorded slip), scaled by the scenario's y1;
 //! - `v_jk(b)`: the visible part `φₖ − J·Gₖ/y1`, averaged in bins b of |slip|;
 //! - `R_j(b)`: its residual `sign(s)·(μ − μ̃(s))/y1`, averaged in the same bins over all
-//!   its runs, against the nominal curve μ̃ as the slip channel sees it (the curve
-//!   averaged over the slip noise, so that the noise's smoothing of the peak is not
-//!   taken for form error).
+//!   its runs with the same weights, against the nominal curve μ̃ as the slip channel
+//!   sees it (the curve averaged over the slip noise, so that the noise's smoothing of
+//!   the peak is not taken for form error), then projected by least squares onto the
+//!   span of its visible shapes v_j1..v_jK: only what a deviation of this family could
+//!   have left counts (a residual of another shape, e.g. a narrow one where the slip
+//!   changes fast, is not form error of this kind). Samples within
+//!   [`NOISE_CUT`] slip-noise deviations of zero slip are left out.
 //!
-//! Then `E[R_j(b)·R_l(b)] = σ²·Σₖ v_jk(b)·v_lk(b)` for two different scenarios j ≠ l:
-//! their noise and their own errors (slip offset, ramps — level 2's business) are
-//! independent and drop out of the cross products, while the common deviation stays. The
-//! method-of-moments estimate is
+//! Then `E[R_j(b)·R_l(b)] = σ²·Σₖ v_jk(b)·v_lk(b)` for two different scenarios j ≠ l
+//! (the projection of `V_j·a` onto the span of `V_j` is itself): their noise and their
+//! own errors (slip offset, ramps — level 2's business) are independent and drop out of
+//! the cross products, while the common deviation stays. The method-of-moments
+//! estimate is
 //!
 //! `σ̂² = max(0, Σ_b Σ_{j≠l} R_j(b)·R_l(b) / Σ_b Σ_{j≠l} Σₖ v_jk(b)·v_lk(b))`.
 //!
@@ -40,9 +45,14 @@
 //! of this family, so on rig data the shape model is right by construction; a real rig
 //! need not be), its coefficients are exchangeable (isotropic), and the linearisation
 //! holds (deviations of a few per mille of the peak). Other campaign-wide errors (a
-//! channel skew, the anti-alias filter) leave residuals too; those that are common to the
-//! scenarios and not odd in the slip rate enter σ̂ and are carried through the same
-//! shapes, the rest is not carried.
+//! channel skew, the anti-alias filter, the slip noise where the slip changes fast)
+//! leave residuals too; the part of them that looks like such a deviation enters σ̂ and
+//! is carried through the same shapes, as if it were form error (on the `realistic`
+//! rig profile this makes the term several times larger than the form deviation alone
+//! would; see the README's coverage table).
+
+// The index loops spell out the sums of the formulas above over samples, bins and shapes.
+#![allow(clippy::needless_range_loop)]
 
 use qualityrail_campaign::scenario;
 use qualityrail_campaign::Campaign;
@@ -110,7 +120,7 @@ fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
             + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
     };
     let d = det(a);
-    if !(d.abs() > 0.0) || !d.is_finite() {
+    if d == 0.0 || !d.is_finite() {
         return None;
     }
     let mut x = [0.0; 3];
@@ -218,6 +228,29 @@ fn scenario_term(data: &ScenarioData, points: DefiningPoints) -> Option<Scenario
     Some(ScenarioTerm { residual, visible: vis, shifts })
 }
 
+/// Replaces a scenario's binned residual by its least-squares projection onto the span
+/// of its visible shapes (over the bins it has): the part of the residual a form
+/// deviation could have left. Unchanged if the shapes' Gram matrix is singular.
+fn project(t: &mut ScenarioTerm) {
+    let mut gram = [[0.0; 3]; 3];
+    let mut rhs = [0.0; 3];
+    for (b, r) in t.residual.iter().enumerate() {
+        let Some(r) = r else { continue };
+        for k in 0..HALF_WAVES {
+            rhs[k] += t.visible[k][b] * r;
+            for m in 0..HALF_WAVES {
+                gram[k][m] += t.visible[k][b] * t.visible[m][b];
+            }
+        }
+    }
+    let Some(c) = solve3(gram, rhs) else { return };
+    for (b, r) in t.residual.iter_mut().enumerate() {
+        if let Some(r) = r {
+            *r = (0..HALF_WAVES).map(|k| c[k] * t.visible[k][b]).sum();
+        }
+    }
+}
+
 /// The model-form term of `nominal`, the fit of `campaign` (see the module
 /// documentation). Scenarios whose linearised fit is singular are left out; with fewer
 /// than two scenarios the term is zero.
@@ -234,6 +267,10 @@ pub fn form_term(campaign: &Campaign, nominal: &Fit) -> FormTerm {
         .collect();
     if terms.len() < 2 {
         return FormTerm::zero();
+    }
+    let mut terms = terms;
+    for (_, t) in &mut terms {
+        project(t);
     }
     // Σ_{j≠l} x_j·x_l = (Σ x)² − Σ x², bin by bin over the scenarios present in the bin.
     let (mut num, mut den) = (0.0, 0.0);
