@@ -170,8 +170,8 @@ fn build_interface() -> ModelInterface {
             unit: unit.map(str::to_string),
             display_unit: display_unit.map(str::to_string),
             description: c.description.to_string(),
-            min: None,
-            max: None,
+            min: c.min,
+            max: c.max,
         });
     }
     ModelInterface {

@@ -80,11 +80,15 @@ def test_bad_sets_are_refused_naming_the_variable(other_ssv, fmu_path, tmp_path)
     bad = _edit(other_ssv, tmp_path / "unit.ssv", 'value="25500" unit="N"', 'value="25.5" unit="kN"')
     with pytest.raises(ssv_params.ParameterSetError, match=r"'reference\.load_N': unit 'kN' does not match the FMU's unit 'N'"):
         ssv_params.read_ssv(str(bad), md)
-    # A declared range is enforced (the model description declares none for the
-    # coefficients yet, so one is declared here).
-    md.modelVariables[[v.name for v in md.modelVariables].index("dry.y1.at_reference")].max = "0.5"
-    with pytest.raises(ssv_params.ParameterSetError, match=r"'dry\.y1\.at_reference': value 0\.55 is outside its range"):
-        ssv_params.read_ssv(str(other_ssv), md)
+    # The coefficients' physical bounds are declared (a friction coefficient >= 0).
+    bad = _edit(other_ssv, tmp_path / "range.ssv", 'value="0.55"', 'value="-0.55"')
+    with pytest.raises(ssv_params.ParameterSetError,
+                       match=r"range\.ssv:\d+: variable 'dry\.y1\.at_reference': value -0\.55 is outside its range \[0, inf\]"):
+        ssv_params.read_ssv(str(bad), md)
+    bad = _edit(other_ssv, tmp_path / "fraction.ssv", 'name="effects.sliding_velocity.drop_dry">\n      <ssv:Real value="0"',
+                'name="effects.sliding_velocity.drop_dry">\n      <ssv:Real value="1.5"')
+    with pytest.raises(ssv_params.ParameterSetError, match=r"'effects\.sliding_velocity\.drop_dry': value 1\.5 is outside its range \[0, 1\]"):
+        ssv_params.read_ssv(str(bad), md)
     # Not schema-valid: refused by fmpy's reader with the schema's message.
     bad = _edit(other_ssv, tmp_path / "schema.ssv", 'version="1.0"', 'version="2.0"')
     with pytest.raises(ssv_params.ParameterSetError, match="not a valid SSP 1.0 parameter set"):
@@ -99,10 +103,15 @@ def test_sweep_skips_bad_sets_and_dask_equals_serial(other_ssv, fmu_path, tmp_pa
           'name="wet.y1.at_reference">\n      <ssv:Real value="-0.36"')
     _edit(other_ssv, folder / "c_unknown.ssv", 'name="wet.x1.load_c1"', 'name="wet.x1.load"')
     (folder / "d_default.ssv").write_text(other_ssv.read_text().replace('value="0.55"', 'value="0.6"'))
+    # Within every declared bound but invalid as a whole: a peak slip of 0.
+    _edit(other_ssv, folder / "e_zero_slip.ssv", 'name="wet.x1.at_reference">\n      <ssv:Real value="0.12"',
+          'name="wet.x1.at_reference">\n      <ssv:Real value="0"')
     sets, rejected = sw.load_sets(str(folder), str(fmu_path))
     assert [n for n, _ in sets] == ["a_other.ssv", "d_default.ssv"]
-    assert [pathlib.Path(r.path).name for r in rejected] == ["b_negative.ssv", "c_unknown.ssv"]
-    assert "refuses the set" in rejected[0].reason and "'wet.x1.load'" in rejected[1].reason
+    assert [pathlib.Path(r.path).name for r in rejected] == ["b_negative.ssv", "c_unknown.ssv", "e_zero_slip.ssv"]
+    assert "'wet.y1.at_reference': value -0.36 is outside its range" in rejected[0].reason
+    assert "'wet.x1.load'" in rejected[1].reason
+    assert "refuses the set" in rejected[2].reason
     cases = [sm.Run(wetness=w, gradient=0.02, time_limit_s=10.0) for w in (0.0, 1.0)]
     serial, n_serial = sw.serial_sweep(str(fmu_path), sets, cases)
     from distributed import Client, LocalCluster
@@ -112,3 +121,22 @@ def test_sweep_skips_bad_sets_and_dask_equals_serial(other_ssv, fmu_path, tmp_pa
     assert np.array_equal(serial, on_dask) and n_serial == n_dask
     assert serial[0, 0] <= serial[1, 0]  # lower dry peak friction: not more wagons
     assert sw.bands(serial).shape == (3, 2)
+
+
+def test_fmu_refuses_a_coefficient_outside_its_declared_range(fmu_path, tmp_path, capfd):
+    """fmi2SetReal of a coefficient below its declared min (a negative peak friction) is
+    fmi2Error, and the log names the variable; a value inside is accepted."""
+    from fmpy import extract
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import FMU2Slave
+    md = read_model_description(str(fmu_path))
+    var = {v.name: v for v in md.modelVariables}["dry.y1.at_reference"]
+    assert float(var.min) == 0.0 and var.max is None
+    unzip = extract(str(fmu_path), unzipdir=str(tmp_path / "unzip"))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier="QualityRail", instanceName="bounds")
+    fmu.instantiate(loggingOn=True)
+    fmu.setReal([var.valueReference], [0.5])
+    with pytest.raises(FMICallException):
+        fmu.setReal([var.valueReference], [-0.5])
+    assert "dry.y1.at_reference" in capfd.readouterr().out
+    fmu.freeInstance()

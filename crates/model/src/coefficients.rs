@@ -16,6 +16,15 @@ pub struct Coefficient {
     pub description: &'static str,
     /// Whether it may be changed during a simulation (only the scaling factors).
     pub tunable: bool,
+    /// Smallest physically meaningful value (coefficient's unit), where one exists: a
+    /// load, speed, length or time ≥ 0, a friction coefficient or factor ≥ 0, a slip or
+    /// fraction ≥ 0. `None` where either sign is meaningful (factor coefficients). The
+    /// FMU declares it as the variable's `min`; [`Params::validate`] checks the set as a
+    /// whole, with stricter and joint conditions.
+    pub min: Option<f64>,
+    /// Largest physically meaningful value (coefficient's unit), where one exists: 1 for
+    /// a peak slip at reference and for fractions of a whole. The FMU's `max`.
+    pub max: Option<f64>,
     /// Reads the value.
     pub get: fn(&Params) -> f64,
     /// Writes the value (no validation; call [`Params::validate`] afterwards).
@@ -23,24 +32,29 @@ pub struct Coefficient {
 }
 
 macro_rules! coef {
-    ($name:expr, $unit:literal, $tunable:literal, $desc:expr, $($field:tt)+) => {
+    ($name:expr, $unit:literal, $tunable:literal, [$min:expr, $max:expr], $desc:expr, $($field:tt)+) => {
         Coefficient {
             name: $name,
             unit: $unit,
             description: $desc,
             tunable: $tunable,
+            min: $min,
+            max: $max,
             get: |p: &Params| p.$($field)+,
             set: |p: &mut Params, v: f64| p.$($field)+ = v,
         }
     };
+    ($name:expr, $unit:literal, $tunable:literal, $desc:expr, $($field:tt)+) => {
+        coef!($name, $unit, $tunable, [None, None], $desc, $($field)+)
+    };
 }
 
 macro_rules! point_coefs {
-    ($s:ident, $p:ident, $what:literal) => {
+    ($s:ident, $p:ident, $what:literal, $max:expr) => {
         [
             coef!(
                 concat!(stringify!($s), ".", stringify!($p), ".at_reference"),
-                "1", false,
+                "1", false, [Some(0.0), $max],
                 concat!(stringify!($s), " ", $what, " at the reference load and speed"),
                 $s.$p.at_reference
             ),
@@ -75,40 +89,40 @@ macro_rules! point_coefs {
 }
 
 const GENERAL: [Coefficient; 10] = [
-    coef!("reference.load_N", "N", false, "reference vertical load of the factors", reference.load_n),
-    coef!("reference.speed_mps", "m/s", false, "reference speed of the factors", reference.speed_mps),
-    coef!("validity.load_min_N", "N", false, "lowest load of the surfaces (clamped below)", validity.load_min_n),
-    coef!("validity.load_max_N", "N", false, "highest load of the surfaces (clamped above)", validity.load_max_n),
-    coef!("validity.speed_min_mps", "m/s", false, "lowest speed |V| of the surfaces (clamped below)", validity.speed_min_mps),
-    coef!("validity.speed_max_mps", "m/s", false, "highest speed |V| of the surfaces (clamped above)", validity.speed_max_mps),
-    coef!("dynamics.relaxation_length_m", "m", false, "longitudinal relaxation length (0 = steady state)", dynamics.relaxation_length_m),
-    coef!("scaling.peak_friction", "1", true, "scaling factor of the peak friction coefficient y1", scaling.peak_friction),
-    coef!("scaling.locked_friction", "1", true, "scaling factor of the locked-wheel friction coefficient y2", scaling.locked_friction),
-    coef!("scaling.peak_slip", "1", true, "scaling factor of the peak slip x1", scaling.peak_slip),
+    coef!("reference.load_N", "N", false, [Some(0.0), None], "reference vertical load of the factors", reference.load_n),
+    coef!("reference.speed_mps", "m/s", false, [Some(0.0), None], "reference speed of the factors", reference.speed_mps),
+    coef!("validity.load_min_N", "N", false, [Some(0.0), None], "lowest load of the surfaces (clamped below)", validity.load_min_n),
+    coef!("validity.load_max_N", "N", false, [Some(0.0), None], "highest load of the surfaces (clamped above)", validity.load_max_n),
+    coef!("validity.speed_min_mps", "m/s", false, [Some(0.0), None], "lowest speed |V| of the surfaces (clamped below)", validity.speed_min_mps),
+    coef!("validity.speed_max_mps", "m/s", false, [Some(0.0), None], "highest speed |V| of the surfaces (clamped above)", validity.speed_max_mps),
+    coef!("dynamics.relaxation_length_m", "m", false, [Some(0.0), None], "longitudinal relaxation length (0 = steady state)", dynamics.relaxation_length_m),
+    coef!("scaling.peak_friction", "1", true, [Some(0.0), None], "scaling factor of the peak friction coefficient y1", scaling.peak_friction),
+    coef!("scaling.locked_friction", "1", true, [Some(0.0), None], "scaling factor of the locked-wheel friction coefficient y2", scaling.locked_friction),
+    coef!("scaling.peak_slip", "1", true, [Some(0.0), None], "scaling factor of the peak slip x1", scaling.peak_slip),
 ];
 
-const DRY_X1: [Coefficient; 5] = point_coefs!(dry, x1, "peak slip x1");
-const DRY_Y1: [Coefficient; 5] = point_coefs!(dry, y1, "peak friction coefficient y1");
-const DRY_Y2: [Coefficient; 5] = point_coefs!(dry, y2, "locked-wheel friction coefficient y2");
-const WET_X1: [Coefficient; 5] = point_coefs!(wet, x1, "peak slip x1");
-const WET_Y1: [Coefficient; 5] = point_coefs!(wet, y1, "peak friction coefficient y1");
-const WET_Y2: [Coefficient; 5] = point_coefs!(wet, y2, "locked-wheel friction coefficient y2");
+const DRY_X1: [Coefficient; 5] = point_coefs!(dry, x1, "peak slip x1", Some(1.0));
+const DRY_Y1: [Coefficient; 5] = point_coefs!(dry, y1, "peak friction coefficient y1", None);
+const DRY_Y2: [Coefficient; 5] = point_coefs!(dry, y2, "locked-wheel friction coefficient y2", None);
+const WET_X1: [Coefficient; 5] = point_coefs!(wet, x1, "peak slip x1", Some(1.0));
+const WET_Y1: [Coefficient; 5] = point_coefs!(wet, y1, "peak friction coefficient y1", None);
+const WET_Y2: [Coefficient; 5] = point_coefs!(wet, y2, "locked-wheel friction coefficient y2", None);
 
 const EFFECTS: [Coefficient; 14] = [
-    coef!("effects.rolling_resistance.coefficient", "1", false, "rolling resistance: drag per unit load c0 (0 = off)", effects.rolling_resistance.coefficient),
-    coef!("effects.rolling_resistance.speed_coefficient_spm", "s/m", false, "rolling resistance: extra drag per unit load and m/s c1 (s/m)", effects.rolling_resistance.speed_coefficient_spm),
-    coef!("effects.relaxation_lag.length_m", "m", false, "relaxation lag of the slip seen by the curve: relaxation length (0 = off)", effects.relaxation_lag.length_m),
-    coef!("effects.judder.amplitude", "1", false, "judder: force oscillation amplitude per unit load past the peak on a dry rail (0 = off)", effects.judder.amplitude),
-    coef!("effects.judder.frequency_hz", "Hz", false, "judder: oscillation frequency (Hz)", effects.judder.frequency_hz),
-    coef!("effects.judder.onset_slip", "1", false, "judder: slip past the peak over which the amplitude grows to full", effects.judder.onset_slip),
+    coef!("effects.rolling_resistance.coefficient", "1", false, [Some(0.0), None], "rolling resistance: drag per unit load c0 (0 = off)", effects.rolling_resistance.coefficient),
+    coef!("effects.rolling_resistance.speed_coefficient_spm", "s/m", false, [Some(0.0), None], "rolling resistance: extra drag per unit load and m/s c1 (s/m)", effects.rolling_resistance.speed_coefficient_spm),
+    coef!("effects.relaxation_lag.length_m", "m", false, [Some(0.0), None], "relaxation lag of the slip seen by the curve: relaxation length (0 = off)", effects.relaxation_lag.length_m),
+    coef!("effects.judder.amplitude", "1", false, [Some(0.0), None], "judder: force oscillation amplitude per unit load past the peak on a dry rail (0 = off)", effects.judder.amplitude),
+    coef!("effects.judder.frequency_hz", "Hz", false, [Some(0.0), None], "judder: oscillation frequency (Hz)", effects.judder.frequency_hz),
+    coef!("effects.judder.onset_slip", "1", false, [Some(0.0), Some(1.0)], "judder: slip past the peak over which the amplitude grows to full", effects.judder.onset_slip),
     coef!("effects.thermal.sensitivity_per_mj", "1/MJ", false, "thermal: friction x 1/(1 + k W) for k >= 0, x (2 - 1/(1 + |k| W)) for k < 0 (friction rising), k per MJ of stored sliding work W (0 = off)", effects.thermal.sensitivity_per_mj),
-    coef!("effects.thermal.cooling_time_s", "s", false, "thermal: cooling time constant of the stored sliding work (s)", effects.thermal.cooling_time_s),
-    coef!("effects.sliding_velocity.drop_dry", "1", false, "sliding velocity: largest relative friction drop past the peak, dry rail (0 = off)", effects.sliding_velocity.drop_dry),
-    coef!("effects.sliding_velocity.drop_wet", "1", false, "sliding velocity: largest relative friction drop past the peak, wet rail (0 = off)", effects.sliding_velocity.drop_wet),
-    coef!("effects.sliding_velocity.velocity_mps", "m/s", false, "sliding velocity: sliding-speed scale of the drop", effects.sliding_velocity.velocity_mps),
-    coef!("effects.asymmetry.peak_slip", "1", false, "asymmetry: relative change of the driving peak slip x1 (0 = symmetric)", effects.asymmetry.peak_slip),
-    coef!("effects.asymmetry.peak_friction", "1", false, "asymmetry: relative change of the driving peak friction y1 (0 = symmetric)", effects.asymmetry.peak_friction),
-    coef!("effects.asymmetry.locked_friction", "1", false, "asymmetry: relative change of the driving locked friction y2 (0 = symmetric)", effects.asymmetry.locked_friction),
+    coef!("effects.thermal.cooling_time_s", "s", false, [Some(0.0), None], "thermal: cooling time constant of the stored sliding work (s)", effects.thermal.cooling_time_s),
+    coef!("effects.sliding_velocity.drop_dry", "1", false, [Some(0.0), Some(1.0)], "sliding velocity: largest relative friction drop past the peak, dry rail (0 = off)", effects.sliding_velocity.drop_dry),
+    coef!("effects.sliding_velocity.drop_wet", "1", false, [Some(0.0), Some(1.0)], "sliding velocity: largest relative friction drop past the peak, wet rail (0 = off)", effects.sliding_velocity.drop_wet),
+    coef!("effects.sliding_velocity.velocity_mps", "m/s", false, [Some(0.0), None], "sliding velocity: sliding-speed scale of the drop", effects.sliding_velocity.velocity_mps),
+    coef!("effects.asymmetry.peak_slip", "1", false, [Some(-1.0), None], "asymmetry: relative change of the driving peak slip x1 (0 = symmetric)", effects.asymmetry.peak_slip),
+    coef!("effects.asymmetry.peak_friction", "1", false, [Some(-1.0), None], "asymmetry: relative change of the driving peak friction y1 (0 = symmetric)", effects.asymmetry.peak_friction),
+    coef!("effects.asymmetry.locked_friction", "1", false, [Some(-1.0), None], "asymmetry: relative change of the driving locked friction y2 (0 = symmetric)", effects.asymmetry.locked_friction),
 ];
 
 /// Every scalar of [`Params`] once, in a fixed order: reference, validity, dynamics,

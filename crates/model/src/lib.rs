@@ -24,7 +24,8 @@
 //! - `params::COEFFICIENTS: &[Coefficient]`, every scalar of `Params` once, in a fixed
 //!   order: `Coefficient { name: &'static str /* dotted TOML path, e.g. "dry.x1.at_reference",
 //!   "dry.x1.load_c2" */, unit: &'static str /* "1", "N", "m/s", "m" */,
-//!   description: &'static str, tunable: bool, get: fn(&Params) -> f64,
+//!   description: &'static str, tunable: bool, min: Option<f64>, max: Option<f64>
+//!   /* physical bounds where they exist, e.g. a length ≥ 0 */, get: fn(&Params) -> f64,
 //!   set: fn(&mut Params, f64) }`.
 //! - `Operating { slip, load_n, speed_mps, wetness }` (Copy).
 //! - `Outputs { force_n, mu, slip_stiffness_n, x1, y1, y2, x0 }` (Copy, Default):

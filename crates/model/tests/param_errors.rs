@@ -221,3 +221,37 @@ fn inline_tables_and_dotted_keys_are_located_too() {
     );
     check(&t, line_of(&t, "[dry]", "x1 ="), "dry.x1.at_reference = 1.5: ", "must be in (0, 1)");
 }
+
+/// The declared physical bounds (`Coefficient::min`/`max`, the FMU's min/max) never
+/// refuse a set the validation accepts: the shipped sets lie within them, and a value
+/// just outside any bound makes the default set invalid.
+#[test]
+fn declared_bounds_are_implied_by_the_validation() {
+    use qualityrail_model::params::COEFFICIENTS;
+    let mut sets = vec![("default".to_string(), Params::default_tyre())];
+    for entry in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            if let Ok(p) = Params::from_file(&path) {
+                sets.push((path.display().to_string(), p));
+            }
+        }
+    }
+    assert!(sets.len() >= 2, "data/default.toml is read besides the built-in set");
+    let mut bounded = 0;
+    for c in COEFFICIENTS {
+        for (name, p) in &sets {
+            let v = (c.get)(p);
+            assert!(c.min.is_none_or(|lo| v >= lo) && c.max.is_none_or(|hi| v <= hi), "{name}: {} = {v} outside [{:?}, {:?}]", c.name, c.min, c.max);
+        }
+        for (bound, outside) in [(c.min, c.min.map(|lo| lo - 0.01 - 0.01 * lo.abs())), (c.max, c.max.map(|hi| hi + 0.01 + 0.01 * hi.abs()))] {
+            let (Some(_), Some(outside)) = (bound, outside) else { continue };
+            bounded += 1;
+            let mut p = Params::default_tyre();
+            (c.set)(&mut p, outside);
+            let e = p.validate().expect_err(&format!("{} = {outside} is outside its declared bound and must be invalid", c.name));
+            assert!(!e.to_string().is_empty());
+        }
+    }
+    assert!(bounded >= 25, "{bounded} bounds declared");
+}
