@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{45b94e60-fb55-8bfa-0525-dd56bca6d6d9}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{e98d1d1c-e777-921e-1e30-9acef74a5637}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="QualityRail" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -82,37 +82,37 @@
       <Real unit="m" start="0.15" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="reference.load_N" valueReference="100" description="reference vertical load of the factors" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" displayUnit="kN" start="25500"/>
+      <Real unit="N" displayUnit="kN" start="25500" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="reference.speed_mps" valueReference="101" description="reference speed of the factors" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" displayUnit="km/h" start="2.3333"/>
+      <Real unit="m/s" displayUnit="km/h" start="2.3333" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="validity.load_min_N" valueReference="102" description="lowest load of the surfaces (clamped below)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" displayUnit="kN" start="15000"/>
+      <Real unit="N" displayUnit="kN" start="15000" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="validity.load_max_N" valueReference="103" description="highest load of the surfaces (clamped above)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="N" displayUnit="kN" start="35000"/>
+      <Real unit="N" displayUnit="kN" start="35000" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="validity.speed_min_mps" valueReference="104" description="lowest speed |V| of the surfaces (clamped below)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" displayUnit="km/h" start="0.5"/>
+      <Real unit="m/s" displayUnit="km/h" start="0.5" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="validity.speed_max_mps" valueReference="105" description="highest speed |V| of the surfaces (clamped above)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" displayUnit="km/h" start="5"/>
+      <Real unit="m/s" displayUnit="km/h" start="5" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="dynamics.relaxation_length_m" valueReference="106" description="longitudinal relaxation length (0 = steady state)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0"/>
+      <Real unit="m" start="0" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="scaling.peak_friction" valueReference="107" description="scaling factor of the peak friction coefficient y1" causality="parameter" variability="tunable" initial="exact">
-      <Real start="1"/>
+      <Real start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="scaling.locked_friction" valueReference="108" description="scaling factor of the locked-wheel friction coefficient y2" causality="parameter" variability="tunable" initial="exact">
-      <Real start="1"/>
+      <Real start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="scaling.peak_slip" valueReference="109" description="scaling factor of the peak slip x1" causality="parameter" variability="tunable" initial="exact">
-      <Real start="1"/>
+      <Real start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="dry.x1.at_reference" valueReference="110" description="dry peak slip x1 at the reference load and speed" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.15"/>
+      <Real start="0.15" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="dry.x1.load_c1" valueReference="111" description="dry peak slip x1: load factor, linear coefficient c1" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.1"/>
@@ -127,7 +127,7 @@
       <Real start="0"/>
     </ScalarVariable>
     <ScalarVariable name="dry.y1.at_reference" valueReference="115" description="dry peak friction coefficient y1 at the reference load and speed" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.6"/>
+      <Real start="0.6" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="dry.y1.load_c1" valueReference="116" description="dry peak friction coefficient y1: load factor, linear coefficient c1" causality="parameter" variability="fixed" initial="exact">
       <Real start="-0.06"/>
@@ -142,7 +142,7 @@
       <Real start="0"/>
     </ScalarVariable>
     <ScalarVariable name="dry.y2.at_reference" valueReference="120" description="dry locked-wheel friction coefficient y2 at the reference load and speed" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.65"/>
+      <Real start="0.65" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="dry.y2.load_c1" valueReference="121" description="dry locked-wheel friction coefficient y2: load factor, linear coefficient c1" causality="parameter" variability="fixed" initial="exact">
       <Real start="-0.05"/>
@@ -157,7 +157,7 @@
       <Real start="0"/>
     </ScalarVariable>
     <ScalarVariable name="wet.x1.at_reference" valueReference="125" description="wet peak slip x1 at the reference load and speed" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.12"/>
+      <Real start="0.12" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="wet.x1.load_c1" valueReference="126" description="wet peak slip x1: load factor, linear coefficient c1" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.05"/>
@@ -172,7 +172,7 @@
       <Real start="0"/>
     </ScalarVariable>
     <ScalarVariable name="wet.y1.at_reference" valueReference="130" description="wet peak friction coefficient y1 at the reference load and speed" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.4"/>
+      <Real start="0.4" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="wet.y1.load_c1" valueReference="131" description="wet peak friction coefficient y1: load factor, linear coefficient c1" causality="parameter" variability="fixed" initial="exact">
       <Real start="-0.06"/>
@@ -187,7 +187,7 @@
       <Real start="0"/>
     </ScalarVariable>
     <ScalarVariable name="wet.y2.at_reference" valueReference="135" description="wet locked-wheel friction coefficient y2 at the reference load and speed" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.3"/>
+      <Real start="0.3" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="wet.y2.load_c1" valueReference="136" description="wet locked-wheel friction coefficient y2: load factor, linear coefficient c1" causality="parameter" variability="fixed" initial="exact">
       <Real start="-0.05"/>
@@ -202,46 +202,46 @@
       <Real start="0"/>
     </ScalarVariable>
     <ScalarVariable name="effects.rolling_resistance.coefficient" valueReference="140" description="rolling resistance: drag per unit load c0 (0 = off)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0"/>
+      <Real start="0" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="effects.rolling_resistance.speed_coefficient_spm" valueReference="141" description="rolling resistance: extra drag per unit load and m/s c1 (s/m)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0"/>
+      <Real start="0" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="effects.relaxation_lag.length_m" valueReference="142" description="relaxation lag of the slip seen by the curve: relaxation length (0 = off)" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m" start="0"/>
+      <Real unit="m" start="0" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="effects.judder.amplitude" valueReference="143" description="judder: force oscillation amplitude per unit load past the peak on a dry rail (0 = off)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0"/>
+      <Real start="0" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="effects.judder.frequency_hz" valueReference="144" description="judder: oscillation frequency (Hz)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="20"/>
+      <Real start="20" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="effects.judder.onset_slip" valueReference="145" description="judder: slip past the peak over which the amplitude grows to full" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.1"/>
+      <Real start="0.1" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="effects.thermal.sensitivity_per_mj" valueReference="146" description="thermal: friction x 1/(1 + k W) for k &gt;= 0, x (2 - 1/(1 + |k| W)) for k &lt; 0 (friction rising), k per MJ of stored sliding work W (0 = off)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
     <ScalarVariable name="effects.thermal.cooling_time_s" valueReference="147" description="thermal: cooling time constant of the stored sliding work (s)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="60"/>
+      <Real start="60" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="effects.sliding_velocity.drop_dry" valueReference="148" description="sliding velocity: largest relative friction drop past the peak, dry rail (0 = off)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0"/>
+      <Real start="0" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="effects.sliding_velocity.drop_wet" valueReference="149" description="sliding velocity: largest relative friction drop past the peak, wet rail (0 = off)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0"/>
+      <Real start="0" min="0" max="1"/>
     </ScalarVariable>
     <ScalarVariable name="effects.sliding_velocity.velocity_mps" valueReference="150" description="sliding velocity: sliding-speed scale of the drop" causality="parameter" variability="fixed" initial="exact">
-      <Real unit="m/s" displayUnit="km/h" start="1"/>
+      <Real unit="m/s" displayUnit="km/h" start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="effects.asymmetry.peak_slip" valueReference="151" description="asymmetry: relative change of the driving peak slip x1 (0 = symmetric)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0"/>
+      <Real start="0" min="-1"/>
     </ScalarVariable>
     <ScalarVariable name="effects.asymmetry.peak_friction" valueReference="152" description="asymmetry: relative change of the driving peak friction y1 (0 = symmetric)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0"/>
+      <Real start="0" min="-1"/>
     </ScalarVariable>
     <ScalarVariable name="effects.asymmetry.locked_friction" valueReference="153" description="asymmetry: relative change of the driving locked friction y2 (0 = symmetric)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0"/>
+      <Real start="0" min="-1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
