@@ -217,13 +217,15 @@ class Axle:
         self._dd = self.fmu.fmi2GetDirectionalDerivative
         self._set, self._step, self._get = self.fmu.fmi2SetReal, self.fmu.fmi2DoStep, self.fmu.fmi2GetReal
         self._c = self.fmu.component
-        self.initialised = False
+        self.initialised = False  # initialised without error since the last reset
+        self.fresh = True  # nothing called since instantiation (no reset needed)
         self._vr = vr
         self.params: dict[str, float] = {}
 
     def start(self, load: float, speed: float, wetness: float, radius: float, omega: float = 0.0) -> None:
-        if self.initialised:
+        if not self.fresh:  # also after a refused set, which leaves the instance in error
             self.fmu.reset()
+        self.fresh, self.initialised = False, False
         if self.params:  # a parameter set (by FMU variable name), applied after every reset
             names = list(self.params)
             self.fmu.setReal([self._vr[n] for n in names], [self.params[n] for n in names])
