@@ -8,8 +8,9 @@
 //! Magic Formula to the same scenarios and prints both models' errors side by side as a
 //! Markdown table; `--truth` compares the fit with a known truth (for rig campaigns).
 //! `--samples N --samples-out DIR` adds the uncertainty of every fitted coefficient from
-//! a seeded two-level bootstrap (`qualityrail_fit::bootstrap`: whole runs within
-//! scenarios, scenario-level law residuals) and writes its N parameter sets to DIR.
+//! a seeded three-level bootstrap (`qualityrail_fit::bootstrap`: whole runs within
+//! scenarios, scenario-level law residuals, a campaign-level model-form term) and writes
+//! its N parameter sets to DIR.
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
@@ -60,7 +61,8 @@ pub struct FitArgs {
     #[arg(long, value_name = "P.toml")]
     pub truth: Option<PathBuf>,
     /// Number of bootstrap parameter sets to draw (whole runs resampled within scenarios,
-    /// plus scenario-level law residuals; fitted in parallel); prints every coefficient's
+    /// plus scenario-level law residuals and a campaign-level model-form term; fitted in
+    /// parallel); prints every coefficient's
     /// uncertainty and writes the sets to --samples-out.
     #[arg(long, value_name = "N", requires = "samples_out")]
     pub samples: Option<usize>,
@@ -561,9 +563,11 @@ fn bootstrap_samples(
     let _ = writeln!(
         report,
         "Uncertainty: {} bootstrap replicates (seed {}; whole runs resampled within scenarios, plus scenario-level \
-         residuals of the laws; forms re-chosen per replicate{}) in {seconds:.1} s on {} threads\n",
+         residuals of the laws, plus a campaign-level model-form term of σ = {:.2e} per unit peak friction sized \
+         from the curve residuals common to the scenarios; forms re-chosen per replicate{}) in {seconds:.1} s on {} threads\n",
         boot.replicates.len(),
         args.seed,
+        boot.form.sigma,
         if options.refine { "; replicates not refined" } else { "" },
         rayon_threads()
     );
