@@ -1,5 +1,6 @@
-//! Uncertainty of the fit by a two-level bootstrap that follows the data's structure:
-//! whole runs within scenarios, and scenario-level residuals of the load/speed laws.
+//! Uncertainty of the fit by a three-level bootstrap that follows the data's structure:
+//! whole runs within scenarios, scenario-level residuals of the load/speed laws, and a
+//! campaign-level model-form term ([`crate::form`]).
 //!
 //! The samples of one run are not independent: they share the run's noise realisation,
 //! ramp and free-rolling segment (slip offset and noise estimate). Resampling single
@@ -14,7 +15,9 @@
 //! 2. multiplies each scenario's step-1 value of x1, y1, y2 by `1 + r`, `r` drawn with
 //!    replacement from the nominal fit's centred relative residuals of that law (one
 //!    law = one condition and coordinate), widened by `√(n/(n − p))` for the `p`
-//!    coefficients fitted to `n` scenarios (the fixed-design residual bootstrap).
+//!    coefficients fitted to `n` scenarios (the fixed-design residual bootstrap); and
+//! 3. adds to every scenario's points the shift of a smooth model-form deviation of the
+//!    curve drawn once for the campaign ([`crate::form`]).
 //!
 //! Level 2 carries what is shared by all runs of a scenario and so invisible to level 1:
 //! the scenario's slip offset estimate, its ramp shapes, the extraction's error at that
