@@ -16,33 +16,13 @@ use std::time::{Duration, Instant};
 
 use qualityrail_model::Params;
 
+mod common;
+use common::{fmu_path, url_of};
+
 const SOURCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/adversarial/adversarial.c");
 const DEFAULT_SEED: u64 = 0x5eed_0012_adf0_0d01;
 const DEFAULT_STEPS: u64 = 1_000_000;
 const TIMEOUT: Duration = Duration::from_secs(600);
-
-fn fmu_path() -> PathBuf {
-    if let Ok(p) = std::env::var("QUALITYRAIL_FMU") {
-        return p.into();
-    }
-    let target = std::env::var("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target"));
-    let path = target.join("fmu").join("QualityRail.fmu");
-    assert!(path.is_file(), "{} not found: run scripts/test.sh, which packs it first", path.display());
-    path
-}
-
-fn url_of(dir: &Path) -> String {
-    let mut s = String::from("file://");
-    for byte in dir.to_str().unwrap().bytes() {
-        match byte {
-            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' => s.push(byte as char),
-            _ => s.push_str(&format!("%{byte:02X}")),
-        }
-    }
-    s
-}
 
 /// The default set with every `[effects.*]` table on and a force lag, as a parameter file.
 fn all_effects_toml() -> String {

@@ -4,7 +4,6 @@
 //! Needs target/fmu/QualityRail.fmu (scripts/test.sh builds it first; the path
 //! can be overridden with QUALITYRAIL_FMU).
 
-use std::path::PathBuf;
 
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
@@ -12,17 +11,8 @@ use fmi::traits::{FmiImport, FmiStatus};
 use qualityrail_model::params::Params;
 use qualityrail_model::{Model, Operating};
 
-fn fmu_path() -> PathBuf {
-    if let Ok(p) = std::env::var("QUALITYRAIL_FMU") {
-        return p.into();
-    }
-    let target = std::env::var("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target"));
-    let path = target.join("fmu").join("QualityRail.fmu");
-    assert!(path.is_file(), "{} not found: run scripts/test.sh, which packs it first", path.display());
-    path
-}
+mod common;
+use common::fmu_path;
 
 fn vr(import: &Fmi2Import, name: &str) -> u32 {
     import

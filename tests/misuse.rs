@@ -6,12 +6,14 @@
 //! Needs target/fmu/QualityRail.fmu (scripts/test.sh packs it first).
 
 use std::ffi::{CStr, CString};
-use std::path::{Path, PathBuf};
 use std::ptr::{null, null_mut};
 use std::sync::{Mutex, OnceLock};
 
 use fmi::fmi2::binding as b;
 use fmi::fmi2::CallbackFunctions;
+
+mod common;
+use common::{fmu_path, url_of};
 
 // ---- captured log messages -------------------------------------------------
 
@@ -54,18 +56,6 @@ struct Unpacked {
     resource_uri: String,
 }
 
-fn fmu_path() -> PathBuf {
-    if let Ok(p) = std::env::var("QUALITYRAIL_FMU") {
-        return p.into();
-    }
-    let target = std::env::var("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target"));
-    let path = target.join("fmu").join("QualityRail.fmu");
-    assert!(path.is_file(), "{} not found: run scripts/test.sh, which packs it first", path.display());
-    path
-}
-
 fn unpack() -> &'static Unpacked {
     static FMU: OnceLock<Unpacked> = OnceLock::new();
     FMU.get_or_init(|| {
@@ -79,17 +69,6 @@ fn unpack() -> &'static Unpacked {
         let resource_uri = url_of(&dir.path().join("resources"));
         Unpacked { _dir: dir, lib, guid, resource_uri }
     })
-}
-
-fn url_of(dir: &Path) -> String {
-    let mut s = String::from("file://");
-    for byte in dir.to_str().unwrap().bytes() {
-        match byte {
-            b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' => s.push(byte as char),
-            _ => s.push_str(&format!("%{byte:02X}")),
-        }
-    }
-    s
 }
 
 /// Looks up an exported function, typed by the FMI 2.0 header's typedef (fmi-sys).
