@@ -401,13 +401,10 @@ fn evaluate_candidate(c: Candidate, s: &Scoring) -> CandidateResult {
             Err(why) => return with_note(result, why),
         };
         result.params.insert("channel_delay.delay_s".into(), delay);
-        let aligned_calib: Vec<Run> = s.calib.iter().map(|r| candidates::shifted(r, delay)).collect();
-        let relaws = candidates::refit_base(s.refit, &aligned_calib.iter().collect::<Vec<_>>(), s.weights);
-        let Ok(realigned) = Model::new(relaws.clone()) else {
-            return with_note(result, "the laws refitted on the aligned channels are invalid".into());
-        };
-        let aligned: Vec<Run> = s.held.iter().map(|r| candidates::shifted(r, delay)).collect();
-        (score(&realigned, &aligned.iter().collect::<Vec<_>>(), s.weights), relaws)
+        match aligned_fit(None, delay, s) {
+            Ok((relaws, scored)) => (scored, relaws),
+            Err(why) => return with_note(result, why),
+        }
     } else {
         (score(&model, s.held, s.weights), fitted)
     };
@@ -442,7 +439,7 @@ fn pair_result(results: &[CandidateResult], s: &Scoring) -> Option<PairResult> {
     let (effects, fitted, scored) = best_pair(results, &|a, b| {
         if a == Candidate::ChannelDelay || b == Candidate::ChannelDelay {
             let tyre = if a == Candidate::ChannelDelay { b } else { a };
-            return aligned_fit(tyre, delay?, s);
+            return aligned_fit(Some(tyre), delay?, s).ok();
         }
         let fitted = candidates::fit_pair(a, b, s.refit, s.calib, s.sigma, s.weights).ok()?;
         let model = Model::new(fitted.clone()).ok()?;
@@ -468,20 +465,29 @@ fn pair_result(results: &[CandidateResult], s: &Scoring) -> Option<PairResult> {
     })
 }
 
-/// A tyre effect `tyre` under a recording's channel delay `delay` (s; the one fitted to
-/// the calibration runs against the refitted base, [`candidates::fit_delay`]): the
-/// channels of every run aligned by it ([`candidates::shifted`]), the base laws refitted on
-/// the aligned calibration runs and `tyre` fitted from them; scored on the aligned
-/// held-out runs. Returns the fitted set and its score; `None` when a fit fails.
-fn aligned_fit(tyre: Candidate, delay: f64, s: &Scoring) -> Option<(Params, Scored)> {
+/// Scoring on channels aligned for a recording's channel delay `delay` (s; the one fitted
+/// to the calibration runs against the refitted base, [`candidates::fit_delay`]): every
+/// run's channels aligned by it ([`candidates::shifted`]), the base laws refitted on the
+/// aligned calibration runs and, with a tyre effect `tyre`, that effect fitted from them;
+/// scored on the aligned held-out runs. Returns the fitted set and its score, or why there
+/// is none.
+fn aligned_fit(tyre: Option<Candidate>, delay: f64, s: &Scoring) -> Result<(Params, Scored), String> {
     let aligned_calib: Vec<Run> = s.calib.iter().map(|r| candidates::shifted(r, delay)).collect();
     let aligned_calib: Vec<&Run> = aligned_calib.iter().collect();
-    candidates::testable(tyre, &aligned_calib).ok()?;
+    if let Some(tyre) = tyre {
+        candidates::testable(tyre, &aligned_calib)?;
+    }
     let relaws = candidates::refit_base(s.refit, &aligned_calib, s.weights);
-    let fitted = candidates::fit(tyre, &relaws, &aligned_calib, s.sigma, s.weights).ok()?;
-    let model = Model::new(fitted.clone()).ok()?;
+    let fitted = match tyre {
+        Some(tyre) => candidates::fit(tyre, &relaws, &aligned_calib, s.sigma, s.weights)?,
+        None => relaws,
+    };
+    let model = Model::new(fitted.clone()).map_err(|_| match tyre {
+        Some(_) => "the fitted parameter set is invalid".to_string(),
+        None => "the laws refitted on the aligned channels are invalid".to_string(),
+    })?;
     let aligned_held: Vec<Run> = s.held.iter().map(|r| candidates::shifted(r, delay)).collect();
-    Some((fitted, score(&model, &aligned_held.iter().collect::<Vec<_>>(), s.weights)))
+    Ok((fitted, score(&model, &aligned_held.iter().collect::<Vec<_>>(), s.weights)))
 }
 
 /// Marks the significant candidates (shrink ≥ [`EXPLAINED_SHRINK`]) that the verdict's
