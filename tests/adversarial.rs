@@ -17,6 +17,9 @@ use std::time::{Duration, Instant};
 use qualityrail_model::Params;
 
 mod common;
+#[path = "../crates/model/tests/common/all_effects.rs"]
+mod all_effects;
+use all_effects::all_effects;
 use common::{fmu_path, url_of};
 
 const SOURCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/adversarial/adversarial.c");
@@ -26,21 +29,7 @@ const TIMEOUT: Duration = Duration::from_secs(600);
 
 /// The default set with every `[effects.*]` table on and a force lag, as a parameter file.
 fn all_effects_toml() -> String {
-    let mut p = Params::default_tyre();
-    p.dynamics.relaxation_length_m = 0.4;
-    let e = &mut p.effects;
-    e.rolling_resistance.coefficient = 0.01;
-    e.rolling_resistance.speed_coefficient_spm = 0.002;
-    e.relaxation_lag.length_m = 0.3;
-    e.judder.amplitude = 0.05;
-    e.thermal.sensitivity_per_mj = 2.0;
-    e.thermal.cooling_time_s = 20.0;
-    e.sliding_velocity.drop_dry = 0.2;
-    e.sliding_velocity.drop_wet = 0.3;
-    e.asymmetry.peak_slip = 0.1;
-    e.asymmetry.peak_friction = 0.05;
-    e.asymmetry.locked_friction = 0.05;
-    assert_eq!(e.active().len(), 6, "every effect on");
+    let p = all_effects();
     let text = p.to_toml_string();
     Params::from_toml_str(&text, "all effects").expect("valid parameter set");
     text

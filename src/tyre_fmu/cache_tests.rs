@@ -15,6 +15,10 @@ use qualityrail_model::coefficients::coefficient;
 use super::*;
 use crate::variables::vr_of;
 
+#[path = "../../crates/model/tests/common/all_effects.rs"]
+mod all_effects;
+use all_effects::all_effects;
+
 const INPUTS: [Input; 5] = [Input::Slip, Input::Load, Input::Speed, Input::Wetness, Input::WheelSpeed];
 
 /// The output `which` as computed before the cache (the old `output_value`).
@@ -48,21 +52,6 @@ fn param_sets() -> Vec<Params> {
         p.validate().expect("valid test parameters");
         p
     };
-    let all = |p: &mut Params| {
-        p.dynamics.relaxation_length_m = 0.4;
-        let e = &mut p.effects;
-        e.rolling_resistance.coefficient = 0.01;
-        e.rolling_resistance.speed_coefficient_spm = 0.002;
-        e.relaxation_lag.length_m = 0.3;
-        e.judder.amplitude = 0.05;
-        e.thermal.sensitivity_per_mj = 2.0;
-        e.thermal.cooling_time_s = 20.0;
-        e.sliding_velocity.drop_dry = 0.2;
-        e.sliding_velocity.drop_wet = 0.3;
-        e.asymmetry.peak_slip = 0.1;
-        e.asymmetry.peak_friction = 0.05;
-        e.asymmetry.locked_friction = 0.05;
-    };
     vec![
         base.clone(),
         with(&|p| p.dynamics.relaxation_length_m = 0.4),
@@ -74,7 +63,7 @@ fn param_sets() -> Vec<Params> {
         with(&|p| p.effects.thermal.sensitivity_per_mj = -20.0),
         with(&|p| p.effects.sliding_velocity.drop_dry = 0.3),
         with(&|p| p.effects.asymmetry.peak_friction = 0.1),
-        with(&all),
+        all_effects(),
     ]
 }
 

@@ -5,25 +5,9 @@
 use qualityrail_model::model::{LOAD_CONTACT_MIN_N, LOAD_INPUT_MAX_N, SLIP_INPUT_MAX, SPEED_INPUT_MAX_MPS};
 use qualityrail_model::{Model, Operating, Outputs, Params};
 
-/// The default set with every `[effects.*]` table on and a force lag.
-fn all_effects() -> Params {
-    let mut p = Params::default_tyre();
-    p.dynamics.relaxation_length_m = 0.4;
-    let e = &mut p.effects;
-    e.rolling_resistance.coefficient = 0.01;
-    e.rolling_resistance.speed_coefficient_spm = 0.002;
-    e.relaxation_lag.length_m = 0.3;
-    e.judder.amplitude = 0.05;
-    e.thermal.sensitivity_per_mj = 2.0;
-    e.thermal.cooling_time_s = 20.0;
-    e.sliding_velocity.drop_dry = 0.2;
-    e.sliding_velocity.drop_wet = 0.3;
-    e.asymmetry.peak_slip = 0.1;
-    e.asymmetry.peak_friction = 0.05;
-    e.asymmetry.locked_friction = 0.05;
-    assert_eq!(e.active().len(), 6);
-    p
-}
+#[path = "common/all_effects.rs"]
+mod all_effects;
+use all_effects::all_effects;
 
 fn finite(o: &Outputs) -> bool {
     [o.force_n, o.mu, o.slip_stiffness_n, o.x1, o.y1, o.y2, o.x0].iter().all(|v| v.is_finite())
