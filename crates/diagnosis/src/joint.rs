@@ -42,6 +42,12 @@ const POINT_STEP: f64 = 1e-4;
 pub trait EffectVariables: Sync {
     /// Start values of the effect's free variables.
     fn start(&self) -> Vec<f64>;
+    /// Further start values, for an effect whose forms have separate minima (e.g. the
+    /// force lag and the slip lag of a relaxation); the fit starts from each and keeps
+    /// the lowest calibration cost. None by default.
+    fn other_starts(&self) -> Vec<Vec<f64>> {
+        Vec::new()
+    }
     /// Writes the effect variables `x` into `p`.
     fn apply(&self, p: &mut Params, x: &[f64]);
     /// Whether the effect needs the model integrated in time (a state).
@@ -432,19 +438,23 @@ pub fn fit_weighted(
         laws,
         stateless,
     };
-    let mut x0 = effect.start();
-    x0.resize(problem.parameters(), 0.0);
-    if !problem.feasible(&x0) || !problem.evaluate(&x0, None).is_finite() {
-        return None;
+    let options = lm::Options {
+        max_iterations: iterations,
+        relative_tolerance: 1e-6,
+        initial_lambda: 1e-3,
+    };
+    let from = |start: Vec<f64>| {
+        let mut x0 = start;
+        x0.resize(problem.parameters(), 0.0);
+        (problem.feasible(&x0) && problem.evaluate(&x0, None).is_finite()).then(|| lm::minimize(&problem, &x0, &options))
+    };
+    // The first start decides admissibility; another start replaces its result only
+    // when it ends strictly lower.
+    let mut best = from(effect.start())?;
+    for start in effect.other_starts() {
+        if let Some(out) = from(start).filter(|o| o.cost < best.cost) {
+            best = out;
+        }
     }
-    let out = lm::minimize(
-        &problem,
-        &x0,
-        &lm::Options {
-            max_iterations: iterations,
-            relative_tolerance: 1e-6,
-            initial_lambda: 1e-3,
-        },
-    );
-    Some(problem.params(&out.x))
+    Some(problem.params(&best.x))
 }
