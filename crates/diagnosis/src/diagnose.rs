@@ -26,6 +26,15 @@
 //!   reach it); a pair with the channel delay is the recording's delay and a tyre
 //!   effect: the channels are aligned by the delay, the tyre effect is fitted on the
 //!   aligned runs ([`aligned_fit`]), and the verdict is the tyre effect, named first;
+//! - the delay before the lag: a short relaxation lag (τ = σ/V of a few ms) also fits a
+//!   skew of the channels, and part of the model-form deviation besides, so it can
+//!   explain more of a skewed clean campaign's gap than the delay itself. When the
+//!   channel delay is significant and alone takes the gap within the floor (the `none`
+//!   test on the aligned channels), the lag is named only if, fitted on the aligned
+//!   channels, it beats the delay alone with t ≥ [`T_SIGNIFICANT`] and removes at least
+//!   [`EXPLAINED_SHRINK`] of the aligned gap's excess over the noise floor
+//!   ([`explains_aligned`]); otherwise the verdict is `channel_delay`. The other effects
+//!   do not mimic a delay and keep the pair rule above;
 //! - another significant candidate is indistinguishable from the verdict when the
 //!   verdict's advantage over it has t < [`T_DISTINCT`] and its own shrink is at least
 //!   [`EXPLAINED_SHRINK`].
@@ -145,6 +154,9 @@ pub struct PairResult {
     /// The full fitted parameter set, not in the JSON.
     #[serde(skip)]
     pub fitted: Option<Params>,
+    /// Per held-out unit gap² with both (N²), for the paired t; not in the JSON.
+    #[serde(skip)]
+    pub units_sq: Vec<f64>,
 }
 
 /// The diagnosis (pinned fields first).
@@ -462,7 +474,51 @@ fn pair_result(results: &[CandidateResult], s: &Scoring) -> Option<PairResult> {
         t_over_first: paired_t(&first.units_sq, &scored.units_sq),
         params,
         fitted: Some(fitted),
+        units_sq: scored.units_sq,
     })
+}
+
+/// Whether the `none` test passes on these held-out units' gap² (N²) and pooled gap
+/// `gap_n` (N) against `floor_n` (N): not above [`NONE_RATIO`] × floor with t ≥
+/// [`T_SIGNIFICANT`], and at most [`MAX_NONE_RATIO`] × floor.
+fn within(units_sq: &[f64], gap_n: f64, floor_n: f64) -> bool {
+    let bound = NONE_RATIO * floor_n;
+    paired_t(units_sq, &vec![bound * bound; units_sq.len()]) < T_SIGNIFICANT && gap_n <= MAX_NONE_RATIO * floor_n
+}
+
+/// Whether tyre effect `x`, fitted on channels aligned by the channel delay `cd` found
+/// (the pair x + channel_delay, [`aligned_fit`]; `pair` when that is the pair already
+/// fitted), explains what the alignment leaves: it beats the delay alone with t ≥
+/// [`T_SIGNIFICANT`] and removes at least [`EXPLAINED_SHRINK`] of the aligned gap's excess
+/// over the noise floor.
+fn explains_aligned(x: Candidate, cd: &CandidateResult, pair: Option<&PairResult>, s: &Scoring) -> bool {
+    let Some(delay) = cd.params.get("channel_delay.delay_s").copied() else { return false };
+    let (gap_n, units_sq) = match pair.filter(|p| p.effects == [x, Candidate::ChannelDelay]) {
+        Some(p) => (p.gap_after_n, p.units_sq.clone()),
+        None => match aligned_fit(Some(x), delay, s) {
+            Ok((_, scored)) => (scored.gap_n, scored.units_sq),
+            Err(_) => return false,
+        },
+    };
+    let ex_cd = excess(cd.gap_after_n, s.floor_n);
+    let shrink = if ex_cd > 0.0 { 1.0 - excess(gap_n, s.floor_n) / ex_cd } else { 0.0 };
+    paired_t(&cd.units_sq, &units_sq) >= T_SIGNIFICANT && shrink >= EXPLAINED_SHRINK
+}
+
+/// The delay before the lag (module documentation): whether a `verdict` of
+/// `relaxation_lag` gives way to the channel delay, which is significant and alone takes
+/// the held-out gap within the verdict floor `verdict_floor_n` (N), while the lag does not
+/// explain the aligned channels ([`explains_aligned`]). `pair` is the pair named with the
+/// verdict, if any.
+fn delay_explains_first(verdict: &str, results: &[CandidateResult], pair: Option<&PairResult>, s: &Scoring, verdict_floor_n: f64) -> bool {
+    let x = Candidate::RelaxationLag;
+    if verdict != x.name() {
+        return false;
+    }
+    let Some(cd) = results.iter().find(|r| r.effect == Candidate::ChannelDelay && r.significant) else {
+        return false;
+    };
+    within(&cd.units_sq, cd.gap_after_n, verdict_floor_n) && !explains_aligned(x, cd, pair, s)
 }
 
 /// Scoring on channels aligned for a recording's channel delay `delay` (s; the one fitted
@@ -635,6 +691,8 @@ pub fn diagnose(
     } else {
         "unexplained".to_string()
     };
+    let delay_first = delay_explains_first(&verdict, &results, pair.as_ref().filter(|_| pair_explains), &scoring, verdict_floor_n);
+    let (verdict, pair_explains) = if delay_first { (Candidate::ChannelDelay.name().to_string(), false) } else { (verdict, pair_explains) };
     if verdict != "none" && verdict != "unexplained" && verdict == results[0].effect.name() {
         mark_indistinguishable(&mut results, pair.as_ref().filter(|_| pair_explains).map(|p| p.effects[1]));
     }
@@ -647,7 +705,7 @@ pub fn diagnose(
         ));
     }
     if verdict == Candidate::ChannelDelay.name() {
-        let d = results[0].params.get("channel_delay.delay_s").copied().unwrap_or(0.0);
+        let d = results.iter().find(|r| r.effect == Candidate::ChannelDelay).and_then(|r| r.params.get("channel_delay.delay_s").copied()).unwrap_or(0.0);
         notes.push(format!(
             "channel_delay: the force channel runs {:.1} ms behind the slip channel in this recording (negative: ahead); align the channels — the tyre has no such effect, so the augmented file is the base refitted without an effect",
             1e3 * d
@@ -756,4 +814,101 @@ fn measurement_noise(runs: &[&Run], source: &str, notes: &mut Vec<String>) -> Re
         median_slip_ar: 0.0,
         notes: Vec::new(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A candidate's result with held-out gap `gap_n` (N) and units' gap² `units_sq` (N²).
+    fn result(effect: Candidate, gap_n: f64, units_sq: Vec<f64>, significant: bool) -> CandidateResult {
+        CandidateResult {
+            effect,
+            gap_after: gap_n / 1000.0,
+            gap_after_n: gap_n,
+            rmse_after_n: gap_n,
+            shrink: 0.5,
+            params: BTreeMap::from([("channel_delay.delay_s".to_string(), 0.003)]),
+            indistinguishable_from: Vec::new(),
+            separating_tests: BTreeMap::new(),
+            t_statistic: 5.0,
+            t_over_refit: 5.0,
+            significant,
+            note: None,
+            fitted: None,
+            units_sq,
+        }
+    }
+
+    /// A pair of the lag with the delay whose held-out units' gap² are `units_sq` (N²).
+    fn lag_with_delay(units_sq: Vec<f64>) -> PairResult {
+        let gap_n = (units_sq.iter().sum::<f64>() / units_sq.len() as f64).sqrt();
+        PairResult {
+            effects: [Candidate::RelaxationLag, Candidate::ChannelDelay],
+            gap_after: gap_n / 1000.0,
+            gap_after_n: gap_n,
+            rmse_after_n: gap_n,
+            shrink: 0.6,
+            t_over_first: 4.0,
+            params: BTreeMap::new(),
+            fitted: None,
+            units_sq,
+        }
+    }
+
+    /// Units' gap² (N²) scattered ±10 % around `gap_n`² over eight units.
+    fn units(gap_n: f64) -> Vec<f64> {
+        (0..8).map(|k| gap_n * gap_n * (0.9 + 0.2 * k as f64 / 7.0)).collect()
+    }
+
+    /// The delay-first rule on a noise floor of 10 N and a verdict floor of 20 N: the lag
+    /// is the best candidate, the channel delay alone takes the gap to 18 N.
+    fn delay_first_with(verdict: &str, cd_gap_n: f64, cd_significant: bool, pair_units: Vec<f64>) -> bool {
+        let params = Params::default_tyre();
+        let weights = HashMap::new();
+        let before = Scored { units_sq: units(30.0), gap_n: 30.0, rmse_n: 30.0 };
+        let s = Scoring {
+            refit: &params,
+            calib: &[],
+            held: &[],
+            weights: &weights,
+            sigma: 10.0,
+            peak: 1000.0,
+            floor_n: 10.0,
+            before: &before,
+            refit_units: &before.units_sq,
+        };
+        let results = vec![
+            result(Candidate::RelaxationLag, 15.0, units(15.0), true),
+            result(Candidate::ChannelDelay, cd_gap_n, units(cd_gap_n), cd_significant),
+        ];
+        delay_explains_first(verdict, &results, Some(&lag_with_delay(pair_units)), &s, 20.0)
+    }
+
+    #[test]
+    fn a_lag_that_does_not_explain_the_aligned_channels_gives_way_to_the_delay() {
+        // Aligned, the lag takes 18 N to 17 N: not significant, a fraction of the excess.
+        assert!(delay_first_with("relaxation_lag", 18.0, true, units(17.0)));
+    }
+
+    #[test]
+    fn a_lag_that_explains_the_aligned_channels_is_kept() {
+        // Aligned, the lag takes 18 N to 11 N (excess 15 N → 4.6 N), every unit lower.
+        assert!(!delay_first_with("relaxation_lag", 18.0, true, units(11.0)));
+    }
+
+    #[test]
+    fn a_delay_that_leaves_a_gap_above_the_floor_or_is_not_significant_changes_nothing() {
+        assert!(!delay_first_with("relaxation_lag", 30.0, true, units(17.0)));
+        assert!(!delay_first_with("relaxation_lag", 18.0, false, units(17.0)));
+        assert!(!delay_first_with("none", 18.0, true, units(17.0)));
+        assert!(!delay_first_with("unexplained", 18.0, true, units(17.0)));
+    }
+
+    #[test]
+    fn only_the_lag_gives_way_to_the_delay() {
+        // The other effects do not mimic a delay: the pair rule decides for them.
+        assert!(!delay_first_with("asymmetry", 18.0, true, units(17.0)));
+        assert!(!delay_first_with("channel_delay", 18.0, true, units(17.0)));
+    }
 }
