@@ -704,4 +704,21 @@ mod tests {
             assert_eq!(p, Profile::named(name).unwrap(), "{}", path.display());
         }
     }
+
+    #[test]
+    fn every_profile_file_in_data_profiles_loads_under_its_own_name() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/profiles");
+        let mut names = Vec::new();
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|e| e == "toml") {
+                let p = Profile::load(&path).unwrap_or_else(|e| panic!("{e}"));
+                assert_eq!(Some(p.name.as_str()), path.file_stem().and_then(|s| s.to_str()), "{}", path.display());
+                names.push(p.name);
+            }
+        }
+        for name in ["issue10-like", "recorder-fast", "recorder-slow"] {
+            assert!(names.iter().any(|n| n == name), "{name} missing from {}", dir.display());
+        }
+    }
 }
