@@ -127,6 +127,9 @@ impl<M: CoSimModel> Instance<M> {
     }
 
     /// The state behind `ptr` if this instance allocated it and has not freed it.
+    // Safe to call with any pointer: it is dereferenced only when it is one of this
+    // instance's live states (the set `states`), which clippy's lint cannot see.
+    #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn owned_state<'a>(&self, ptr: ffi::fmi2FMUstate) -> Option<&'a mut FmuState<M>> {
         if ptr.is_null() || !self.states.contains(&(ptr as usize)) {
             return None;
@@ -138,6 +141,9 @@ impl<M: CoSimModel> Instance<M> {
 
     /// Free a state this instance owns (see [`Instance::owned_state`]); `false` if it
     /// does not own `ptr`.
+    // Safe to call with any pointer, as `owned_state`: freed only when it is a live state
+    // of this instance.
+    #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn free_state(&mut self, ptr: ffi::fmi2FMUstate) -> bool {
         if !self.states.remove(&(ptr as usize)) {
             return false;

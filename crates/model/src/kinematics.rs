@@ -40,8 +40,8 @@ pub fn longitudinal_slip_with_floor(
     (omega_radps * radius_m - speed_mps) / speed_mps.abs().max(floor_mps)
 }
 
-/// The wheel's angular speed (rad/s) at slip `slip` (1), rolling radius `radius_m` (m,
-/// > 0) and travel speed `speed_mps` (m/s): the inverse of [`longitudinal_slip`],
+/// The wheel's angular speed (rad/s) at slip `slip` (1), positive rolling radius
+/// `radius_m` (m) and travel speed `speed_mps` (m/s): the inverse of [`longitudinal_slip`],
 /// ω = (V + s·max(|V|, [`SLIP_SPEED_FLOOR_MPS`]))/R; (1 + s)·V/R above the floor.
 pub fn wheel_speed(slip: f64, radius_m: f64, speed_mps: f64) -> f64 {
     (speed_mps + slip * speed_mps.abs().max(SLIP_SPEED_FLOOR_MPS)) / radius_m
