@@ -43,27 +43,20 @@ pub fn predict(model: &Model, run: &Run) -> Prediction {
         return out;
     }
     let judder = &model.params().effects.judder;
+    let lagged_slip = !model.params().effects.relaxation_lag.is_off();
     let mut state = model.initial_state(&operating(run, 0));
     for i in 0..n {
         let op = operating(run, i);
-        if i > 0 {
-            let h = run.time_s[i] - run.time_s[i - 1];
-            if h > 0.0 {
-                model.advance(&mut state, &operating(run, i - 1), h);
-            }
-        }
-        let o = model.output(&state, &op);
+        // The state the output at sample i sees (the judder's phase and lagged slip).
+        let (slip_lag, phase) = (state.slip_lag, state.judder_phase_rad);
+        // The output at sample i and the state carried to sample i + 1 (zero-order hold
+        // of sample i's inputs), in one step where there is a next sample after a time step.
+        let h = if i + 1 < n { run.time_s[i + 1] - run.time_s[i] } else { 0.0 };
+        let o = if h > 0.0 { model.output_and_advance(&mut state, &op, h) } else { model.output(&state, &op) };
         let mut osc = 0.0;
         if !judder.is_off() && op.load_n > 0.0 {
-            let slip = if model.params().effects.relaxation_lag.is_off() {
-                op.slip
-            } else {
-                state.slip_lag
-            };
-            osc = judder.amplitude
-                * op.load_n
-                * judder.weight(slip, o.x1, op.wetness)
-                * state.judder_phase_rad.sin();
+            let slip = if lagged_slip { slip_lag } else { op.slip };
+            osc = judder.amplitude * op.load_n * judder.weight(slip, o.x1, op.wetness) * phase.sin();
         }
         out.smooth_n.push(o.force_n - osc);
         out.oscillation_n[i] = osc;

@@ -413,7 +413,14 @@ pub fn output(model: &Model, state: &TyreState, op: &Operating) -> Outputs {
 /// [`output`] with the defining points `base` at `op`'s load, speed and wetness given
 /// (as `model.points(op.load_n, op.speed_mps, op.wetness)` returns them).
 pub fn output_with(model: &Model, state: &TyreState, op: &Operating, base: DefiningPoints) -> Outputs {
-    let (curve_n, stiffness_n, p, slip) = curve(model, state, op, base);
+    outputs_of(model, state, op, curve(model, state, op, base))
+}
+
+/// The outputs at `state` and `op` from the [`curve`] there (`curved`, as `curve`
+/// returns it: force N, slip stiffness N, points, slip seen 1).
+#[inline(always)]
+fn outputs_of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f64, DefiningPoints, f64)) -> Outputs {
+    let (curve_n, stiffness_n, p, slip) = curved;
     let lifted = op.load_n <= 0.0;
     let curve_n = if model.relaxation_length_m() > 0.0 {
         if lifted {
@@ -434,6 +441,24 @@ pub fn output_with(model: &Model, state: &TyreState, op: &Operating, base: Defin
         y2: p.y2,
         x0: p.tangent_slip().unwrap_or(1.0),
     }
+}
+
+/// [`output_with`] at `state`, then [`advance_with`] of `state` over `h_s` (s) with `op`
+/// held: equal to the two calls bit for bit, with the curve at `state` and `op`, which
+/// both need, computed once (the step of a simulation along sampled inputs: the output
+/// at a sample, then the state carried to the next one).
+#[inline]
+pub fn output_and_advance_with(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64, base: DefiningPoints) -> Outputs {
+    if !state.slip_lag.is_finite() {
+        // `advance_with` resets the lagged slip first, so its curve differs from the output's.
+        let out = output_with(model, state, op, base);
+        advance_with(model, state, op, h_s, base);
+        return out;
+    }
+    let curved = curve(model, state, op, base);
+    let out = outputs_of(model, state, op, curved);
+    advance_from(model, state, op, h_s, curved.0);
+    out
 }
 
 /// The equilibrium state at `op` with the effects (lagged slip = slip, no stored work,
@@ -473,12 +498,19 @@ pub fn advance(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64) {
 
 /// [`advance`] with the defining points `base` at `op` given (see [`output_with`]).
 pub fn advance_with(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64, base: DefiningPoints) {
-    let e = &model.params().effects;
-    let h = h_s.max(0.0);
     if !state.slip_lag.is_finite() {
         state.slip_lag = op.slip;
     }
     let (curve_n, _, _, _) = curve(model, state, op, base);
+    advance_from(model, state, op, h_s, curve_n);
+}
+
+/// Advances `state` over `h_s` (s) with `op` held, from the curve force `curve_n` (N) at
+/// `state` (finite lagged slip) and `op` ([`curve`]).
+#[inline(always)]
+fn advance_from(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64, curve_n: f64) {
+    let e = &model.params().effects;
+    let h = h_s.max(0.0);
     // Base force lag (the model's own relaxation length) on the curve force.
     let sigma = model.relaxation_length_m();
     state.force_n = if sigma <= 0.0 || op.load_n <= 0.0 || !state.force_n.is_finite() {

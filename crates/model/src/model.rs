@@ -358,6 +358,23 @@ impl Model {
         out
     }
 
+    /// [`Model::output`] at `state` and `op`, then [`Model::advance`] of `state` over
+    /// `h_s` (s) with `op` held: equal to those two calls bit for bit, with the points and
+    /// the curve they share computed once. The step of a simulation along sampled
+    /// inputs (the output at a sample, the state carried to the next sample's time).
+    #[inline]
+    pub fn output_and_advance(&self, state: &mut TyreState, op: &Operating, h_s: f64) -> Outputs {
+        let op = &op.bounded();
+        if self.effects_on {
+            let points = self.points(op.load_n, op.speed_mps, op.wetness);
+            return crate::effects::output_and_advance_with(self, state, op, h_s, points);
+        }
+        let steady = self.steady(op);
+        let out = self.lagged(steady, state, op);
+        self.relax_to(state, op, steady.force_n, h_s);
+        out
+    }
+
     /// [`Model::output`] with the points `at` computed beforehand
     /// ([`Model::points_at`]): equal to it bit for bit (see [`Model::steady_at`]).
     #[inline]

@@ -3,7 +3,9 @@
 //! model and with every effect, reusing one `PointsAt` over many slips, states and
 //! steps while load, speed and wetness hold (also with the thermal effect, whose
 //! friction factor depends on a state), and with stale points (for another load,
-//! speed or wetness), which are not used.
+//! speed or wetness), which are not used. `Model::output_and_advance`, the step of a
+//! simulation that shares the points and the curve between the output and the advance,
+//! equals `Model::output` then `Model::advance` bit for bit along a run of changing inputs.
 
 use proptest::prelude::*;
 use qualityrail_model::{Model, Operating, Outputs, Params, TyreState};
@@ -135,6 +137,37 @@ proptest! {
         model.advance(&mut x, &op, 1e-3);
         model.advance_at(&mut y, &op, 1e-3, &at);
         prop_assert_eq!(state_bits(&x), state_bits(&y));
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 600, ..ProptestConfig::default() })]
+
+    /// Along a run whose inputs all change from step to step, the fused step gives the
+    /// outputs and the states of the output-then-advance pair bit for bit, also from a
+    /// state whose lagged slip is not finite (which the advance resets first).
+    #[test]
+    fn output_and_advance_is_output_then_advance(
+        m in 0..models().len(),
+        steps in prop::collection::vec((slip(), load(), speed(), wetness()), 1..30),
+        h in prop::sample::select(vec![1e-3, 0.02, 1e-9, 3.0, 0.0, -1.0]),
+        broken_lag in any::<bool>(),
+    ) {
+        let model = &models()[m];
+        let op_of = |(slip, load_n, speed_mps, wetness): (f64, f64, f64, f64)| Operating { slip, load_n, speed_mps, wetness };
+        let mut plain = model.initial_state(&op_of(steps[0]));
+        if broken_lag {
+            plain.slip_lag = f64::NAN;
+        }
+        let mut fused = plain.clone();
+        for &step in &steps {
+            let op = op_of(step);
+            let expected = model.output(&plain, &op);
+            model.advance(&mut plain, &op, h);
+            let got = model.output_and_advance(&mut fused, &op, h);
+            prop_assert_eq!(bits(&got), bits(&expected));
+            prop_assert_eq!(state_bits(&fused), state_bits(&plain));
+        }
     }
 }
 
