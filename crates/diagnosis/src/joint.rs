@@ -20,6 +20,7 @@
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 use std::thread;
 
 use qualityrail_campaign::Run;
@@ -119,6 +120,11 @@ struct Joint<'a> {
     members: Vec<Member<'a>>,
     laws: Vec<LawVariable>,
     stateless: bool,
+    /// The point of the last evaluation without the normal equations and its residuals
+    /// (`[run] → residuals`): the Levenberg–Marquardt solver costs a trial first
+    /// ([`Problem::cost_first`]) and asks for the normal equations at the same point
+    /// once it accepts it, which then need only the stepped predictions.
+    last_costed: Mutex<Option<(Vec<f64>, Vec<Vec<f64>>)>>,
 }
 
 impl Joint<'_> {
@@ -231,9 +237,14 @@ impl Problem for Joint<'_> {
         let k = self.effect_len();
         let n = self.parameters();
         let Some(normal) = normal else {
-            let r = self.residuals(&[Some(model)]);
-            return 0.5 * r[0].iter().flatten().map(|v| v * v).sum::<f64>();
+            let mut r = self.residuals(&[Some(model)]);
+            let at_x = r.swap_remove(0);
+            let cost = 0.5 * at_x.iter().flatten().map(|v| v * v).sum::<f64>();
+            *self.last_costed.lock().expect("cache lock") = Some((x.to_vec(), at_x));
+            return cost;
         };
+        // The residuals at x itself, if the last costing was at x.
+        let costed = self.last_costed.lock().expect("cache lock").take().and_then(|(at, r)| same_point(&at, x).then_some(r));
         // Models: the point, k effect steps, 3 point steps. A forward step that leaves the
         // admissible set (near a bound) is taken backward instead.
         let mut steps: Vec<f64> = (0..k).map(|j| 1e-4 * x[j].abs().max(1e-2)).collect();
@@ -254,7 +265,7 @@ impl Problem for Joint<'_> {
                 Model::new(pq).ok()
             }
         };
-        let mut models: Vec<Option<Model>> = vec![Some(model)];
+        let mut models: Vec<Option<Model>> = vec![if costed.is_some() { None } else { Some(model) }];
         for (a, h) in steps.iter_mut().enumerate() {
             let m = stepped(a, *h).or_else(|| {
                 *h = -*h;
@@ -262,7 +273,10 @@ impl Problem for Joint<'_> {
             });
             models.push(m);
         }
-        let r = self.residuals(&models);
+        let mut r = self.residuals(&models);
+        if let Some(at_x) = costed {
+            r[0] = at_x;
+        }
         let cost = 0.5 * r[0].iter().flatten().map(|v| v * v).sum::<f64>();
         // Per run: u = [∂r/∂effect (k), ∂r/∂ln x1, ∂r/∂ln y1, ∂r/∂ln y2].
         let u_len = k + 3;
@@ -366,6 +380,17 @@ impl Problem for Joint<'_> {
     fn feasible(&self, x: &[f64]) -> bool {
         self.params(x).validate().is_ok()
     }
+
+    /// A trial costs one prediction of the runs alone, 4 + (effect parameters) with the
+    /// normal equations; evaluations do not depend on earlier ones.
+    fn cost_first(&self) -> bool {
+        true
+    }
+}
+
+/// Whether `a` and `b` are the same point bit for bit.
+fn same_point(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(u, v)| u.to_bits() == v.to_bits())
 }
 
 /// Fits `effect` together with every coefficient of `base`'s laws (of the rail conditions
@@ -431,6 +456,7 @@ pub fn fit_weighted(
         members,
         laws,
         stateless,
+        last_costed: Mutex::new(None),
     };
     let mut x0 = effect.start();
     x0.resize(problem.parameters(), 0.0);

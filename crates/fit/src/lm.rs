@@ -7,6 +7,9 @@
 //! parameters do not matter) by Cholesky factorisation; a step that lowers the cost is
 //! accepted and λ shrinks tenfold, otherwise λ grows tenfold. A step into an infeasible
 //! region ([`Problem::feasible`]) or to a non-finite cost counts as a failed step.
+//! A problem whose cost alone is cheaper than its normal equations can say so
+//! ([`Problem::cost_first`]): its trial points are then costed alone, and the normal
+//! equations formed only at accepted points that the next iteration needs.
 
 /// Normal equations of a least-squares problem at one point.
 #[derive(Clone, Debug, PartialEq)]
@@ -65,6 +68,15 @@ pub trait Problem {
     /// Whether `x` is an admissible point (default: always).
     fn feasible(&self, _x: &[f64]) -> bool {
         true
+    }
+
+    /// Whether [`minimize`] may cost a trial point alone (`normal` = `None`) and form the
+    /// normal equations only once the step is accepted: for problems whose cost alone
+    /// is cheaper and equal bit for bit to the cost with the normal equations, and whose
+    /// evaluations do not depend on earlier ones (no warm starts), so that the
+    /// iterates are the same either way (default: false).
+    fn cost_first(&self) -> bool {
+        false
     }
 }
 
@@ -145,16 +157,29 @@ pub fn solve_spd(a: &[f64], b: &[f64]) -> Option<Vec<f64>> {
 /// Minimises `problem` from `x0` (which must be feasible with a finite cost).
 pub fn minimize(problem: &dyn Problem, x0: &[f64], options: &Options) -> Outcome {
     let n = problem.parameters();
+    let cost_first = problem.cost_first();
     let mut x = x0.to_vec();
     let mut normal = Normal::zeros(n);
     let mut cost = problem.evaluate(&x, Some(&mut normal));
+    // Whether `normal` holds the normal equations at `x` (with `cost_first`, they are
+    // formed when an iteration first needs them).
+    let mut normal_at_x = true;
     let mut trial_normal = Normal::zeros(n);
     let mut lambda = options.initial_lambda;
     let mut converged = false;
     let mut iterations = 0;
     while iterations < options.max_iterations {
         iterations += 1;
-        if cost == 0.0 || normal.jtr.iter().all(|&g| g == 0.0) {
+        if cost == 0.0 {
+            converged = true;
+            break;
+        }
+        if !normal_at_x {
+            normal.clear();
+            problem.evaluate(&x, Some(&mut normal));
+            normal_at_x = true;
+        }
+        if normal.jtr.iter().all(|&g| g == 0.0) {
             converged = true;
             break;
         }
@@ -169,17 +194,23 @@ pub fn minimize(problem: &dyn Problem, x0: &[f64], options: &Options) -> Outcome
             continue;
         };
         let trial: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
-        let trial_cost = if problem.feasible(&trial) {
+        let trial_cost = if !problem.feasible(&trial) {
+            f64::INFINITY
+        } else if cost_first {
+            problem.evaluate(&trial, None)
+        } else {
             trial_normal.clear();
             problem.evaluate(&trial, Some(&mut trial_normal))
-        } else {
-            f64::INFINITY
         };
         if trial_cost.is_finite() && trial_cost < cost {
             let decrease = (cost - trial_cost) / cost;
             x = trial;
             cost = trial_cost;
-            std::mem::swap(&mut normal, &mut trial_normal);
+            if cost_first {
+                normal_at_x = false;
+            } else {
+                std::mem::swap(&mut normal, &mut trial_normal);
+            }
             lambda = (lambda * 0.1).max(1e-12);
             if decrease < options.relative_tolerance {
                 converged = true;
@@ -290,6 +321,59 @@ mod tests {
             (out.x[0] - 1.0).abs() < 1e-6 && (out.x[1] - 1.0).abs() < 1e-6,
             "{out:?}"
         );
+    }
+
+    /// A problem that counts the normal equations formed, costing trials alone or not.
+    struct Counted<P: Problem> {
+        inner: P,
+        cost_first: bool,
+        normals: std::cell::Cell<usize>,
+    }
+
+    impl<P: Problem> Problem for Counted<P> {
+        fn parameters(&self) -> usize {
+            self.inner.parameters()
+        }
+        fn evaluate(&self, x: &[f64], normal: Option<&mut Normal>) -> f64 {
+            if normal.is_some() {
+                self.normals.set(self.normals.get() + 1);
+            }
+            self.inner.evaluate(x, normal)
+        }
+        fn feasible(&self, x: &[f64]) -> bool {
+            self.inner.feasible(x)
+        }
+        fn cost_first(&self) -> bool {
+            self.cost_first
+        }
+    }
+
+    #[test]
+    fn costing_trials_first_takes_the_same_steps_with_fewer_normal_equations() {
+        // Rosenbrock from its usual start rejects steps on the way (λ grows), and the
+        // normal equations at the last point are not needed.
+        let rosenbrock = || Dense {
+            parameters: 2,
+            residuals: 2,
+            f: |x: &[f64], r: &mut [f64], j: Option<&mut [f64]>| {
+                r[0] = 10.0 * (x[1] - x[0] * x[0]);
+                r[1] = 1.0 - x[0];
+                if let Some(j) = j {
+                    j.copy_from_slice(&[-20.0 * x[0], 10.0, -1.0, 0.0]);
+                }
+            },
+            feasible: |x: &[f64]| x[0] > -1.5,
+        };
+        let run = |cost_first| {
+            let p = Counted { inner: rosenbrock(), cost_first, normals: std::cell::Cell::new(0) };
+            let out = minimize(&p, &[-1.2, 1.0], &Options { max_iterations: 60, ..Options::default() });
+            (out, p.normals.get())
+        };
+        let ((eager, eager_normals), (lazy, lazy_normals)) = (run(false), run(true));
+        assert_eq!(lazy.x.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), eager.x.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+        assert_eq!(lazy.cost.to_bits(), eager.cost.to_bits());
+        assert_eq!((lazy.iterations, lazy.converged), (eager.iterations, eager.converged));
+        assert!(lazy_normals < eager_normals, "{lazy_normals} normal equations costing first, {eager_normals} without");
     }
 
     #[test]
