@@ -11,6 +11,8 @@
 
 use std::collections::HashMap;
 
+use rayon::prelude::*;
+
 use crate::noise::RunWeights;
 use qualityrail_campaign::Run;
 use qualityrail_fit::data::Condition;
@@ -338,21 +340,44 @@ const SHIFT_SMOOTHING_S: f64 = 0.02;
 /// `v` is kept as it is — an interpolated channel would have less noise than the metric
 /// and the floor assume. Held at the ends.
 fn moved(v: &[f64], lag: f64, dt: f64) -> Vec<f64> {
-    let n = v.len();
-    let whole = lag.round();
-    let frac = lag - whole;
-    let k = whole as i64;
-    let at = |i: i64| v[i.clamp(0, n as i64 - 1) as usize];
-    let mut out: Vec<f64> = (0..n as i64).map(|i| at(i - k)).collect();
-    if frac != 0.0 {
-        let w = ((SHIFT_SMOOTHING_S / dt).round() as usize).max(3) | 1;
-        let smooth = qualityrail_fit::noise::moving_average(v, w);
-        for (i, o) in out.iter_mut().enumerate() {
-            let pos = i as f64 - whole;
-            *o += read_at(&smooth, pos - frac) - read_at(&smooth, pos);
-        }
+    let shift = Shift::of(lag);
+    let smooth = if shift.frac != 0.0 { shift_smoothed(v, dt) } else { Vec::new() };
+    (0..v.len()).map(|i| shift.value_at(v, &smooth, i)).collect()
+}
+
+/// `v`'s moving average over [`SHIFT_SMOOTHING_S`] at sample step `dt` (s): the smoothed
+/// course [`moved`] takes a shift's fraction of a sample from.
+fn shift_smoothed(v: &[f64], dt: f64) -> Vec<f64> {
+    let w = ((SHIFT_SMOOTHING_S / dt).round() as usize).max(3) | 1;
+    qualityrail_fit::noise::moving_average(v, w)
+}
+
+/// A shift of `lag` samples split as [`moved`] applies it: the whole samples and the
+/// fraction left (samples).
+#[derive(Clone, Copy)]
+struct Shift {
+    whole: f64,
+    frac: f64,
+}
+
+impl Shift {
+    fn of(lag: f64) -> Shift {
+        let whole = lag.round();
+        Shift { whole, frac: lag - whole }
     }
-    out
+
+    /// Sample `i` of `v` moved by the shift, `smooth` being [`shift_smoothed`] of `v`
+    /// (not read when the fraction is 0).
+    #[inline]
+    fn value_at(&self, v: &[f64], smooth: &[f64], i: usize) -> f64 {
+        let n = v.len() as i64;
+        let out = v[(i as i64 - self.whole as i64).clamp(0, n - 1) as usize];
+        if self.frac == 0.0 {
+            return out;
+        }
+        let pos = i as f64 - self.whole;
+        out + (read_at(smooth, pos - self.frac) - read_at(smooth, pos))
+    }
 }
 
 /// A copy of `run` aligned for a force channel recorded `delay_s` (s) late: the inputs
@@ -383,31 +408,58 @@ const DELAY_SUBSTEPS: i64 = 16;
 /// ±[`MAX_DELAY_S`], then to 1/[`DELAY_SUBSTEPS`] of a sample around the best.
 pub fn fit_delay(base: &Params, runs: &[&Run], weights: &HashMap<String, RunWeights>) -> Result<f64, String> {
     let model = Model::new(base.clone()).map_err(|e| e.to_string())?;
-    let preds: Vec<Vec<f64>> = runs.iter().map(|r| predict(&model, r).smooth_n).collect();
     let dt = runs.first().map(|r| sample_step(r)).ok_or("no runs")?;
-    let cost = |d: f64| -> f64 {
-        runs.iter()
-            .zip(&preds)
-            .filter(|(run, _)| run.len() >= 2)
-            .map(|(run, pred)| {
-                let dt = sample_step(run);
-                let pred = moved(pred, d / dt, dt);
-                let gain = weights.get(&run.name).map(|w| w.gain.as_slice());
-                (0..run.len())
-                    .step_by(RESIDUAL_STRIDE)
-                    .map(|i| {
-                        let g = gain.map_or(1.0, |g| g[i]);
-                        (g * (run.force_n[i] - pred[i])).powi(2)
-                    })
-                    .sum::<f64>()
-            })
-            .sum()
+    let probes: Vec<DelayProbe> = runs
+        .par_iter()
+        .filter(|run| run.len() >= 2)
+        .map(|run| DelayProbe::new(&model, run, weights))
+        .collect();
+    let cost = |d: f64| -> f64 { probes.iter().map(|p| p.cost(d)).sum() };
+    // Every delay costed once (in parallel), the first of the least cost taken.
+    let best_of = |delays: Vec<f64>| {
+        let costs: Vec<f64> = delays.par_iter().map(|&d| cost(d)).collect();
+        delays.into_iter().zip(costs).min_by(|a, b| a.1.total_cmp(&b.1)).map(|(d, _)| d)
     };
-    let best_of = |delays: Vec<f64>| delays.into_iter().min_by(|a, b| cost(*a).total_cmp(&cost(*b)));
     let n = (MAX_DELAY_S / dt).round() as i64;
     let coarse = best_of((-n..=n).map(|k| k as f64 * dt).collect()).ok_or_else(|| "no delays to try".to_string())?;
     let fine = (-DELAY_SUBSTEPS..=DELAY_SUBSTEPS).map(|k| coarse + k as f64 * dt / DELAY_SUBSTEPS as f64);
     Ok(best_of(fine.filter(|d| d.abs() <= MAX_DELAY_S).collect()).unwrap_or(coarse))
+}
+
+/// One calibration run prepared for the delay search of [`fit_delay`]: its sample step,
+/// the model's prediction along it and that prediction's smoothed course.
+struct DelayProbe<'a> {
+    run: &'a Run,
+    /// The run's sample step (s).
+    dt: f64,
+    /// The model's force along the run (N).
+    pred: Vec<f64>,
+    /// [`shift_smoothed`] of `pred` (N).
+    smooth: Vec<f64>,
+    /// The run's whitening gains (1), if it has any.
+    gain: Option<&'a [f64]>,
+}
+
+impl<'a> DelayProbe<'a> {
+    fn new(model: &Model, run: &'a Run, weights: &'a HashMap<String, RunWeights>) -> DelayProbe<'a> {
+        let dt = sample_step(run);
+        let pred = predict(model, run).smooth_n;
+        let smooth = shift_smoothed(&pred, dt);
+        DelayProbe { run, dt, pred, smooth, gain: weights.get(&run.name).map(|w| w.gain.as_slice()) }
+    }
+
+    /// Weighted sum of squares (N²) of the force against the prediction moved `d` (s)
+    /// later ([`moved`]), at every [`RESIDUAL_STRIDE`]-th sample.
+    fn cost(&self, d: f64) -> f64 {
+        let shift = Shift::of(d / self.dt);
+        (0..self.run.len())
+            .step_by(RESIDUAL_STRIDE)
+            .map(|i| {
+                let g = self.gain.map_or(1.0, |g| g[i]);
+                (g * (self.run.force_n[i] - shift.value_at(&self.pred, &self.smooth, i))).powi(2)
+            })
+            .sum::<f64>()
+    }
 }
 
 /// The judder fit (see the module documentation).
