@@ -74,6 +74,7 @@ impl DefiningPoints {
 
     /// μ(s) (1) and its slope dμ/ds (1) at slip s (1). The slope is even in s and
     /// 0 for |s| > 1. Invalid points are first [`sanitized`](Self::sanitized).
+    #[inline]
     pub fn mu_and_slope(&self, s: f64) -> (f64, f64) {
         Curve::new(self.sanitized()).mu_and_slope(s)
     }

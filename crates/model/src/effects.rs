@@ -184,9 +184,12 @@ impl RollingResistance {
         if load_n <= 0.0 {
             return 0.0;
         }
-        -load_n
-            * (self.coefficient + self.speed_coefficient_spm * speed_mps.abs())
-            * (speed_mps / ROLLING_RESISTANCE_REGULARISATION_MPS).tanh()
+        let drag = -load_n * (self.coefficient + self.speed_coefficient_spm * speed_mps.abs());
+        if drag == 0.0 && load_n.is_finite() && speed_mps.is_finite() {
+            // Off: a zero times tanh(V/V₀), whose sign is V's, without the tanh.
+            return if speed_mps.is_sign_negative() { -drag } else { drag };
+        }
+        drag * (speed_mps / ROLLING_RESISTANCE_REGULARISATION_MPS).tanh()
     }
 }
 
@@ -229,6 +232,10 @@ impl Thermal {
     #[inline]
     pub fn factor(&self, work_j: f64) -> f64 {
         let k = self.sensitivity_per_mj;
+        if k == 0.0 && work_j != f64::INFINITY {
+            // Off: 1/(1 + 0·W) is exactly 1 (for W = +∞ it is NaN), without the division.
+            return 1.0;
+        }
         let drop = 1.0 / (1.0 + k.abs() * work_j.max(0.0) * 1e-6);
         if k >= 0.0 {
             drop
@@ -253,6 +260,11 @@ impl SlidingVelocity {
         let w = wetness.clamp(0.0, 1.0);
         let drop = (1.0 - w) * self.drop_dry + w * self.drop_wet;
         let v = past * speed_mps.abs() / self.velocity_mps;
+        if drop == 0.0 && v >= 0.0 {
+            // Off: 1 + 0·(e^−v − 1) with e^−v − 1 in [−1, 0] is exactly 1, without the
+            // exponential.
+            return 1.0;
+        }
         1.0 + drop * (-v).exp_m1()
     }
 }

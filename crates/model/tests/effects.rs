@@ -186,3 +186,45 @@ fn state_round_trip() {
     assert_eq!(v.len(), qualityrail_model::TyreState::LEN);
     assert_eq!(qualityrail_model::TyreState::from_slice(&v), Some(s));
 }
+
+/// The effects' factors and forces when off take a shortcut past their division,
+/// exponential or tanh: the result equals the formula's bit for bit (signed zeros and
+/// NaN included) over ordinary and extreme inputs.
+#[test]
+fn off_shortcuts_equal_the_formulas_bit_for_bit() {
+    use qualityrail_model::effects::{RollingResistance, SlidingVelocity, Thermal, ROLLING_RESISTANCE_REGULARISATION_MPS};
+    let extremes = [0.0, -0.0, 1e-320, -1e-320, 0.3, -0.3, 1.0, -1.0, 2.5, 1e3, -1e3, 1e308, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
+    let same = |a: f64, b: f64, what: &str| assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()), "{what}: {a} vs the formula's {b}");
+    for k in [0.0, -0.0] {
+        let t = Thermal { sensitivity_per_mj: k, cooling_time_s: 30.0 };
+        for w in extremes {
+            let drop = 1.0 / (1.0 + k.abs() * w.max(0.0) * 1e-6);
+            same(t.factor(w), if k >= 0.0 { drop } else { 2.0 - drop }, &format!("thermal k {k} work {w}"));
+        }
+    }
+    for (dry, wet) in [(0.0, 0.0), (-0.0, 0.0), (0.0, -0.0)] {
+        for velocity in [2.0, 1e-300, -2.0] {
+            let sv = SlidingVelocity { drop_dry: dry, drop_wet: wet, velocity_mps: velocity };
+            for (slip, x1, speed, wetness) in extremes.iter().flat_map(|&a| extremes.iter().map(move |&b| (a, 0.1, b, 0.4))).chain(extremes.iter().map(|&w| (-0.5, 0.1, 3.0, w))).chain(extremes.iter().map(|&x| (-0.5, x, 3.0, 0.0))) {
+                let past = slip.abs().min(1.0) - x1;
+                let formula = if past <= 0.0 {
+                    1.0
+                } else {
+                    let w = wetness.clamp(0.0, 1.0);
+                    let drop = (1.0 - w) * dry + w * wet;
+                    1.0 + drop * (-(past * speed.abs() / velocity)).exp_m1()
+                };
+                same(sv.factor(slip, x1, speed, wetness), formula, &format!("sliding velocity {velocity} at s {slip} x1 {x1} V {speed} w {wetness}"));
+            }
+        }
+    }
+    for (c0, c1) in [(0.0, 0.0), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0)] {
+        let rr = RollingResistance { coefficient: c0, speed_coefficient_spm: c1 };
+        for load in extremes {
+            for speed in extremes {
+                let formula = if load <= 0.0 { 0.0 } else { -load * (c0 + c1 * speed.abs()) * (speed / ROLLING_RESISTANCE_REGULARISATION_MPS).tanh() };
+                same(rr.force_n(load, speed), formula, &format!("rolling resistance at load {load} V {speed}"));
+            }
+        }
+    }
+}
