@@ -1,7 +1,7 @@
 //! The model along a measured run: forces, the oscillatory part, the residual bands.
 
 use qualityrail_campaign::Run;
-use qualityrail_model::{Model, Operating};
+use qualityrail_model::{Model, Operating, Stepper};
 
 /// Width of each of the three centred moving averages that define the low band (s):
 /// 0.1 s, first null at 10 Hz; three passes (a near-Gaussian kernel, 0.3 s support)
@@ -45,6 +45,7 @@ pub fn predict(model: &Model, run: &Run) -> Prediction {
     let judder = &model.params().effects.judder;
     let lagged_slip = !model.params().effects.relaxation_lag.is_off();
     let mut state = model.initial_state(&operating(run, 0));
+    let mut stepper = Stepper::new(model);
     for i in 0..n {
         let op = operating(run, i);
         // The state the output at sample i sees (the judder's phase and lagged slip).
@@ -52,7 +53,7 @@ pub fn predict(model: &Model, run: &Run) -> Prediction {
         // The output at sample i and the state carried to sample i + 1 (zero-order hold
         // of sample i's inputs), in one step where there is a next sample after a time step.
         let h = if i + 1 < n { run.time_s[i + 1] - run.time_s[i] } else { 0.0 };
-        let o = if h > 0.0 { model.output_and_advance(&mut state, &op, h) } else { model.output(&state, &op) };
+        let o = if h > 0.0 { stepper.output_and_advance(&mut state, &op, h) } else { model.output(&state, &op) };
         let mut osc = 0.0;
         if !judder.is_off() && op.load_n > 0.0 {
             let slip = if lagged_slip { slip_lag } else { op.slip };

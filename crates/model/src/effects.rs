@@ -16,7 +16,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::curve::DefiningPoints;
+use crate::curve::{Curve, DefiningPoints};
 use crate::error::ParamError;
 use crate::model::{Model, Operating, Outputs};
 use crate::params::Params;
@@ -384,16 +384,72 @@ pub fn validate(p: &Params) -> Result<(), ParamError> {
 /// (no state), so a caller evaluating several slips or states there computes them once.
 #[inline]
 fn curve(model: &Model, state: &TyreState, op: &Operating, base: DefiningPoints) -> (f64, f64, DefiningPoints, f64) {
+    curve_reusing(model, state, op, base, None)
+}
+
+/// [`curve`] with `base_curve`, if given, the curve through `base` sanitized
+/// (`Curve::new(base.sanitized())`): used instead of a fresh one where the effects leave
+/// the points as they are (bit for bit), as without thermal effect on a braking.
+#[inline(always)]
+fn curve_reusing(
+    model: &Model,
+    state: &TyreState,
+    op: &Operating,
+    base: DefiningPoints,
+    base_curve: Option<&Curve>,
+) -> (f64, f64, DefiningPoints, f64) {
     let e = &model.params().effects;
     let slip = if e.relaxation_lag.is_off() { op.slip } else { state.slip_lag };
     let mut p = e.asymmetry.points(base, slip);
     let k = e.thermal.factor(state.sliding_work_j);
     p.y1 *= k;
     p.y2 *= k;
-    let (mu, slope) = p.mu_and_slope(slip);
+    let (mu, slope) = match base_curve {
+        Some(c) if same_bits(&p, &base) => c.mu_and_slope(slip),
+        _ => p.mu_and_slope(slip),
+    };
     let g = e.sliding_velocity.factor(slip, p.x1, op.speed_mps, op.wetness);
     let load = op.load_n.max(0.0);
     (mu * g * load, slope * g * load, p, slip)
+}
+
+/// Whether two point sets are equal bit for bit.
+#[inline(always)]
+fn same_bits(a: &DefiningPoints, b: &DefiningPoints) -> bool {
+    (a.x1.to_bits() == b.x1.to_bits()) & (a.y1.to_bits() == b.y1.to_bits()) & (a.y2.to_bits() == b.y2.to_bits())
+}
+
+/// The decay factors of one step of the effect states, which depend on the step and the
+/// speed only (and the model): computed once for each step and speed by a caller that
+/// meets them again ([`crate::stepper::Stepper`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Decays {
+    /// Approach 1 − exp(−h·|V|/σ) of the base force lag (1); 0 without one.
+    pub force: f64,
+    /// Cooling exp(−h/τ) of the thermal effect's stored work (1); 0 with thermal off.
+    pub work: f64,
+    /// Approach 1 − exp(−h·|V|/L) of the lagged slip (1); 0 with the slip lag off.
+    pub slip: f64,
+}
+
+impl Decays {
+    /// The factors of `model` for a step of `h_s` (s) at bounded `op`'s speed.
+    #[inline]
+    pub(crate) fn of(model: &Model, op: &Operating, h_s: f64) -> Decays {
+        let e = &model.params().effects;
+        let h = h_s.max(0.0);
+        let sigma = model.relaxation_length_m();
+        Decays {
+            force: if sigma > 0.0 { crate::state::approach(op.speed_mps, sigma, h) } else { 0.0 },
+            work: if e.thermal.is_off() { 0.0 } else { (-h / e.thermal.cooling_time_s).exp() },
+            slip: if e.relaxation_lag.is_off() {
+                0.0
+            } else {
+                let x = h * op.speed_mps.abs() / e.relaxation_lag.length_m;
+                -(-x).exp_m1()
+            },
+        }
+    }
 }
 
 /// The force (N) with the effects that do not lag (rolling resistance, judder) added to
@@ -461,15 +517,31 @@ fn outputs_of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f6
 /// at a sample, then the state carried to the next one).
 #[inline]
 pub fn output_and_advance_with(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64, base: DefiningPoints) -> Outputs {
-    if !state.slip_lag.is_finite() {
-        // `advance_with` resets the lagged slip first, so its curve differs from the output's.
-        let out = output_with(model, state, op, base);
-        advance_with(model, state, op, h_s, base);
-        return out;
-    }
-    let curved = curve(model, state, op, base);
+    step_reusing(model, state, op, h_s, base, None, &Decays::of(model, op, h_s))
+}
+
+/// [`output_and_advance_with`] with, if given, the sanitized curve through `base` (see
+/// [`curve_reusing`]) and the step's `decays` ([`Decays::of`] for `op` and `h_s`) known.
+#[inline(always)]
+pub(crate) fn step_reusing(
+    model: &Model,
+    state: &mut TyreState,
+    op: &Operating,
+    h_s: f64,
+    base: DefiningPoints,
+    base_curve: Option<&Curve>,
+    decays: &Decays,
+) -> Outputs {
+    let curved = curve_reusing(model, state, op, base, base_curve);
     let out = outputs_of(model, state, op, curved);
-    advance_from(model, state, op, h_s, curved.0);
+    let curve_n = if state.slip_lag.is_finite() {
+        curved.0
+    } else {
+        // `advance_with` resets the lagged slip first, so its curve differs from the output's.
+        state.slip_lag = op.slip;
+        curve_reusing(model, state, op, base, base_curve).0
+    };
+    advance_from(model, state, op, h_s, curve_n, decays);
     out
 }
 
@@ -514,13 +586,14 @@ pub fn advance_with(model: &Model, state: &mut TyreState, op: &Operating, h_s: f
         state.slip_lag = op.slip;
     }
     let (curve_n, _, _, _) = curve(model, state, op, base);
-    advance_from(model, state, op, h_s, curve_n);
+    advance_from(model, state, op, h_s, curve_n, &Decays::of(model, op, h_s));
 }
 
 /// Advances `state` over `h_s` (s) with `op` held, from the curve force `curve_n` (N) at
-/// `state` (finite lagged slip) and `op` ([`curve`]).
+/// `state` (finite lagged slip) and `op` ([`curve`]), with the step's `decays`
+/// ([`Decays::of`]).
 #[inline(always)]
-fn advance_from(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64, curve_n: f64) {
+fn advance_from(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64, curve_n: f64, decays: &Decays) {
     let e = &model.params().effects;
     let h = h_s.max(0.0);
     // Base force lag (the model's own relaxation length) on the curve force.
@@ -528,19 +601,17 @@ fn advance_from(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64, 
     state.force_n = if sigma <= 0.0 || op.load_n <= 0.0 || !state.force_n.is_finite() {
         curve_n
     } else {
-        crate::state::relax(state.force_n, curve_n, op.speed_mps, sigma, h)
+        crate::state::relax_by(state.force_n, curve_n, decays.force)
     };
     if !e.thermal.is_off() {
         let power_w = (curve_n * op.slip.min(1.0).max(-1.0) * op.speed_mps).abs();
         let tau = e.thermal.cooling_time_s;
-        let decay = (-h / tau).exp();
         let target = power_w * tau;
         let w = if state.sliding_work_j.is_finite() { state.sliding_work_j } else { 0.0 };
-        state.sliding_work_j = target + (w - target) * decay;
+        state.sliding_work_j = target + (w - target) * decays.work;
     }
     if !e.relaxation_lag.is_off() {
-        let x = h * op.speed_mps.abs() / e.relaxation_lag.length_m;
-        state.slip_lag += (op.slip - state.slip_lag) * -(-x).exp_m1();
+        state.slip_lag += (op.slip - state.slip_lag) * decays.slip;
     }
     if !e.judder.is_off() {
         let phase = state.judder_phase_rad + 2.0 * std::f64::consts::PI * e.judder.frequency_hz * h;

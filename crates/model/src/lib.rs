@@ -77,6 +77,7 @@ pub mod model;
 pub mod params;
 mod spans;
 pub mod state;
+pub mod stepper;
 pub mod surfaces;
 pub mod validation;
 
@@ -86,3 +87,4 @@ pub use magic_formula::MagicFormula;
 pub use model::{Model, Operating, Outputs, PointsAt};
 pub use params::{ParamError, Params};
 pub use state::TyreState;
+pub use stepper::Stepper;

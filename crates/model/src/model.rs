@@ -311,6 +311,22 @@ impl Model {
         };
     }
 
+    /// The base model's [`Model::output_and_advance`] at bounded `op` from the curve
+    /// through its points there and the force lag's approach over the step
+    /// ([`crate::state::approach`]; not read without a lag).
+    #[inline(always)]
+    pub(crate) fn base_step(&self, state: &mut TyreState, op: &Operating, curve: &Curve, approach: f64) -> Outputs {
+        let [force_n, mu, slip_stiffness_n, x1, y1, y2, x0] = base_outputs(op, curve);
+        let out = self.lagged(Outputs { force_n, mu, slip_stiffness_n, x1, y1, y2, x0 }, state, op);
+        let sigma = self.relaxation_length_m();
+        state.force_n = if sigma <= 0.0 || op.load_n <= 0.0 || !state.force_n.is_finite() {
+            force_n
+        } else {
+            crate::state::relax_by(state.force_n, force_n, approach)
+        };
+        out
+    }
+
     /// [`Model::advance`] with the points `at` computed beforehand
     /// ([`Model::points_at`]): equal to it bit for bit (see [`Model::steady_at`]).
     #[inline]

@@ -54,7 +54,20 @@ impl TyreState {
 /// `h_s` ≥ 0 (s; negative is treated as 0). Finite as V → 0, where the force holds.
 #[inline]
 pub fn relax(force_n: f64, steady_n: f64, speed_mps: f64, sigma_m: f64, h_s: f64) -> f64 {
+    relax_by(force_n, steady_n, approach(speed_mps, sigma_m, h_s))
+}
+
+/// The approach `1 − exp(−h·|V|/σ)` (1) of one [`relax`] step, from `exp_m1`: it depends
+/// on the speed (m/s), σ (m) and the step h (s; negative is treated as 0) only.
+#[inline]
+pub fn approach(speed_mps: f64, sigma_m: f64, h_s: f64) -> f64 {
     let x = h_s.max(0.0) * speed_mps.abs() / sigma_m;
-    let approach = -(-x).exp_m1();
+    -(-x).exp_m1()
+}
+
+/// One [`relax`] step of `force_n` towards `steady_n` (N) with its [`approach`] (1)
+/// known: `F + (F_ss − F)·approach` (N).
+#[inline(always)]
+pub fn relax_by(force_n: f64, steady_n: f64, approach: f64) -> f64 {
     force_n + (steady_n - force_n) * approach
 }

@@ -5,10 +5,12 @@
 //! friction factor depends on a state), and with stale points (for another load,
 //! speed or wetness), which are not used. `Model::output_and_advance`, the step of a
 //! simulation that shares the points and the curve between the output and the advance,
-//! equals `Model::output` then `Model::advance` bit for bit along a run of changing inputs.
+//! equals `Model::output` then `Model::advance` bit for bit along a run of changing inputs,
+//! and so does `Stepper::output_and_advance`, which keeps the points, the curve and the
+//! decay factors it met before, along runs whose inputs and steps repeat or change.
 
 use proptest::prelude::*;
-use qualityrail_model::{Model, Operating, Outputs, Params, TyreState};
+use qualityrail_model::{Model, Operating, Outputs, Params, Stepper, TyreState};
 
 /// The base model, a force lag, each effect alone, every effect with a force lag.
 fn models() -> Vec<Model> {
@@ -167,6 +169,45 @@ proptest! {
             let got = model.output_and_advance(&mut fused, &op, h);
             prop_assert_eq!(bits(&got), bits(&expected));
             prop_assert_eq!(state_bits(&fused), state_bits(&plain));
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 600, ..ProptestConfig::default() })]
+
+    /// A stepper along a run whose load, speed and wetness hold for stretches (held
+    /// points and curve reused) and change between them, with a few recurring steps
+    /// (decay factors reused, slots shared), gives the outputs and states of the
+    /// output-then-advance pair bit for bit, also from a non-finite lagged slip.
+    #[test]
+    fn a_stepper_is_output_then_advance(
+        m in 0..models().len(),
+        stretches in prop::collection::vec((load(), speed(), wetness(), prop::collection::vec(slip(), 1..12)), 1..6),
+        steps in prop::collection::vec(prop::sample::select(vec![2e-3, 2.000000000000668e-3, 1.9999999999988916e-3, 1e-9, 3.0, 0.0, -1.0]), 1..8),
+        broken_lag in any::<bool>(),
+    ) {
+        let model = &models()[m];
+        let (l0, v0, w0, _) = &stretches[0];
+        let first = Operating { slip: 0.0, load_n: *l0, speed_mps: *v0, wetness: *w0 };
+        let mut plain = model.initial_state(&first);
+        if broken_lag {
+            plain.slip_lag = f64::NAN;
+        }
+        let mut stepped = plain.clone();
+        let mut stepper = Stepper::new(model);
+        let mut k = 0;
+        for (load_n, speed_mps, wetness, slips) in &stretches {
+            for &slip in slips {
+                let op = Operating { slip, load_n: *load_n, speed_mps: *speed_mps, wetness: *wetness };
+                let h = steps[k % steps.len()];
+                k += 1;
+                let expected = model.output(&plain, &op);
+                model.advance(&mut plain, &op, h);
+                let got = stepper.output_and_advance(&mut stepped, &op, h);
+                prop_assert_eq!(bits(&got), bits(&expected));
+                prop_assert_eq!(state_bits(&stepped), state_bits(&plain));
+            }
         }
     }
 }
