@@ -3,6 +3,8 @@
 
 use std::fmt;
 
+use rayon::prelude::*;
+
 use qualityrail_campaign::scenario::{self, Scenario};
 use qualityrail_campaign::Campaign;
 use qualityrail_model::params::Scaling;
@@ -10,7 +12,7 @@ use qualityrail_model::Params;
 
 use crate::data::{Condition, ScenarioData};
 use crate::noise::{estimate_all, RunNoise};
-use crate::params::{set_law, Coordinate};
+use crate::params::{law, set_law, Coordinate};
 use crate::points::{extract, Extracted};
 use crate::refine::{refine, Refinement};
 use crate::surface::{self, Axes, Choice, Form, Forms, Observation};
@@ -211,20 +213,30 @@ pub fn fit_campaign_adjusted(
     let axes = Axes::of(template);
     let noise = run_noise(campaign, options, &mut notes);
 
-    // Step 1: points per scenario.
+    // Step 1: points per scenario (extracted in parallel, taken in the fit set's order).
     let mut fits = Vec::new();
     let mut data_of: Vec<(Condition, ScenarioData)> = Vec::new();
-    for (k, s) in fit_set.iter().enumerate() {
+    progress(Stage::Points, 0, fit_set.len());
+    let extractions: Vec<Option<(ScenarioData, Option<Extracted>)>> = fit_set
+        .par_iter()
+        .map(|s| {
+            Condition::of_wetness(s.wetness).map(|_| {
+                let data = ScenarioData::gather_measured(campaign, s, &noise);
+                let extracted = extract(&data);
+                (data, extracted)
+            })
+        })
+        .collect();
+    for (k, (s, extraction)) in fit_set.iter().zip(extractions).enumerate() {
         progress(Stage::Points, k, fit_set.len());
-        let Some(condition) = Condition::of_wetness(s.wetness) else {
+        let (Some(condition), Some((data, extracted))) = (Condition::of_wetness(s.wetness), extraction) else {
             notes.push(format!(
                 "scenario '{}' (wetness {}) left out: the surfaces are fitted to dry (0) and wet (1) scenarios",
                 s.name, s.wetness
             ));
             continue;
         };
-        let data = ScenarioData::gather_measured(campaign, s, &noise);
-        match extract(&data) {
+        match extracted {
             Some(extracted) => {
                 fits.push(ScenarioFit {
                     name: s.name.clone(),
@@ -371,21 +383,33 @@ pub fn fit_campaign_adjusted(
             .into_iter()
             .filter(|c| laws.iter().any(|l| l.condition == *c))
             .collect();
-        for (k, &condition) in conditions.iter().enumerate() {
+        // Each condition's refinement reads and changes that condition's laws only (and
+        // the reference), so they run in parallel from the same set; their results are
+        // then validated and taken in order, as one after the other would.
+        progress(Stage::Refinement, 0, conditions.len());
+        let refined: Vec<Option<(Params, Refinement)>> = conditions
+            .par_iter()
+            .map(|&condition| {
+                let forms: [Forms; 3] = std::array::from_fn(|i| {
+                    laws.iter()
+                        .find(|l| l.condition == condition && l.coordinate == Coordinate::ALL[i])
+                        .expect("law fitted")
+                        .choice
+                        .forms
+                });
+                let data: Vec<&ScenarioData> = data_of
+                    .iter()
+                    .filter(|(c, _)| *c == condition)
+                    .map(|(_, d)| d)
+                    .collect();
+                refine(&params, condition, forms, &data)
+            })
+            .collect();
+        for (k, (&condition, result)) in conditions.iter().zip(refined).enumerate() {
             progress(Stage::Refinement, k, conditions.len());
-            let forms: [Forms; 3] = std::array::from_fn(|i| {
-                laws.iter()
-                    .find(|l| l.condition == condition && l.coordinate == Coordinate::ALL[i])
-                    .expect("law fitted")
-                    .choice
-                    .forms
-            });
-            let data: Vec<&ScenarioData> = data_of
-                .iter()
-                .filter(|(c, _)| *c == condition)
-                .map(|(_, d)| d)
-                .collect();
-            match refine(&params, condition, forms, &data) {
+            // The refined laws of this condition on the set as refined so far.
+            let result = result.map(|(laws_refined, report)| (with_laws_of(&params, &laws_refined, condition), report));
+            match result {
                 Some((refined, report)) => match refined.validate() {
                     Ok(()) if report.cost[1] <= report.cost[0] => {
                         params = refined;
@@ -418,6 +442,15 @@ pub fn fit_campaign_adjusted(
         notes,
         noise,
     })
+}
+
+/// `params` with the three laws of `condition` taken from `from`.
+fn with_laws_of(params: &Params, from: &Params, condition: Condition) -> Params {
+    let mut out = params.clone();
+    for c in Coordinate::ALL {
+        set_law(&mut out, condition, c, law(from, condition, c).clone());
+    }
+    out
 }
 
 /// The measurement noise of every run of `campaign` (none with `exact_inputs`); a note
