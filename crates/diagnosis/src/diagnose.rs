@@ -592,20 +592,28 @@ pub fn diagnose(
     let t_against = |floor: f64| paired_t(&before.units_sq, &vec![floor * floor; before.units_sq.len()]);
     let gap_t = t_against(NONE_RATIO * verdict_floor_n);
 
-    progress("where", 2, total);
-    let map = residual_map(&base_model, &all_runs, &weights);
-    let where_ = locate(&base_model, &all_runs, &map, sigma);
-
-    progress("refit without an effect", 3, total);
-    let refit = candidates::refit_base(&base, &calib, &weights);
-    let refit_scored = Model::new(refit.clone()).ok().map(|m| score(&m, &held, &weights));
-    let (refit_gap_n, refit_units) = match &refit_scored {
-        Some(s) => (s.gap_n, s.units_sq.clone()),
-        None => (before.gap_n, before.units_sq.clone()),
-    };
+    // WHERE (the base's residual map, for the report) beside the refit and the
+    // candidates, which do not need it.
+    progress("where, refit without an effect and candidates (in parallel)", 2, total);
+    let ((map, where_), (refit, refit_gap_n, refit_units, mut results)) = rayon::join(
+        || {
+            let map = residual_map(&base_model, &all_runs, &weights);
+            let where_ = locate(&base_model, &all_runs, &map, sigma);
+            (map, where_)
+        },
+        || {
+            let refit = candidates::refit_base(&base, &calib, &weights);
+            let refit_scored = Model::new(refit.clone()).ok().map(|m| score(&m, &held, &weights));
+            let (refit_gap_n, refit_units) = match refit_scored {
+                Some(s) => (s.gap_n, s.units_sq),
+                None => (before.gap_n, before.units_sq.clone()),
+            };
+            let scoring = Scoring { refit: &refit, calib: &calib, held: &held, weights: &weights, sigma, peak, floor_n, before: &before, refit_units: &refit_units };
+            let results = evaluate_all(&candidates, &scoring);
+            (refit, refit_gap_n, refit_units, results)
+        },
+    );
     let scoring = Scoring { refit: &refit, calib: &calib, held: &held, weights: &weights, sigma, peak, floor_n, before: &before, refit_units: &refit_units };
-    progress("candidates (in parallel)", 4, total);
-    let mut results = evaluate_all(&candidates, &scoring);
 
     progress("verdict", total, total);
     results.sort_by(|a, b| b.significant.cmp(&a.significant).then(b.shrink.total_cmp(&a.shrink)));
