@@ -153,44 +153,56 @@ impl Joint<'_> {
 
     /// The residuals (data − model) of one run at the strided samples.
     fn run_residuals(&self, model: &Model, run: &Run) -> Vec<f64> {
-        let out = self.unweighted_residuals(model, run);
+        let out = if self.stateless {
+            (0..run.len())
+                .step_by(RESIDUAL_STRIDE)
+                .map(|i| run.force_n[i] - model.steady(&series::operating(run, i)).force_n)
+                .collect()
+        } else {
+            strided_residuals(run, &predict(model, run))
+        };
+        self.weighted(run, out)
+    }
+
+    /// `residuals` of `run` (at the strided samples) times the run's gains, if it has any.
+    fn weighted(&self, run: &Run, residuals: Vec<f64>) -> Vec<f64> {
         match self.members.iter().find(|m| std::ptr::eq(m.run, run)).and_then(|m| m.gain) {
-            Some(gain) => out.iter().zip((0..run.len()).step_by(RESIDUAL_STRIDE)).map(|(r, i)| r * gain[i]).collect(),
-            None => out,
+            Some(gain) => residuals.iter().zip((0..run.len()).step_by(RESIDUAL_STRIDE)).map(|(r, i)| r * gain[i]).collect(),
+            None => residuals,
         }
     }
 
-    /// The plain residuals (data − model) of one run at the strided samples.
-    fn unweighted_residuals(&self, model: &Model, run: &Run) -> Vec<f64> {
-        let mut out = Vec::with_capacity(run.len() / RESIDUAL_STRIDE + 1);
+    /// The residuals of member `r`'s run for every model of `models` (`None` = invalid
+    /// set: no residuals): with a state, the models integrated side by side
+    /// ([`series::predict_each`]).
+    fn run_residuals_of_each(&self, models: &[Option<Model>], r: usize) -> Vec<Vec<f64>> {
+        let run = self.members[r].run;
         if self.stateless {
-            for i in (0..run.len()).step_by(RESIDUAL_STRIDE) {
-                out.push(run.force_n[i] - model.steady(&series::operating(run, i)).force_n);
-            }
-        } else {
-            let pred = predict(model, run);
-            for i in (0..run.len()).step_by(RESIDUAL_STRIDE) {
-                out.push(run.force_n[i] - pred.smooth_n[i]);
-            }
+            return models.iter().map(|m| m.as_ref().map_or_else(Vec::new, |m| self.run_residuals(m, run))).collect();
         }
-        out
+        let valid: Vec<&Model> = models.iter().flatten().collect();
+        let mut preds = series::predict_each(&valid, run).into_iter();
+        models
+            .iter()
+            .map(|m| match m {
+                Some(_) => self.weighted(run, strided_residuals(run, &preds.next().expect("one prediction per valid model"))),
+                None => Vec::new(),
+            })
+            .collect()
     }
 
     /// The residuals of every run for every model of `models` (`None` = invalid set),
-    /// on two threads: `[model][run] → residuals`.
+    /// on two threads, a run (all models) at a time: `[model][run] → residuals`.
     fn residuals(&self, models: &[Option<Model>]) -> Vec<Vec<Vec<f64>>> {
-        let jobs: Vec<(usize, usize)> = (0..models.len())
-            .filter(|&m| models[m].is_some())
-            .flat_map(|m| (0..self.members.len()).map(move |r| (m, r)))
-            .collect();
         let next = AtomicUsize::new(0);
         let work = || {
             let mut done = Vec::new();
             loop {
-                let j = next.fetch_add(1, Ordering::Relaxed);
-                let Some(&(m, r)) = jobs.get(j) else { break };
-                let model = models[m].as_ref().expect("valid model");
-                done.push((m, r, self.run_residuals(model, self.members[r].run)));
+                let r = next.fetch_add(1, Ordering::Relaxed);
+                if r >= self.members.len() {
+                    break;
+                }
+                done.push((r, self.run_residuals_of_each(models, r)));
             }
             done
         };
@@ -201,8 +213,10 @@ impl Joint<'_> {
             mine.extend(other.join().expect("residual thread"));
             mine
         });
-        for (m, r, v) in parts {
-            out[m][r] = v;
+        for (r, per_model) in parts {
+            for (m, v) in per_model.into_iter().enumerate() {
+                out[m][r] = v;
+            }
         }
         out
     }
@@ -386,6 +400,11 @@ impl Problem for Joint<'_> {
     fn cost_first(&self) -> bool {
         true
     }
+}
+
+/// The residuals (data − prediction) of `run` at every [`RESIDUAL_STRIDE`]-th sample (N).
+fn strided_residuals(run: &Run, pred: &series::Prediction) -> Vec<f64> {
+    (0..run.len()).step_by(RESIDUAL_STRIDE).map(|i| run.force_n[i] - pred.smooth_n[i]).collect()
 }
 
 /// Whether `a` and `b` are the same point bit for bit.

@@ -1,7 +1,7 @@
 //! The model along a measured run: forces, the oscillatory part, the residual bands.
 
 use qualityrail_campaign::Run;
-use qualityrail_model::{Model, Operating, Stepper};
+use qualityrail_model::{Model, Operating, Stepper, TyreState};
 
 /// Width of each of the three centred moving averages that define the low band (s):
 /// 0.1 s, first null at 10 Hz; three passes (a near-Gaussian kernel, 0.3 s support)
@@ -35,34 +35,75 @@ pub fn operating(run: &Run, i: usize) -> Operating {
 /// the first sample, zero-order hold of the previous sample's inputs over each step).
 pub fn predict(model: &Model, run: &Run) -> Prediction {
     let n = run.len();
-    let mut out = Prediction {
-        smooth_n: Vec::with_capacity(n),
-        oscillation_n: vec![0.0; n],
-    };
+    let mut out = empty_prediction(n);
     if n == 0 {
         return out;
     }
-    let judder = &model.params().effects.judder;
-    let lagged_slip = !model.params().effects.relaxation_lag.is_off();
     let mut state = model.initial_state(&operating(run, 0));
     let mut stepper = Stepper::new(model);
     for i in 0..n {
         let op = operating(run, i);
-        // The state the output at sample i sees (the judder's phase and lagged slip).
-        let (slip_lag, phase) = (state.slip_lag, state.judder_phase_rad);
-        // The output at sample i and the state carried to sample i + 1 (zero-order hold
-        // of sample i's inputs), in one step where there is a next sample after a time step.
-        let h = if i + 1 < n { run.time_s[i + 1] - run.time_s[i] } else { 0.0 };
-        let o = if h > 0.0 { stepper.output_and_advance(&mut state, &op, h) } else { model.output(&state, &op) };
-        let mut osc = 0.0;
-        if !judder.is_off() && op.load_n > 0.0 {
-            let slip = if lagged_slip { slip_lag } else { op.slip };
-            osc = judder.amplitude * op.load_n * judder.weight(slip, o.x1, op.wetness) * phase.sin();
-        }
-        out.smooth_n.push(o.force_n - osc);
-        out.oscillation_n[i] = osc;
+        step_sample(model, &mut stepper, &mut state, &op, step_after(run, i), i, &mut out);
     }
     out
+}
+
+/// [`predict`] of each of `models` along `run`, the models stepped side by side, so that
+/// their independent chains of steps overlap in the processor: equal to predicting with
+/// each alone, bit for bit.
+pub fn predict_each(models: &[&Model], run: &Run) -> Vec<Prediction> {
+    let n = run.len();
+    let mut outs: Vec<Prediction> = models.iter().map(|_| empty_prediction(n)).collect();
+    if n == 0 {
+        return outs;
+    }
+    let first = operating(run, 0);
+    let mut states: Vec<TyreState> = models.iter().map(|m| m.initial_state(&first)).collect();
+    let mut steppers: Vec<Stepper> = models.iter().map(|m| Stepper::new(m)).collect();
+    for i in 0..n {
+        let op = operating(run, i);
+        let h = step_after(run, i);
+        for (((model, stepper), state), out) in models.iter().zip(&mut steppers).zip(&mut states).zip(&mut outs) {
+            step_sample(model, stepper, state, &op, h, i, out);
+        }
+    }
+    outs
+}
+
+/// A prediction of `n` samples with nothing pushed yet.
+fn empty_prediction(n: usize) -> Prediction {
+    Prediction {
+        smooth_n: Vec::with_capacity(n),
+        oscillation_n: vec![0.0; n],
+    }
+}
+
+/// The time step (s) from sample `i` of `run` to the next one; 0 after the last.
+#[inline(always)]
+fn step_after(run: &Run, i: usize) -> f64 {
+    if i + 1 < run.len() {
+        run.time_s[i + 1] - run.time_s[i]
+    } else {
+        0.0
+    }
+}
+
+/// One sample `i` of a prediction: the output at `op` (pushed to `out`, the judder's
+/// oscillation apart) and, where a time step `h` (s) > 0 follows, the state carried to
+/// the next sample (zero-order hold of `op`).
+#[inline(always)]
+fn step_sample(model: &Model, stepper: &mut Stepper, state: &mut TyreState, op: &Operating, h: f64, i: usize, out: &mut Prediction) {
+    let judder = &model.params().effects.judder;
+    // The state the output at sample i sees (the judder's phase and lagged slip).
+    let (slip_lag, phase) = (state.slip_lag, state.judder_phase_rad);
+    let o = if h > 0.0 { stepper.output_and_advance(state, op, h) } else { model.output(state, op) };
+    let mut osc = 0.0;
+    if !judder.is_off() && op.load_n > 0.0 {
+        let slip = if model.params().effects.relaxation_lag.is_off() { op.slip } else { slip_lag };
+        osc = judder.amplitude * op.load_n * judder.weight(slip, o.x1, op.wetness) * phase.sin();
+    }
+    out.smooth_n.push(o.force_n - osc);
+    out.oscillation_n[i] = osc;
 }
 
 /// Centred moving average of `x` over `w` samples (shrinking at the ends): the fit's
