@@ -156,7 +156,7 @@ impl Joint<'_> {
         let out = if self.stateless {
             (0..run.len())
                 .step_by(RESIDUAL_STRIDE)
-                .map(|i| run.force_n[i] - model.steady(&series::operating(run, i)).force_n)
+                .map(|i| run.force_n[i] - model.steady_force(&series::operating(run, i)))
                 .collect()
         } else {
             strided_residuals(run, &predict(model, run))

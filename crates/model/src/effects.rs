@@ -553,14 +553,7 @@ pub fn initial_state(model: &Model, op: &Operating) -> TyreState {
 
 /// [`initial_state`] with the defining points `base` at `op` given (see [`output_with`]).
 pub fn initial_state_with(model: &Model, op: &Operating, base: DefiningPoints) -> TyreState {
-    let mut state = TyreState {
-        force_n: 0.0,
-        slip_lag: op.slip,
-        sliding_work_j: 0.0,
-        judder_phase_rad: 0.0,
-    };
-    state.force_n = curve(model, &state, op, base).0;
-    state
+    equilibrium(model, op, base).0
 }
 
 /// Steady outputs with the effects (equilibrium state at `op`).
@@ -570,8 +563,37 @@ pub fn steady(model: &Model, op: &Operating) -> Outputs {
 
 /// [`steady`] with the defining points `base` at `op` given (see [`output_with`]).
 pub fn steady_with(model: &Model, op: &Operating, base: DefiningPoints) -> Outputs {
-    let state = initial_state_with(model, op, base);
-    output_with(model, &state, op, base)
+    let (state, curved) = equilibrium(model, op, base);
+    outputs_of(model, &state, op, curved)
+}
+
+/// The steady force (N) with the effects at `op`: [`steady`]'s `force_n` bit for bit,
+/// without the outputs besides.
+pub fn steady_force(model: &Model, op: &Operating) -> f64 {
+    let (state, curved) = equilibrium(model, op, base_points(model, op));
+    let (curve_n, _, p, slip) = curved;
+    // As `outputs_of` with the state's force the curve's (lagged or not).
+    if op.load_n <= 0.0 {
+        0.0
+    } else {
+        curve_n + extras(model, &state, op, slip, p.x1)
+    }
+}
+
+/// The equilibrium state at `op` ([`initial_state_with`]) with the [`curve`] there,
+/// computed once: the curve does not read the state's force, the only part of the
+/// state the curve's force sets.
+#[inline(always)]
+fn equilibrium(model: &Model, op: &Operating, base: DefiningPoints) -> (TyreState, (f64, f64, DefiningPoints, f64)) {
+    let mut state = TyreState {
+        force_n: 0.0,
+        slip_lag: op.slip,
+        sliding_work_j: 0.0,
+        judder_phase_rad: 0.0,
+    };
+    let curved = curve(model, &state, op, base);
+    state.force_n = curved.0;
+    (state, curved)
 }
 
 /// Advances the effect states and the lagged force over `h_s` (s) with `op` held: exact

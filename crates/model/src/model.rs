@@ -230,6 +230,17 @@ impl Model {
         Outputs { force_n, mu, slip_stiffness_n, x1, y1, y2, x0 }
     }
 
+    /// [`Model::steady`]'s force (N) at `op`, bit for bit, without the other outputs.
+    #[inline]
+    pub fn steady_force(&self, op: &Operating) -> f64 {
+        let op = &op.bounded();
+        if self.effects_on {
+            return crate::effects::steady_force(self, op);
+        }
+        let points = self.points(op.load_n, op.speed_mps, op.wetness);
+        base_outputs(op, &Curve::new(points))[0]
+    }
+
     /// The defining points (and for the base model the curve) at `op`'s load, speed
     /// and wetness, for [`Model::steady_at`], [`Model::output_at`] and
     /// [`Model::advance_at`] at any slip and state there.

@@ -8,6 +8,7 @@
 //! equals `Model::output` then `Model::advance` bit for bit along a run of changing inputs,
 //! and so does `Stepper::output_and_advance`, which keeps the points, the curve and the
 //! decay factors it met before, along runs whose inputs and steps repeat or change.
+//! `Model::steady_force` is `Model::steady`'s force bit for bit.
 
 use proptest::prelude::*;
 use qualityrail_model::{Model, Operating, Outputs, Params, Stepper, TyreState};
@@ -164,6 +165,7 @@ proptest! {
         let mut fused = plain.clone();
         for &step in &steps {
             let op = op_of(step);
+            prop_assert_eq!(model.steady_force(&op).to_bits(), model.steady(&op).force_n.to_bits());
             let expected = model.output(&plain, &op);
             model.advance(&mut plain, &op, h);
             let got = model.output_and_advance(&mut fused, &op, h);
