@@ -45,6 +45,7 @@ impl DefiningPoints {
     /// `None` if the points are invalid (x1 ∉ (0,1), y1 ≤ 0, y2 ≤ 0, non-finite) or if
     /// there is no real tangent point in [0, 1] (R < 0 or R > 1). x0 = 1 (R = 0
     /// exactly) is the degenerate case where the parabola itself reaches C.
+    #[inline]
     pub fn tangent_slip(&self) -> Option<f64> {
         let valid = self.x1 > 0.0 && self.x1 < 1.0 && self.y1 > 0.0 && self.y2 > 0.0;
         let r = self.discriminant();

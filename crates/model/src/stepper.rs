@@ -46,7 +46,7 @@ impl<'m> Stepper<'m> {
     /// [`Model::output`] at `state` and `op`, then [`Model::advance`] of `state` over
     /// `h_s` (s) with `op` held (as [`Model::output_and_advance`]): equal to those two
     /// calls bit for bit.
-    #[inline]
+    #[inline(always)]
     pub fn output_and_advance(&mut self, state: &mut TyreState, op: &Operating, h_s: f64) -> Outputs {
         let op = &op.bounded();
         let held = self.held_at(op);
