@@ -7,6 +7,7 @@
 //! σ² gives σ² (N²) at every frequency.
 
 use qualityrail_campaign::Run;
+use rayon::prelude::*;
 use qualityrail_model::Model;
 
 use crate::metric::bands;
@@ -17,31 +18,48 @@ pub const MIN_SEGMENT_S: f64 = 0.2;
 /// A spectral line stands this many times above its local background (1).
 pub const LINE_RATIO: f64 = 10.0;
 
-/// Hann-windowed periodogram of `x` sampled at `dt_s` (s) at `f_hz` (Hz), (N²).
-fn periodogram(x: &[f64], h: &[f64], dt_s: f64, f_hz: f64) -> f64 {
-    let w = 2.0 * std::f64::consts::PI * f_hz * dt_s;
-    let c = 2.0 * w.cos();
-    let (mut s1, mut s2) = (0.0, 0.0);
-    for (v, hv) in x.iter().zip(h) {
-        let s0 = v * hv + c * s1 - s2;
-        s2 = s1;
-        s1 = s0;
-    }
-    let norm: f64 = h.iter().map(|v| v * v).sum();
-    (s1 * s1 + s2 * s2 - c * s1 * s2) / norm.max(f64::MIN_POSITIVE)
+/// Frequencies whose Goertzel recurrences run side by side in one pass over a segment
+/// (independent chains, so the processor overlaps them).
+const LANES: usize = 4;
+
+/// One segment of a spectrum: its (demeaned) samples, their Hann window and Σ h².
+struct Segment {
+    x: Vec<f64>,
+    h: Vec<f64>,
+    /// Σ h² (1).
+    norm: f64,
+    /// The run's sample step (s).
+    dt: f64,
 }
 
-/// The length-weighted mean periodogram of the signals `signal(run)` of `runs` over the
-/// segments selected by `keep`, at `freqs` (Hz); `demean` removes each segment's mean.
-fn averaged(
-    runs: &[&Run],
-    freqs: &[f64],
-    keep: &dyn Fn(&Run, usize) -> bool,
-    demean: bool,
-    signal: &dyn Fn(&Run) -> Vec<f64>,
-) -> Vec<f64> {
-    let mut power = vec![0.0; freqs.len()];
-    let mut total = 0usize;
+impl Segment {
+    fn new(x: Vec<f64>, dt: f64) -> Segment {
+        let n = x.len();
+        let h: Vec<f64> = (0..n).map(|k| (std::f64::consts::PI * (k as f64 + 0.5) / n as f64).sin().powi(2)).collect();
+        let norm = h.iter().map(|v| v * v).sum();
+        Segment { x, h, norm, dt }
+    }
+
+    /// The Hann-windowed periodograms |Σ h·x·e^(−iωt)|² / Σ h² (N²) at the frequencies
+    /// `f_hz` (Hz), by Goertzel's recurrence, one lane per frequency.
+    fn periodograms(&self, f_hz: [f64; LANES]) -> [f64; LANES] {
+        let c = f_hz.map(|f| 2.0 * (2.0 * std::f64::consts::PI * f * self.dt).cos());
+        let (mut s1, mut s2) = ([0.0; LANES], [0.0; LANES]);
+        for (v, hv) in self.x.iter().zip(&self.h) {
+            let xh = v * hv;
+            for l in 0..LANES {
+                let s0 = xh + c[l] * s1[l] - s2[l];
+                s2[l] = s1[l];
+                s1[l] = s0;
+            }
+        }
+        std::array::from_fn(|l| (s1[l] * s1[l] + s2[l] * s2[l] - c[l] * s1[l] * s2[l]) / self.norm.max(f64::MIN_POSITIVE))
+    }
+}
+
+/// The segments of kept samples of `runs` (see [`averaged`]) with their signals.
+fn segments(runs: &[&Run], keep: &dyn Fn(&Run, usize) -> bool, demean: bool, signal: &dyn Fn(&Run) -> Vec<f64>) -> Vec<Segment> {
+    let mut out = Vec::new();
     for run in runs {
         let dt = sample_step(run);
         let x = signal(run);
@@ -63,16 +81,43 @@ fn averaged(
                 let m = seg.iter().sum::<f64>() / seg.len() as f64;
                 seg.iter_mut().for_each(|v| *v -= m);
             }
-            let n = seg.len();
-            let h: Vec<f64> = (0..n).map(|k| (std::f64::consts::PI * (k as f64 + 0.5) / n as f64).sin().powi(2)).collect();
-            for (p, f) in power.iter_mut().zip(freqs) {
-                if *f < 0.45 / dt {
-                    *p += periodogram(&seg, &h, dt, *f) * n as f64;
-                }
-            }
-            total += n;
+            out.push(Segment::new(seg, dt));
         }
     }
+    out
+}
+
+/// The length-weighted mean periodogram of the signals `signal(run)` of `runs` over the
+/// segments selected by `keep`, at `freqs` (Hz; a frequency at or above 0.45 of a
+/// segment's sample rate is left out of that segment's share); `demean` removes each
+/// segment's mean. Each frequency sums its segments in their order; [`LANES`]
+/// frequencies are taken in one pass, and the groups of frequencies in parallel.
+fn averaged(
+    runs: &[&Run],
+    freqs: &[f64],
+    keep: &dyn Fn(&Run, usize) -> bool,
+    demean: bool,
+    signal: &dyn Fn(&Run) -> Vec<f64>,
+) -> Vec<f64> {
+    let segments = segments(runs, keep, demean, signal);
+    let total: usize = segments.iter().map(|s| s.x.len()).sum();
+    let mut power: Vec<f64> = freqs
+        .par_chunks(LANES)
+        .flat_map_iter(|chunk| {
+            // A short last group is padded with its first frequency (results dropped).
+            let lanes: [f64; LANES] = std::array::from_fn(|l| chunk.get(l).copied().unwrap_or(chunk[0]));
+            let mut sums = [0.0; LANES];
+            for seg in &segments {
+                let p = seg.periodograms(lanes);
+                for l in 0..chunk.len() {
+                    if lanes[l] < 0.45 / seg.dt {
+                        sums[l] += p[l] * seg.x.len() as f64;
+                    }
+                }
+            }
+            sums.into_iter().take(chunk.len())
+        })
+        .collect();
     if total > 0 {
         power.iter_mut().for_each(|p| *p /= total as f64);
     }
