@@ -31,6 +31,7 @@
 //!   [`EXPLAINED_SHRINK`].
 
 use std::collections::{BTreeMap, HashMap};
+use std::sync::OnceLock;
 
 use rayon::prelude::*;
 
@@ -330,6 +331,28 @@ struct Scoring<'a> {
     before: &'a Scored,
     /// The refitted base's held-out units' gap² (N²).
     refit_units: &'a [f64],
+    /// The runs aligned for the channel delay and the laws refitted on them, made by
+    /// the first [`aligned_fit`] and reused by the next ones (for the same delay).
+    aligned: &'a OnceLock<Aligned>,
+}
+
+/// The calibration and held-out runs aligned for a channel delay ([`candidates::shifted`])
+/// and the base laws refitted on the aligned calibration runs.
+struct Aligned {
+    /// The delay (s), as its bit pattern.
+    delay_bits: u64,
+    calib: Vec<Run>,
+    held: Vec<Run>,
+    relaws: Params,
+}
+
+impl Aligned {
+    fn new(delay: f64, s: &Scoring) -> Aligned {
+        let calib: Vec<Run> = s.calib.iter().map(|r| candidates::shifted(r, delay)).collect();
+        let relaws = candidates::refit_base(s.refit, &calib.iter().collect::<Vec<_>>(), s.weights);
+        let held = s.held.iter().map(|r| candidates::shifted(r, delay)).collect();
+        Aligned { delay_bits: delay.to_bits(), calib, held, relaws }
+    }
 }
 
 impl Scoring<'_> {
@@ -472,22 +495,27 @@ fn pair_result(results: &[CandidateResult], s: &Scoring) -> Option<PairResult> {
 /// scored on the aligned held-out runs. Returns the fitted set and its score, or why there
 /// is none.
 fn aligned_fit(tyre: Option<Candidate>, delay: f64, s: &Scoring) -> Result<(Params, Scored), String> {
-    let aligned_calib: Vec<Run> = s.calib.iter().map(|r| candidates::shifted(r, delay)).collect();
-    let aligned_calib: Vec<&Run> = aligned_calib.iter().collect();
+    let kept = s.aligned.get_or_init(|| Aligned::new(delay, s));
+    let fresh;
+    let aligned = if kept.delay_bits == delay.to_bits() {
+        kept
+    } else {
+        fresh = Aligned::new(delay, s);
+        &fresh
+    };
+    let aligned_calib: Vec<&Run> = aligned.calib.iter().collect();
     if let Some(tyre) = tyre {
         candidates::testable(tyre, &aligned_calib)?;
     }
-    let relaws = candidates::refit_base(s.refit, &aligned_calib, s.weights);
     let fitted = match tyre {
-        Some(tyre) => candidates::fit(tyre, &relaws, &aligned_calib, s.sigma, s.weights)?,
-        None => relaws,
+        Some(tyre) => candidates::fit(tyre, &aligned.relaws, &aligned_calib, s.sigma, s.weights)?,
+        None => aligned.relaws.clone(),
     };
     let model = Model::new(fitted.clone()).map_err(|_| match tyre {
         Some(_) => "the fitted parameter set is invalid".to_string(),
         None => "the laws refitted on the aligned channels are invalid".to_string(),
     })?;
-    let aligned_held: Vec<Run> = s.held.iter().map(|r| candidates::shifted(r, delay)).collect();
-    Ok((fitted, score(&model, &aligned_held.iter().collect::<Vec<_>>(), s.weights)))
+    Ok((fitted, score(&model, &aligned.held.iter().collect::<Vec<_>>(), s.weights)))
 }
 
 /// Marks the significant candidates (shrink ≥ [`EXPLAINED_SHRINK`]) that the verdict's
@@ -595,6 +623,7 @@ pub fn diagnose(
     // WHERE (the base's residual map, for the report) beside the refit and the
     // candidates, which do not need it.
     progress("where, refit without an effect and candidates (in parallel)", 2, total);
+    let aligned = OnceLock::new();
     let ((map, where_), (refit, refit_gap_n, refit_units, mut results)) = rayon::join(
         || {
             let map = residual_map(&base_model, &all_runs, &weights);
@@ -608,12 +637,12 @@ pub fn diagnose(
                 Some(s) => (s.gap_n, s.units_sq),
                 None => (before.gap_n, before.units_sq.clone()),
             };
-            let scoring = Scoring { refit: &refit, calib: &calib, held: &held, weights: &weights, sigma, peak, floor_n, before: &before, refit_units: &refit_units };
+            let scoring = Scoring { refit: &refit, calib: &calib, held: &held, weights: &weights, sigma, peak, floor_n, before: &before, refit_units: &refit_units, aligned: &aligned };
             let results = evaluate_all(&candidates, &scoring);
             (refit, refit_gap_n, refit_units, results)
         },
     );
-    let scoring = Scoring { refit: &refit, calib: &calib, held: &held, weights: &weights, sigma, peak, floor_n, before: &before, refit_units: &refit_units };
+    let scoring = Scoring { refit: &refit, calib: &calib, held: &held, weights: &weights, sigma, peak, floor_n, before: &before, refit_units: &refit_units, aligned: &aligned };
 
     progress("verdict", total, total);
     results.sort_by(|a, b| b.significant.cmp(&a.significant).then(b.shrink.total_cmp(&a.shrink)));
