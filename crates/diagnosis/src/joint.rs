@@ -20,6 +20,7 @@
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 use std::thread;
 
 use qualityrail_campaign::Run;
@@ -125,6 +126,11 @@ struct Joint<'a> {
     members: Vec<Member<'a>>,
     laws: Vec<LawVariable>,
     stateless: bool,
+    /// The point of the last evaluation without the normal equations and its residuals
+    /// (`[run] → residuals`): the Levenberg–Marquardt solver costs a trial first
+    /// ([`Problem::cost_first`]) and asks for the normal equations at the same point
+    /// once it accepts it, which then need only the stepped predictions.
+    last_costed: Mutex<Option<(Vec<f64>, Vec<Vec<f64>>)>>,
 }
 
 impl Joint<'_> {
@@ -153,44 +159,56 @@ impl Joint<'_> {
 
     /// The residuals (data − model) of one run at the strided samples.
     fn run_residuals(&self, model: &Model, run: &Run) -> Vec<f64> {
-        let out = self.unweighted_residuals(model, run);
+        let out = if self.stateless {
+            (0..run.len())
+                .step_by(RESIDUAL_STRIDE)
+                .map(|i| run.force_n[i] - model.steady_force(&series::operating(run, i)))
+                .collect()
+        } else {
+            strided_residuals(run, &predict(model, run))
+        };
+        self.weighted(run, out)
+    }
+
+    /// `residuals` of `run` (at the strided samples) times the run's gains, if it has any.
+    fn weighted(&self, run: &Run, residuals: Vec<f64>) -> Vec<f64> {
         match self.members.iter().find(|m| std::ptr::eq(m.run, run)).and_then(|m| m.gain) {
-            Some(gain) => out.iter().zip((0..run.len()).step_by(RESIDUAL_STRIDE)).map(|(r, i)| r * gain[i]).collect(),
-            None => out,
+            Some(gain) => residuals.iter().zip((0..run.len()).step_by(RESIDUAL_STRIDE)).map(|(r, i)| r * gain[i]).collect(),
+            None => residuals,
         }
     }
 
-    /// The plain residuals (data − model) of one run at the strided samples.
-    fn unweighted_residuals(&self, model: &Model, run: &Run) -> Vec<f64> {
-        let mut out = Vec::with_capacity(run.len() / RESIDUAL_STRIDE + 1);
+    /// The residuals of member `r`'s run for every model of `models` (`None` = invalid
+    /// set: no residuals): with a state, the models integrated side by side
+    /// ([`series::predict_each`]).
+    fn run_residuals_of_each(&self, models: &[Option<Model>], r: usize) -> Vec<Vec<f64>> {
+        let run = self.members[r].run;
         if self.stateless {
-            for i in (0..run.len()).step_by(RESIDUAL_STRIDE) {
-                out.push(run.force_n[i] - model.steady(&series::operating(run, i)).force_n);
-            }
-        } else {
-            let pred = predict(model, run);
-            for i in (0..run.len()).step_by(RESIDUAL_STRIDE) {
-                out.push(run.force_n[i] - pred.smooth_n[i]);
-            }
+            return models.iter().map(|m| m.as_ref().map_or_else(Vec::new, |m| self.run_residuals(m, run))).collect();
         }
-        out
+        let valid: Vec<&Model> = models.iter().flatten().collect();
+        let mut preds = series::predict_each(&valid, run).into_iter();
+        models
+            .iter()
+            .map(|m| match m {
+                Some(_) => self.weighted(run, strided_residuals(run, &preds.next().expect("one prediction per valid model"))),
+                None => Vec::new(),
+            })
+            .collect()
     }
 
     /// The residuals of every run for every model of `models` (`None` = invalid set),
-    /// on two threads: `[model][run] → residuals`.
+    /// on two threads, a run (all models) at a time: `[model][run] → residuals`.
     fn residuals(&self, models: &[Option<Model>]) -> Vec<Vec<Vec<f64>>> {
-        let jobs: Vec<(usize, usize)> = (0..models.len())
-            .filter(|&m| models[m].is_some())
-            .flat_map(|m| (0..self.members.len()).map(move |r| (m, r)))
-            .collect();
         let next = AtomicUsize::new(0);
         let work = || {
             let mut done = Vec::new();
             loop {
-                let j = next.fetch_add(1, Ordering::Relaxed);
-                let Some(&(m, r)) = jobs.get(j) else { break };
-                let model = models[m].as_ref().expect("valid model");
-                done.push((m, r, self.run_residuals(model, self.members[r].run)));
+                let r = next.fetch_add(1, Ordering::Relaxed);
+                if r >= self.members.len() {
+                    break;
+                }
+                done.push((r, self.run_residuals_of_each(models, r)));
             }
             done
         };
@@ -201,8 +219,10 @@ impl Joint<'_> {
             mine.extend(other.join().expect("residual thread"));
             mine
         });
-        for (m, r, v) in parts {
-            out[m][r] = v;
+        for (r, per_model) in parts {
+            for (m, v) in per_model.into_iter().enumerate() {
+                out[m][r] = v;
+            }
         }
         out
     }
@@ -237,9 +257,14 @@ impl Problem for Joint<'_> {
         let k = self.effect_len();
         let n = self.parameters();
         let Some(normal) = normal else {
-            let r = self.residuals(&[Some(model)]);
-            return 0.5 * r[0].iter().flatten().map(|v| v * v).sum::<f64>();
+            let mut r = self.residuals(&[Some(model)]);
+            let at_x = r.swap_remove(0);
+            let cost = 0.5 * at_x.iter().flatten().map(|v| v * v).sum::<f64>();
+            *self.last_costed.lock().expect("cache lock") = Some((x.to_vec(), at_x));
+            return cost;
         };
+        // The residuals at x itself, if the last costing was at x.
+        let costed = self.last_costed.lock().expect("cache lock").take().and_then(|(at, r)| same_point(&at, x).then_some(r));
         // Models: the point, k effect steps, 3 point steps. A forward step that leaves the
         // admissible set (near a bound) is taken backward instead.
         let mut steps: Vec<f64> = (0..k).map(|j| 1e-4 * x[j].abs().max(1e-2)).collect();
@@ -260,7 +285,7 @@ impl Problem for Joint<'_> {
                 Model::new(pq).ok()
             }
         };
-        let mut models: Vec<Option<Model>> = vec![Some(model)];
+        let mut models: Vec<Option<Model>> = vec![if costed.is_some() { None } else { Some(model) }];
         for (a, h) in steps.iter_mut().enumerate() {
             let m = stepped(a, *h).or_else(|| {
                 *h = -*h;
@@ -268,7 +293,10 @@ impl Problem for Joint<'_> {
             });
             models.push(m);
         }
-        let r = self.residuals(&models);
+        let mut r = self.residuals(&models);
+        if let Some(at_x) = costed {
+            r[0] = at_x;
+        }
         let cost = 0.5 * r[0].iter().flatten().map(|v| v * v).sum::<f64>();
         // Per run: u = [∂r/∂effect (k), ∂r/∂ln x1, ∂r/∂ln y1, ∂r/∂ln y2].
         let u_len = k + 3;
@@ -372,6 +400,22 @@ impl Problem for Joint<'_> {
     fn feasible(&self, x: &[f64]) -> bool {
         self.params(x).validate().is_ok()
     }
+
+    /// A trial costs one prediction of the runs alone, 4 + (effect parameters) with the
+    /// normal equations; evaluations do not depend on earlier ones.
+    fn cost_first(&self) -> bool {
+        true
+    }
+}
+
+/// The residuals (data − prediction) of `run` at every [`RESIDUAL_STRIDE`]-th sample (N).
+fn strided_residuals(run: &Run, pred: &series::Prediction) -> Vec<f64> {
+    (0..run.len()).step_by(RESIDUAL_STRIDE).map(|i| run.force_n[i] - pred.smooth_n[i]).collect()
+}
+
+/// Whether `a` and `b` are the same point bit for bit.
+fn same_point(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(u, v)| u.to_bits() == v.to_bits())
 }
 
 /// Fits `effect` together with every coefficient of `base`'s laws (of the rail conditions
@@ -437,6 +481,7 @@ pub fn fit_weighted(
         members,
         laws,
         stateless,
+        last_costed: Mutex::new(None),
     };
     let options = lm::Options {
         max_iterations: iterations,

@@ -16,7 +16,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::curve::DefiningPoints;
+use crate::curve::{Curve, DefiningPoints};
 use crate::error::ParamError;
 use crate::model::{Model, Operating, Outputs};
 use crate::params::Params;
@@ -184,9 +184,12 @@ impl RollingResistance {
         if load_n <= 0.0 {
             return 0.0;
         }
-        -load_n
-            * (self.coefficient + self.speed_coefficient_spm * speed_mps.abs())
-            * (speed_mps / ROLLING_RESISTANCE_REGULARISATION_MPS).tanh()
+        let drag = -load_n * (self.coefficient + self.speed_coefficient_spm * speed_mps.abs());
+        if drag == 0.0 && load_n.is_finite() && speed_mps.is_finite() {
+            // Off: a zero times tanh(V/V₀), whose sign is V's, without the tanh.
+            return if speed_mps.is_sign_negative() { -drag } else { drag };
+        }
+        drag * (speed_mps / ROLLING_RESISTANCE_REGULARISATION_MPS).tanh()
     }
 }
 
@@ -229,6 +232,10 @@ impl Thermal {
     #[inline]
     pub fn factor(&self, work_j: f64) -> f64 {
         let k = self.sensitivity_per_mj;
+        if k == 0.0 && work_j != f64::INFINITY {
+            // Off: 1/(1 + 0·W) is exactly 1 (for W = +∞ it is NaN), without the division.
+            return 1.0;
+        }
         let drop = 1.0 / (1.0 + k.abs() * work_j.max(0.0) * 1e-6);
         if k >= 0.0 {
             drop
@@ -253,6 +260,11 @@ impl SlidingVelocity {
         let w = wetness.clamp(0.0, 1.0);
         let drop = (1.0 - w) * self.drop_dry + w * self.drop_wet;
         let v = past * speed_mps.abs() / self.velocity_mps;
+        if drop == 0.0 && v >= 0.0 {
+            // Off: 1 + 0·(e^−v − 1) with e^−v − 1 in [−1, 0] is exactly 1, without the
+            // exponential.
+            return 1.0;
+        }
         1.0 + drop * (-v).exp_m1()
     }
 }
@@ -372,16 +384,72 @@ pub fn validate(p: &Params) -> Result<(), ParamError> {
 /// (no state), so a caller evaluating several slips or states there computes them once.
 #[inline]
 fn curve(model: &Model, state: &TyreState, op: &Operating, base: DefiningPoints) -> (f64, f64, DefiningPoints, f64) {
+    curve_reusing(model, state, op, base, None)
+}
+
+/// [`curve`] with `base_curve`, if given, the curve through `base` sanitized
+/// (`Curve::new(base.sanitized())`): used instead of a fresh one where the effects leave
+/// the points as they are (bit for bit), as without thermal effect on a braking.
+#[inline(always)]
+fn curve_reusing(
+    model: &Model,
+    state: &TyreState,
+    op: &Operating,
+    base: DefiningPoints,
+    base_curve: Option<&Curve>,
+) -> (f64, f64, DefiningPoints, f64) {
     let e = &model.params().effects;
     let slip = if e.relaxation_lag.is_off() { op.slip } else { state.slip_lag };
     let mut p = e.asymmetry.points(base, slip);
     let k = e.thermal.factor(state.sliding_work_j);
     p.y1 *= k;
     p.y2 *= k;
-    let (mu, slope) = p.mu_and_slope(slip);
+    let (mu, slope) = match base_curve {
+        Some(c) if same_bits(&p, &base) => c.mu_and_slope(slip),
+        _ => p.mu_and_slope(slip),
+    };
     let g = e.sliding_velocity.factor(slip, p.x1, op.speed_mps, op.wetness);
     let load = op.load_n.max(0.0);
     (mu * g * load, slope * g * load, p, slip)
+}
+
+/// Whether two point sets are equal bit for bit.
+#[inline(always)]
+fn same_bits(a: &DefiningPoints, b: &DefiningPoints) -> bool {
+    (a.x1.to_bits() == b.x1.to_bits()) & (a.y1.to_bits() == b.y1.to_bits()) & (a.y2.to_bits() == b.y2.to_bits())
+}
+
+/// The decay factors of one step of the effect states, which depend on the step and the
+/// speed only (and the model): computed once for each step and speed by a caller that
+/// meets them again ([`crate::stepper::Stepper`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Decays {
+    /// Approach 1 − exp(−h·|V|/σ) of the base force lag (1); 0 without one.
+    pub force: f64,
+    /// Cooling exp(−h/τ) of the thermal effect's stored work (1); 0 with thermal off.
+    pub work: f64,
+    /// Approach 1 − exp(−h·|V|/L) of the lagged slip (1); 0 with the slip lag off.
+    pub slip: f64,
+}
+
+impl Decays {
+    /// The factors of `model` for a step of `h_s` (s) at bounded `op`'s speed.
+    #[inline]
+    pub(crate) fn of(model: &Model, op: &Operating, h_s: f64) -> Decays {
+        let e = &model.params().effects;
+        let h = h_s.max(0.0);
+        let sigma = model.relaxation_length_m();
+        Decays {
+            force: if sigma > 0.0 { crate::state::approach(op.speed_mps, sigma, h) } else { 0.0 },
+            work: if e.thermal.is_off() { 0.0 } else { (-h / e.thermal.cooling_time_s).exp() },
+            slip: if e.relaxation_lag.is_off() {
+                0.0
+            } else {
+                let x = h * op.speed_mps.abs() / e.relaxation_lag.length_m;
+                -(-x).exp_m1()
+            },
+        }
+    }
 }
 
 /// The force (N) with the effects that do not lag (rolling resistance, judder) added to
@@ -413,7 +481,14 @@ pub fn output(model: &Model, state: &TyreState, op: &Operating) -> Outputs {
 /// [`output`] with the defining points `base` at `op`'s load, speed and wetness given
 /// (as `model.points(op.load_n, op.speed_mps, op.wetness)` returns them).
 pub fn output_with(model: &Model, state: &TyreState, op: &Operating, base: DefiningPoints) -> Outputs {
-    let (curve_n, stiffness_n, p, slip) = curve(model, state, op, base);
+    outputs_of(model, state, op, curve(model, state, op, base))
+}
+
+/// The outputs at `state` and `op` from the [`curve`] there (`curved`, as `curve`
+/// returns it: force N, slip stiffness N, points, slip seen 1).
+#[inline(always)]
+fn outputs_of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f64, DefiningPoints, f64)) -> Outputs {
+    let (curve_n, stiffness_n, p, slip) = curved;
     let lifted = op.load_n <= 0.0;
     let curve_n = if model.relaxation_length_m() > 0.0 {
         if lifted {
@@ -436,6 +511,40 @@ pub fn output_with(model: &Model, state: &TyreState, op: &Operating, base: Defin
     }
 }
 
+/// [`output_with`] at `state`, then [`advance_with`] of `state` over `h_s` (s) with `op`
+/// held: equal to the two calls bit for bit, with the curve at `state` and `op`, which
+/// both need, computed once (the step of a simulation along sampled inputs: the output
+/// at a sample, then the state carried to the next one).
+#[inline]
+pub fn output_and_advance_with(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64, base: DefiningPoints) -> Outputs {
+    step_reusing(model, state, op, h_s, base, None, &Decays::of(model, op, h_s))
+}
+
+/// [`output_and_advance_with`] with, if given, the sanitized curve through `base` (see
+/// [`curve_reusing`]) and the step's `decays` ([`Decays::of`] for `op` and `h_s`) known.
+#[inline(always)]
+pub(crate) fn step_reusing(
+    model: &Model,
+    state: &mut TyreState,
+    op: &Operating,
+    h_s: f64,
+    base: DefiningPoints,
+    base_curve: Option<&Curve>,
+    decays: &Decays,
+) -> Outputs {
+    let curved = curve_reusing(model, state, op, base, base_curve);
+    let out = outputs_of(model, state, op, curved);
+    let curve_n = if state.slip_lag.is_finite() {
+        curved.0
+    } else {
+        // `advance_with` resets the lagged slip first, so its curve differs from the output's.
+        state.slip_lag = op.slip;
+        curve_reusing(model, state, op, base, base_curve).0
+    };
+    advance_from(model, state, op, h_s, curve_n, decays);
+    out
+}
+
 /// The equilibrium state at `op` with the effects (lagged slip = slip, no stored work,
 /// judder phase 0, lagged force = the steady curve force).
 pub fn initial_state(model: &Model, op: &Operating) -> TyreState {
@@ -444,14 +553,7 @@ pub fn initial_state(model: &Model, op: &Operating) -> TyreState {
 
 /// [`initial_state`] with the defining points `base` at `op` given (see [`output_with`]).
 pub fn initial_state_with(model: &Model, op: &Operating, base: DefiningPoints) -> TyreState {
-    let mut state = TyreState {
-        force_n: 0.0,
-        slip_lag: op.slip,
-        sliding_work_j: 0.0,
-        judder_phase_rad: 0.0,
-    };
-    state.force_n = curve(model, &state, op, base).0;
-    state
+    equilibrium(model, op, base).0
 }
 
 /// Steady outputs with the effects (equilibrium state at `op`).
@@ -461,8 +563,37 @@ pub fn steady(model: &Model, op: &Operating) -> Outputs {
 
 /// [`steady`] with the defining points `base` at `op` given (see [`output_with`]).
 pub fn steady_with(model: &Model, op: &Operating, base: DefiningPoints) -> Outputs {
-    let state = initial_state_with(model, op, base);
-    output_with(model, &state, op, base)
+    let (state, curved) = equilibrium(model, op, base);
+    outputs_of(model, &state, op, curved)
+}
+
+/// The steady force (N) with the effects at `op`: [`steady`]'s `force_n` bit for bit,
+/// without the outputs besides.
+pub fn steady_force(model: &Model, op: &Operating) -> f64 {
+    let (state, curved) = equilibrium(model, op, base_points(model, op));
+    let (curve_n, _, p, slip) = curved;
+    // As `outputs_of` with the state's force the curve's (lagged or not).
+    if op.load_n <= 0.0 {
+        0.0
+    } else {
+        curve_n + extras(model, &state, op, slip, p.x1)
+    }
+}
+
+/// The equilibrium state at `op` ([`initial_state_with`]) with the [`curve`] there,
+/// computed once: the curve does not read the state's force, the only part of the
+/// state the curve's force sets.
+#[inline(always)]
+fn equilibrium(model: &Model, op: &Operating, base: DefiningPoints) -> (TyreState, (f64, f64, DefiningPoints, f64)) {
+    let mut state = TyreState {
+        force_n: 0.0,
+        slip_lag: op.slip,
+        sliding_work_j: 0.0,
+        judder_phase_rad: 0.0,
+    };
+    let curved = curve(model, &state, op, base);
+    state.force_n = curved.0;
+    (state, curved)
 }
 
 /// Advances the effect states and the lagged force over `h_s` (s) with `op` held: exact
@@ -473,30 +604,36 @@ pub fn advance(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64) {
 
 /// [`advance`] with the defining points `base` at `op` given (see [`output_with`]).
 pub fn advance_with(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64, base: DefiningPoints) {
-    let e = &model.params().effects;
-    let h = h_s.max(0.0);
     if !state.slip_lag.is_finite() {
         state.slip_lag = op.slip;
     }
     let (curve_n, _, _, _) = curve(model, state, op, base);
+    advance_from(model, state, op, h_s, curve_n, &Decays::of(model, op, h_s));
+}
+
+/// Advances `state` over `h_s` (s) with `op` held, from the curve force `curve_n` (N) at
+/// `state` (finite lagged slip) and `op` ([`curve`]), with the step's `decays`
+/// ([`Decays::of`]).
+#[inline(always)]
+fn advance_from(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64, curve_n: f64, decays: &Decays) {
+    let e = &model.params().effects;
+    let h = h_s.max(0.0);
     // Base force lag (the model's own relaxation length) on the curve force.
     let sigma = model.relaxation_length_m();
     state.force_n = if sigma <= 0.0 || op.load_n <= 0.0 || !state.force_n.is_finite() {
         curve_n
     } else {
-        crate::state::relax(state.force_n, curve_n, op.speed_mps, sigma, h)
+        crate::state::relax_by(state.force_n, curve_n, decays.force)
     };
     if !e.thermal.is_off() {
         let power_w = (curve_n * op.slip.min(1.0).max(-1.0) * op.speed_mps).abs();
         let tau = e.thermal.cooling_time_s;
-        let decay = (-h / tau).exp();
         let target = power_w * tau;
         let w = if state.sliding_work_j.is_finite() { state.sliding_work_j } else { 0.0 };
-        state.sliding_work_j = target + (w - target) * decay;
+        state.sliding_work_j = target + (w - target) * decays.work;
     }
     if !e.relaxation_lag.is_off() {
-        let x = h * op.speed_mps.abs() / e.relaxation_lag.length_m;
-        state.slip_lag += (op.slip - state.slip_lag) * -(-x).exp_m1();
+        state.slip_lag += (op.slip - state.slip_lag) * decays.slip;
     }
     if !e.judder.is_off() {
         let phase = state.judder_phase_rad + 2.0 * std::f64::consts::PI * e.judder.frequency_hz * h;

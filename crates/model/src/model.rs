@@ -230,6 +230,17 @@ impl Model {
         Outputs { force_n, mu, slip_stiffness_n, x1, y1, y2, x0 }
     }
 
+    /// [`Model::steady`]'s force (N) at `op`, bit for bit, without the other outputs.
+    #[inline]
+    pub fn steady_force(&self, op: &Operating) -> f64 {
+        let op = &op.bounded();
+        if self.effects_on {
+            return crate::effects::steady_force(self, op);
+        }
+        let points = self.points(op.load_n, op.speed_mps, op.wetness);
+        base_outputs(op, &Curve::new(points))[0]
+    }
+
     /// The defining points (and for the base model the curve) at `op`'s load, speed
     /// and wetness, for [`Model::steady_at`], [`Model::output_at`] and
     /// [`Model::advance_at`] at any slip and state there.
@@ -311,6 +322,22 @@ impl Model {
         };
     }
 
+    /// The base model's [`Model::output_and_advance`] at bounded `op` from the curve
+    /// through its points there and the force lag's approach over the step
+    /// ([`crate::state::approach`]; not read without a lag).
+    #[inline(always)]
+    pub(crate) fn base_step(&self, state: &mut TyreState, op: &Operating, curve: &Curve, approach: f64) -> Outputs {
+        let [force_n, mu, slip_stiffness_n, x1, y1, y2, x0] = base_outputs(op, curve);
+        let out = self.lagged(Outputs { force_n, mu, slip_stiffness_n, x1, y1, y2, x0 }, state, op);
+        let sigma = self.relaxation_length_m();
+        state.force_n = if sigma <= 0.0 || op.load_n <= 0.0 || !state.force_n.is_finite() {
+            force_n
+        } else {
+            crate::state::relax_by(state.force_n, force_n, approach)
+        };
+        out
+    }
+
     /// [`Model::advance`] with the points `at` computed beforehand
     /// ([`Model::points_at`]): equal to it bit for bit (see [`Model::steady_at`]).
     #[inline]
@@ -355,6 +382,23 @@ impl Model {
                 out.mu = 0.0;
             }
         }
+        out
+    }
+
+    /// [`Model::output`] at `state` and `op`, then [`Model::advance`] of `state` over
+    /// `h_s` (s) with `op` held: equal to those two calls bit for bit, with the points and
+    /// the curve they share computed once. The step of a simulation along sampled
+    /// inputs (the output at a sample, the state carried to the next sample's time).
+    #[inline]
+    pub fn output_and_advance(&self, state: &mut TyreState, op: &Operating, h_s: f64) -> Outputs {
+        let op = &op.bounded();
+        if self.effects_on {
+            let points = self.points(op.load_n, op.speed_mps, op.wetness);
+            return crate::effects::output_and_advance_with(self, state, op, h_s, points);
+        }
+        let steady = self.steady(op);
+        let out = self.lagged(steady, state, op);
+        self.relax_to(state, op, steady.force_n, h_s);
         out
     }
 
