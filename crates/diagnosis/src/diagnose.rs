@@ -904,6 +904,7 @@ mod tests {
         let params = Params::default_tyre();
         let weights = HashMap::new();
         let before = Scored { units_sq: units(30.0), gap_n: 30.0, rmse_n: 30.0 };
+        let aligned = OnceLock::new();
         let s = Scoring {
             refit: &params,
             calib: &[],
@@ -914,6 +915,7 @@ mod tests {
             floor_n: 10.0,
             before: &before,
             refit_units: &before.units_sq,
+            aligned: &aligned,
         };
         let results = vec![
             result(Candidate::RelaxationLag, 15.0, units(15.0), true),
