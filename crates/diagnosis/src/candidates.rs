@@ -205,7 +205,8 @@ impl EffectVariables for Candidate {
 
     /// The relaxation lag also starts as a slip lag (force lag 5 mm, slip lag 0.1 m):
     /// from the force-lag start the fit stays in the force lag's minimum even on a
-    /// campaign whose tyre lags in slip.
+    /// campaign whose tyre lags in slip. (A pair with the lag starts as a force lag only:
+    /// the second start in every pair cost more time than the diagnosis has.)
     fn other_starts(&self) -> Vec<Vec<f64>> {
         match self {
             Candidate::RelaxationLag => vec![vec![(0.005f64).ln(), (0.1f64).ln()]],
@@ -298,14 +299,6 @@ impl EffectVariables for Pair {
         let mut x = self.0.start();
         x.extend(self.1.start());
         x
-    }
-
-    /// Each one's other starts beside the other's start.
-    fn other_starts(&self) -> Vec<Vec<f64>> {
-        let joined = |a: &[f64], b: &[f64]| [a, b].concat();
-        let first = self.0.other_starts().into_iter().map(|a| joined(&a, &self.1.start()));
-        let second = self.1.other_starts().into_iter().map(|b| joined(&self.0.start(), &b));
-        first.chain(second).collect()
     }
 
     fn apply(&self, p: &mut Params, x: &[f64]) {

@@ -483,23 +483,32 @@ pub fn fit_weighted(
         stateless,
         last_costed: Mutex::new(None),
     };
-    let options = lm::Options {
-        max_iterations: iterations,
-        relative_tolerance: 1e-6,
-        initial_lambda: 1e-3,
-    };
-    let from = |start: Vec<f64>| {
-        let mut x0 = start;
+    let from = |start: &[f64], iterations: usize| {
+        let mut x0 = start.to_vec();
         x0.resize(problem.parameters(), 0.0);
+        let options = lm::Options {
+            max_iterations: iterations,
+            relative_tolerance: 1e-6,
+            initial_lambda: 1e-3,
+        };
         (problem.feasible(&x0) && problem.evaluate(&x0, None).is_finite()).then(|| lm::minimize(&problem, &x0, &options))
     };
-    // The first start decides admissibility; another start replaces its result only
-    // when it ends strictly lower.
-    let mut best = from(effect.start())?;
+    // The first start decides admissibility. Another start is first probed for
+    // PROBE_ITERATIONS: only if it is already below the first start's end is it run in
+    // full (from its start again), and its result replaces the first only when strictly
+    // lower. So a start in a worse basin costs a few iterations, not a whole fit.
+    let mut best = from(&effect.start(), iterations)?;
     for start in effect.other_starts() {
-        if let Some(out) = from(start).filter(|o| o.cost < best.cost) {
+        if from(&start, PROBE_ITERATIONS.min(iterations)).is_none_or(|probe| probe.cost >= best.cost) {
+            continue;
+        }
+        if let Some(out) = from(&start, iterations).filter(|o| o.cost < best.cost) {
             best = out;
         }
     }
     Some(problem.params(&best.x))
 }
+
+/// Iterations an alternative start of a joint fit ([`EffectVariables::other_starts`]) is
+/// run before it is kept or dropped (1).
+pub const PROBE_ITERATIONS: usize = 2;
