@@ -167,13 +167,7 @@ impl TyreFmu {
     #[inline]
     fn output_values(&self) -> &[f64; N_OUTPUTS] {
         self.derived.outputs.get_or_init(|| {
-            let kinematic;
-            let op = if self.kin.on {
-                kinematic = self.kinematic_op();
-                &kinematic
-            } else {
-                &self.op
-            };
+            let op = &self.effective_op();
             let fresh;
             let at = match &self.derived.points {
                 Some(at) => at,
@@ -418,14 +412,7 @@ impl CoSimModel for TyreFmu {
                 return Ok(());
             }
         }
-        // The effective inputs, borrowed in slip mode (the fields as the sets wrote them).
-        let kinematic;
-        let op = if self.kin.on {
-            kinematic = self.kinematic_op();
-            &kinematic
-        } else {
-            &self.op
-        };
+        let op = &self.effective_op();
         // Keep the points at these inputs (reused while load, speed and wetness hold).
         if !self.derived.points.as_ref().is_some_and(|at| at.matches(op)) {
             self.derived.points = Some(self.model.points_at(op));

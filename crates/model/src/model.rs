@@ -255,6 +255,17 @@ impl Model {
         }
     }
 
+    /// `at` if it holds the points for bounded `op`, else fresh ones made in `fresh`:
+    /// what every `*_at` evaluation uses, so stale points cost time, never accuracy.
+    #[inline(always)]
+    fn points_for<'a>(&self, op: &Operating, at: &'a PointsAt, fresh: &'a mut Option<PointsAt>) -> &'a PointsAt {
+        if at.matches_bounded(op) {
+            at
+        } else {
+            fresh.insert(self.points_at(op))
+        }
+    }
+
     /// The base model's outputs at bounded `op` with the points `at` (for `op`).
     #[inline(always)]
     fn base_at(&self, op: &Operating, at: &PointsAt) -> [f64; 7] {
@@ -270,13 +281,8 @@ impl Model {
     #[inline]
     pub fn steady_at(&self, op: &Operating, at: &PointsAt) -> Outputs {
         let op = &op.bounded();
-        let fresh;
-        let at = if at.matches_bounded(op) {
-            at
-        } else {
-            fresh = self.points_at(op);
-            &fresh
-        };
+        let mut fresh = None;
+        let at = self.points_for(op, at, &mut fresh);
         let [force_n, mu, slip_stiffness_n, x1, y1, y2, x0] = if self.effects_on {
             let o = crate::effects::steady_with(self, op, at.points);
             [o.force_n, o.mu, o.slip_stiffness_n, o.x1, o.y1, o.y2, o.x0]
@@ -343,13 +349,8 @@ impl Model {
     #[inline]
     pub fn advance_at(&self, state: &mut TyreState, op: &Operating, h_s: f64, at: &PointsAt) {
         let op = &op.bounded();
-        let fresh;
-        let at = if at.matches_bounded(op) {
-            at
-        } else {
-            fresh = self.points_at(op);
-            &fresh
-        };
+        let mut fresh = None;
+        let at = self.points_for(op, at, &mut fresh);
         if self.effects_on {
             return crate::effects::advance_with(self, state, op, h_s, at.points);
         }
@@ -407,13 +408,8 @@ impl Model {
     #[inline]
     pub fn output_at(&self, state: &TyreState, op: &Operating, at: &PointsAt) -> Outputs {
         let op = &op.bounded();
-        let fresh;
-        let at = if at.matches_bounded(op) {
-            at
-        } else {
-            fresh = self.points_at(op);
-            &fresh
-        };
+        let mut fresh = None;
+        let at = self.points_for(op, at, &mut fresh);
         if self.effects_on {
             return crate::effects::output_with(self, state, op, at.points);
         }
