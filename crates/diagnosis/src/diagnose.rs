@@ -15,8 +15,9 @@
 //! - a candidate is significant when its improvement has t ≥ [`T_SIGNIFICANT`] both over
 //!   the base and over the base refitted without an effect (the same joint time-domain
 //!   fit of the laws, [`candidates::refit_base`]), and its shrink is at least [`MIN_SHRINK`];
-//! - the verdict is the significant candidate with the largest shrink if that shrink is
-//!   at least [`EXPLAINED_SHRINK`], otherwise `unexplained`;
+//! - the verdict is the significant candidate with the largest shrink if it explains the
+//!   gap ([`explains`]: its shrink is at least [`EXPLAINED_SHRINK`], or, a tyre effect,
+//!   it takes the held-out gap within the verdict floor), otherwise `unexplained`;
 //! - two effects: each candidate after the best whose improvement has t ≥
 //!   [`T_PAIR_SCREEN`] over the base and the refit (up to [`PAIR_CANDIDATES`]) is fitted
 //!   together with the best one; the best pair is named (both, ranked by their single
@@ -509,6 +510,18 @@ fn within(units_sq: &[f64], gap_n: f64, floor_n: f64) -> bool {
     paired_t(units_sq, &vec![bound * bound; units_sq.len()]) < T_SIGNIFICANT && gap_n <= MAX_NONE_RATIO * floor_n
 }
 
+/// Whether candidate `r` explains the base model's gap: it is significant and either
+/// shrinks the gap by at least [`EXPLAINED_SHRINK`] or, a tyre effect, takes the held-out
+/// gap within the verdict floor `verdict_floor_n` (N: the noise floor with the model-form
+/// allowance). The shrink counts the excess over the noise floor alone, part of which is
+/// the model-form deviation no effect removes; where that part is a large share of a
+/// small gap, an effect that leaves only the allowance has explained all it can. The
+/// channel delay needs its shrink: it is the recording's, and on a clean recording with
+/// a small skew it takes the gap within the floor too.
+fn explains(r: &CandidateResult, verdict_floor_n: f64) -> bool {
+    r.significant && (r.shrink >= EXPLAINED_SHRINK || (r.effect != Candidate::ChannelDelay && r.gap_after_n <= verdict_floor_n))
+}
+
 /// Whether tyre effect `x`, fitted on channels aligned by the channel delay `cd` found
 /// (the pair x + channel_delay, [`aligned_fit`]; `pair` when that is the pair already
 /// fitted), explains what the alignment leaves: it beats the delay alone with t ≥
@@ -704,7 +717,7 @@ pub fn diagnose(
     results.sort_by(|a, b| b.significant.cmp(&a.significant).then(b.shrink.total_cmp(&a.shrink)));
     let gap_ratio = before.gap_n / verdict_floor_n;
     let within_floor = gap_t < T_SIGNIFICANT && gap_ratio <= MAX_NONE_RATIO;
-    let best_explains = results.first().is_some_and(|b| b.significant && b.shrink >= EXPLAINED_SHRINK);
+    let best_explains = results.first().is_some_and(|b| explains(b, verdict_floor_n));
     let pair = if within_floor && !best_explains {
         None
     } else {
@@ -821,7 +834,7 @@ fn best_pair(
 /// enough free rolling get a note. Without any estimate, the force noise of the runs'
 /// first differences ([`noise_sigma`]) stands for every run, with no slip noise, and a
 /// note says so; without that either, an error.
-fn measurement_noise(runs: &[&Run], source: &str, notes: &mut Vec<String>) -> Result<NoiseModel, String> {
+pub(crate) fn measurement_noise(runs: &[&Run], source: &str, notes: &mut Vec<String>) -> Result<NoiseModel, String> {
     if let Some(model) = NoiseModel::estimate(runs) {
         if !model.notes.is_empty() {
             notes.push(format!(
@@ -942,6 +955,25 @@ mod tests {
         assert!(!delay_first_with("relaxation_lag", 18.0, false, units(17.0)));
         assert!(!delay_first_with("none", 18.0, true, units(17.0)));
         assert!(!delay_first_with("unexplained", 18.0, true, units(17.0)));
+    }
+
+    /// A significant candidate with shrink `shrink` leaving `gap_n` (N), against a verdict
+    /// floor of 20 N.
+    fn explains_with(effect: Candidate, shrink: f64, gap_n: f64, significant: bool) -> bool {
+        let r = CandidateResult { shrink, ..result(effect, gap_n, units(gap_n), significant) };
+        explains(&r, 20.0)
+    }
+
+    #[test]
+    fn an_effect_explains_by_its_shrink_or_by_leaving_only_the_form_allowance() {
+        assert!(explains_with(Candidate::Thermal, 0.6, 25.0, true));
+        // A third of the excess over the noise, but what is left is within the verdict floor.
+        assert!(explains_with(Candidate::Thermal, 0.3, 19.0, true));
+        assert!(!explains_with(Candidate::Thermal, 0.3, 21.0, true));
+        assert!(!explains_with(Candidate::Thermal, 0.6, 19.0, false));
+        // The recording's delay needs its shrink.
+        assert!(!explains_with(Candidate::ChannelDelay, 0.3, 19.0, true));
+        assert!(explains_with(Candidate::ChannelDelay, 0.6, 19.0, true));
     }
 
     #[test]

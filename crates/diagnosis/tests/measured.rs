@@ -51,6 +51,23 @@ fn a_base_fit_with_an_invalid_tangent_point_falls_back_and_the_lag_is_named() {
     assert_eq!(r.verdict, "relaxation_lag", "{:?}", r.candidates);
 }
 
+/// A thermal effect whose friction saturates with the sliding work (rig seed 6): on the
+/// held-out runs it explains 44 % of the gap's excess over the noise floor, the rest being
+/// the recording's 0.3 % model-form deviation that no effect removes; what it leaves is
+/// within the verdict floor (noise with the model-form allowance). That was `none` (the
+/// shrink under 50 %, the base gap within twice the floor) and is the thermal effect now
+/// (here with the recording's 2 ms channel delay beside it, the pair then explaining more).
+#[test]
+fn an_effect_that_leaves_only_the_form_allowance_is_named() {
+    use qualityrail_campaign::{Form, RigEffect};
+    use qualityrail_diagnosis::bench::run_truth;
+    let form = Form::from_name(RigEffect::Thermal, "saturating").unwrap();
+    let r = run_truth(&[(RigEffect::Thermal, form)], 1.0, 6, &realistic()).unwrap();
+    assert_eq!(r.verdict, "thermal", "gaps {:?}, candidates {:?}", r.gaps, r.candidates);
+    let alone = r.candidates.iter().find(|c| c.0 == "thermal").expect("thermal is a candidate");
+    assert!(alone.1 < 0.5, "thermal alone shrinks by {}: the case no longer tests the rule", alone.1);
+}
+
 /// Bad input: without free rolling the noise cannot be measured from the data; the
 /// diagnosis says so in its notes rather than trusting a floor silently, and a constant
 /// force channel is refused with a message.
