@@ -265,3 +265,43 @@ fn skipped_rows_are_reported() {
         stdout(&out)
     );
 }
+
+/// The largest deviation from the truth (%) that a `fit --truth` report prints.
+fn largest_deviation(report: &str) -> f64 {
+    report
+        .lines()
+        .find_map(|l| l.strip_prefix("largest deviation from the truth: "))
+        .and_then(|v| v.trim_end_matches(" %").parse().ok())
+        .expect("largest deviation line")
+}
+
+/// A slip channel recorded 6 ms late (synthetic, `realistic` recorder): the fit measures
+/// the skew against a first fit, says so, and fits the aligned channels, closer to the
+/// truth than the channels as recorded (`--no-align`).
+#[test]
+fn fit_undoes_a_channel_skew_and_says_so() {
+    let dir = scratch("fit-skew");
+    let data = dir.join("campaign.csv");
+    let params = dir.join("fitted.toml");
+    assert!(small_rig(&data, "5", &["--profile", "realistic", "--skew-ms", "6"]).status.success());
+    let truth = default_params_path();
+    let fit = |extra: &[&str]| {
+        let mut args: Vec<&OsStr> = vec!["fit".as_ref(), "--data".as_ref(), data.as_os_str(), "--out".as_ref(), params.as_os_str(), "--truth".as_ref(), truth.as_os_str(), "--refine".as_ref()];
+        args.extend(extra.iter().map(OsStr::new));
+        let out = run(&args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        stdout(&out)
+    };
+    let aligned = fit(&[]);
+    let skew: f64 = aligned
+        .split("channel skew: the force channel runs ")
+        .nth(1)
+        .and_then(|rest| rest.split(" ms").next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no channel-skew note in\n{aligned}"));
+    assert!((skew + 6.0).abs() < 0.5, "measured {skew} ms for a slip channel 6 ms late");
+    let recorded = fit(&["--no-align"]);
+    assert!(!recorded.contains("channel skew"), "{recorded}");
+    let (a, r) = (largest_deviation(&aligned), largest_deviation(&recorded));
+    assert!(a < 0.6 * r, "largest deviation {a} % aligned, {r} % as recorded");
+}

@@ -13,6 +13,7 @@
 //! - [`locate`]: WHERE the gap lies: binned residual maps judged against the noise.
 //! - [`candidates`]: the effect library on the model side and the fit of each candidate.
 //! - [`joint`]: the joint time-domain fit of an effect with the base laws.
+//! - [`skew`]: the recording's channel skew against a fitted model, for the fit.
 //! - [`diagnose`](mod@diagnose): the whole diagnosis and its JSON result.
 //! - [`bench`](mod@bench): the check on rig campaigns whose effect is withheld.
 //!
@@ -29,6 +30,7 @@ pub mod metric;
 pub mod noise;
 pub mod phases;
 pub mod series;
+pub mod skew;
 pub mod spectrum;
 
 pub use diagnose::{diagnose, Diagnosis, Options};

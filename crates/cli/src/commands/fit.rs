@@ -19,6 +19,7 @@ use qualityrail_campaign::Campaign;
 use qualityrail_fit::metrics::{model_forces, scenario_error, ScenarioError};
 use qualityrail_fit::params::Coordinate;
 use qualityrail_fit::bootstrap::{bootstrap, intervals};
+use qualityrail_diagnosis::skew;
 use qualityrail_fit::{default_holdout, fit_campaign, magic, Condition, Fit, FitOptions, Stage};
 use qualityrail_model::{Model, Params};
 use std::fmt::Write as _;
@@ -50,6 +51,12 @@ pub struct FitArgs {
     /// wherever the free rolling shows slip noise).
     #[arg(long)]
     pub exact_inputs: bool,
+    /// Take the channels as aligned in time: no search for a skew between the input
+    /// channels (slip, load, speed) and the force. By default the fit measures that skew
+    /// against a first fit and, where the channels are skewed, fits again on the channels
+    /// aligned by it (a slip channel 2 ms late biases the peak slip x1 by about 1 %).
+    #[arg(long)]
+    pub no_align: bool,
     /// Also fit a pure-longitudinal Magic Formula and print both models' errors side by side.
     #[arg(long)]
     pub compare_mf: bool,
@@ -127,6 +134,11 @@ pub fn run(args: &FitArgs) -> Result<()> {
     });
     bar.finish_and_clear();
     let fit = fit?;
+    let (campaign, fit) = if args.no_align || args.exact_inputs {
+        (campaign, fit)
+    } else {
+        aligned_fit(campaign, fit, &template, &options)?
+    };
     let model = Model::new(fit.params.clone()).context("the fitted parameters")?;
 
     let mut report = fit_report(&campaign, &groups, &fit, &model);
@@ -166,6 +178,47 @@ pub fn run(args: &FitArgs) -> Result<()> {
         fit.coefficients()
     );
     Ok(())
+}
+
+/// Smallest channel skew the fit undoes (samples): on recordings without a skew the
+/// search finds up to 1/8 of a sample (125 Hz, moving-average decimation: −0.5 to −1 ms
+/// on 10 campaigns), the recorder's filter and the sample hold, not a skew.
+const MIN_SKEW_SAMPLES: f64 = 0.25;
+
+/// Rounds of [`aligned_fit`]: the skew is measured against a fit that has absorbed part of
+/// it, so a second measurement on the aligned channels finds some of the rest.
+const SKEW_ROUNDS: usize = 2;
+
+/// The fit on channels aligned for the recording's skew: the skew between the input
+/// channels and the force measured against `first`, the fit of `campaign` as recorded
+/// ([`skew::channel_skew`]); where it is at least [`MIN_SKEW_SAMPLES`], the campaign aligned
+/// by it ([`skew::aligned`]) and fitted again, the rest of the skew measured against that
+/// fit, up to [`SKEW_ROUNDS`] times; a note gives the skew undone. Returns the campaign and
+/// the fit to use from here on.
+fn aligned_fit(campaign: Campaign, first: Fit, template: &Params, options: &FitOptions) -> Result<(Campaign, Fit)> {
+    let step = campaign.runs.iter().find_map(|r| r.time_s.get(1).zip(r.time_s.first()).map(|(b, a)| b - a)).unwrap_or(0.0);
+    let spinner = progress::spinner("measuring the channel skew");
+    let (mut total, mut current) = (0.0, None::<(Campaign, Fit)>);
+    for _ in 0..SKEW_ROUNDS {
+        let (data, fit) = current.as_ref().map_or((&campaign, &first), |(c, f)| (c, f));
+        let delay = skew::channel_skew(data, &fit.params, &options.holdout).map_err(anyhow::Error::msg)?;
+        if delay.abs() < MIN_SKEW_SAMPLES * step {
+            break;
+        }
+        total += delay;
+        let aligned = skew::aligned(&campaign, total);
+        let fit = fit_campaign(&aligned, template, options, &mut |_, _, _| {})
+            .map_err(anyhow::Error::msg)
+            .context("the fit of the channels aligned for the skew")?;
+        current = Some((aligned, fit));
+    }
+    spinner.finish_and_clear();
+    let Some((aligned, mut fit)) = current else { return Ok((campaign, first)) };
+    fit.notes.push(format!(
+        "channel skew: the force channel runs {:.2} ms behind the slip, load and speed channels (negative: ahead), measured against the fit; the fit is of the channels aligned by it (--no-align fits them as recorded)",
+        1e3 * total
+    ));
+    Ok((aligned, fit))
 }
 
 /// `x` as a percentage with `d` decimals.
