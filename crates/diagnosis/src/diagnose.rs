@@ -611,6 +611,44 @@ fn mark_indistinguishable(results: &mut [CandidateResult], second: Option<Candid
     }
 }
 
+/// Slip range (1, |s|) between the peak and lock where a sliding-speed dependence of the
+/// friction shows in the curve's shape.
+pub const SLIDING_REGION: (f64, f64) = (0.3, 0.9);
+/// Share of a condition's samples in [`SLIDING_REGION`] (1) below which the campaign can
+/// hardly show a sliding-velocity effect.
+pub const SLIDING_REGION_MIN_SHARE: f64 = 0.1;
+
+/// A note when `runs` have few samples between the peak and lock: on a torque-ramped
+/// braked wheel the wheel runs from the peak to lock within a few samples (1–4 % of them
+/// in [`SLIDING_REGION`] on our rig, 32 % on a slip-prescribed one), and at lock the laws'
+/// speed dependence of y2 takes up a sliding-speed dependence, so the campaign can hardly
+/// show one: `sliding_velocity` not named says little there. `None` when every rail
+/// condition has at least [`SLIDING_REGION_MIN_SHARE`] of its samples there.
+pub fn sliding_region_note(runs: &[&Run]) -> Option<String> {
+    let mut counts = [[0usize; 2]; 2];
+    for run in runs {
+        let Some(condition) = run.nominal().and_then(|n| Condition::of_wetness(n.2)) else { continue };
+        let c = &mut counts[(condition == Condition::Wet) as usize];
+        c[0] += run.len();
+        c[1] += run.slip.iter().filter(|s| (SLIDING_REGION.0..=SLIDING_REGION.1).contains(&s.abs())).count();
+    }
+    let shares: Vec<(&str, f64)> = [("dry", counts[0]), ("wet", counts[1])]
+        .into_iter()
+        .filter(|(_, c)| c[0] > 0)
+        .map(|(name, c)| (name, c[1] as f64 / c[0] as f64))
+        .collect();
+    if shares.is_empty() || shares.iter().any(|(_, share)| *share >= SLIDING_REGION_MIN_SHARE) {
+        return None;
+    }
+    let listed: Vec<String> = shares.iter().map(|(name, share)| format!("{:.1} % of the {name} samples", 100.0 * share)).collect();
+    Some(format!(
+        "sliding_velocity: only {} lie between the peak and lock (|slip| {}–{}), where a sliding-speed dependence of the friction shows; at lock the laws' speed dependence of y2 takes it up, so this campaign can hardly show one — hold the slip in that range (slip-prescribed runs) to test for it",
+        listed.join(" and "),
+        SLIDING_REGION.0,
+        SLIDING_REGION.1
+    ))
+}
+
 /// The 99.5 % quantile of |F| over `runs` (N, at least 1): the peak force that
 /// normalises the relative gaps.
 fn peak_force(runs: &[&Run]) -> f64 {
@@ -760,6 +798,9 @@ pub fn diagnose(
             "channel_delay: the force channel runs {:.1} ms behind the slip channel in this recording (negative: ahead); align the channels — the tyre has no such effect, so the augmented file is the base refitted without an effect",
             1e3 * d
         ));
+    }
+    if verdict != Candidate::SlidingVelocity.name() {
+        notes.extend(sliding_region_note(&all_runs));
     }
     let chosen = results.iter().find(|r| r.effect.name() == verdict);
     let (gap_after_n, rmse_after_n, shrink, effects) = match (chosen, &pair) {

@@ -68,6 +68,34 @@ fn an_effect_that_leaves_only_the_form_allowance_is_named() {
     assert!(alone.1 < 0.5, "thermal alone shrinks by {}: the case no longer tests the rule", alone.1);
 }
 
+/// A sliding-velocity effect on a torque-ramped rig: the wheel runs from the peak to lock
+/// within a few samples (1.3 % of the wet samples between |s| 0.3 and 0.9) and at lock the
+/// laws' speed dependence of y2 takes the effect up, so the diagnosis cannot name it; it
+/// says why in a note. A slip-prescribed rig holds the slip there (a third of the samples)
+/// and gets no such note.
+#[test]
+fn a_campaign_that_cannot_show_a_sliding_velocity_effect_says_so() {
+    use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
+    use qualityrail_campaign::{Effects, RigEffect};
+    use qualityrail_diagnosis::diagnose::sliding_region_note;
+    use qualityrail_diagnosis::{diagnose, Options};
+    let campaign = |slip_prescribed_share: f64| {
+        let mut profile = Profile::realistic();
+        profile.measurement.slip_prescribed_share = slip_prescribed_share;
+        let mut effects = Effects::default();
+        effects.set(RigEffect::SlidingVelocity, 1.0);
+        let config = RigConfig { seed: 2, effects, ..profile.apply(RigConfig::default()) };
+        simulate(&qualityrail_model::Params::default_tyre(), &config, &test_matrix()).unwrap()
+    };
+    let (torque_rig, slip_rig) = (campaign(0.0), campaign(1.0));
+    let note = sliding_region_note(&torque_rig.runs.iter().collect::<Vec<_>>()).expect("a note on the torque rig");
+    assert!(note.contains("% of the wet samples"), "{note}");
+    assert_eq!(sliding_region_note(&slip_rig.runs.iter().collect::<Vec<_>>()), None);
+    let d = diagnose(&torque_rig, &Options::default(), &mut |_, _, _| {}).unwrap();
+    assert_ne!(d.verdict, "sliding_velocity", "the case no longer shows the limit");
+    assert!(d.notes.iter().any(|n| n == &note), "{:?}", d.notes);
+}
+
 /// Bad input: without free rolling the noise cannot be measured from the data; the
 /// diagnosis says so in its notes rather than trusting a floor silently, and a constant
 /// force channel is refused with a message.
