@@ -38,34 +38,7 @@
 #include <string.h>
 #include <time.h>
 
-/* ---- the FMI 2.0 types (fmi2TypesPlatform.h, fmi2FunctionTypes.h), by hand ---- */
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef void *fmi2FMUstate;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Integer;
-typedef int fmi2Boolean;
-typedef char fmi2Char;
-typedef const fmi2Char *fmi2String;
-typedef char fmi2Byte;
-typedef int fmi2Status;
-typedef int fmi2Type;
-typedef int fmi2StatusKind;
-enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending };
-enum { fmi2ModelExchange, fmi2CoSimulation };
-enum { fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated };
-#define fmi2True 1
-#define fmi2False 0
-
-typedef void (*fmi2CallbackLogger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-typedef struct {
-    fmi2CallbackLogger logger;
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
-    fmi2ComponentEnvironment componentEnvironment;
-} fmi2CallbackFunctions;
+#include "../c/fmi2_types.h"
 
 typedef struct {
     const char *(*GetTypesPlatform)(void);

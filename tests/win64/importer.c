@@ -34,21 +34,7 @@
 #define EXT "so"
 #endif
 
-/* FMI 2.0 types (fmi2TypesPlatform.h, fmi2FunctionTypes.h). */
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Boolean;
-typedef int fmi2Status; /* 0 fmi2OK, 1 fmi2Warning, 2 Discard, 3 Error, 4 Fatal, 5 Pending */
-typedef void (*fmi2CallbackLogger)(fmi2ComponentEnvironment, const char *, fmi2Status, const char *, const char *, ...);
-typedef struct {
-    fmi2CallbackLogger logger;
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
-    fmi2ComponentEnvironment componentEnvironment;
-} fmi2CallbackFunctions;
+#include "../c/fmi2_types.h"
 
 typedef const char *(*GetVersionFn)(void);
 typedef fmi2Component (*InstantiateFn)(const char *, int, const char *, const char *, const fmi2CallbackFunctions *,

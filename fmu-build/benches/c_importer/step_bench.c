@@ -40,27 +40,7 @@
 #include <string.h>
 #include <time.h>
 
-/* ---- the FMI 2.0 types (fmi2TypesPlatform.h, fmi2FunctionTypes.h), by hand ---- */
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Boolean;
-typedef const char *fmi2String;
-typedef int fmi2Status;
-typedef int fmi2Type;
-enum { fmi2OK };
-enum { fmi2ModelExchange, fmi2CoSimulation };
-#define fmi2False 0
-
-typedef void (*fmi2CallbackLogger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-typedef struct {
-    fmi2CallbackLogger logger;
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
-    fmi2ComponentEnvironment componentEnvironment;
-} fmi2CallbackFunctions;
+#include "../../../tests/c/fmi2_types.h"
 
 typedef struct {
     fmi2Component (*Instantiate)(fmi2String, fmi2Type, fmi2String, fmi2String, const fmi2CallbackFunctions *,
