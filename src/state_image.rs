@@ -95,8 +95,8 @@ pub(crate) fn read(bytes: &[u8], base: &Params) -> Result<TyreFmu, String> {
         state.push(r.f64()?);
     }
     let on = match r.f64()? {
-        v if v == 0.0 => false,
-        v if v == 1.0 => true,
+        0.0 => false,
+        1.0 => true,
         v => return Err(format!("model state image has an invalid slip source {v}")),
     };
     let slip = TransientSlip {

@@ -274,8 +274,8 @@ impl TyreFmu {
         match which {
             Parameter::SlipSource => {
                 kin.on = match value {
-                    v if v == 0.0 => false,
-                    v if v == 1.0 => true,
+                    0.0 => false,
+                    1.0 => true,
                     v => return Err(format!("{v} is not a slip source: must be 0 (slip input) or 1 (kinematic)")),
                 }
             }

@@ -168,7 +168,7 @@ fn outputs_read_in_any_order_and_subset_are_identical() {
         for order in &orders {
             let vrs: Vec<u32> = order.iter().map(|&i| outs[i]).collect();
             let mut got = vec![0.0; vrs.len()];
-            inst.get_real(&vrs, &mut got).ok().expect("get a subset");
+            inst.get_real(&vrs, &mut got).expect("get a subset");
             for (&i, g) in order.iter().zip(&got) {
                 assert_eq!(g.to_bits(), all[i].to_bits(), "{what}: {} read in order {order:?}", names[i]);
             }
@@ -176,8 +176,8 @@ fn outputs_read_in_any_order_and_subset_are_identical() {
             for &i in order {
                 let mut one = [0.0; 1];
                 let mut other = [0.0; 4];
-                inst.get_real(&others, &mut other).ok().expect("get inputs and parameters");
-                inst.get_real(&[outs[i]], &mut one).ok().expect("get one");
+                inst.get_real(&others, &mut other).expect("get inputs and parameters");
+                inst.get_real(&[outs[i]], &mut one).expect("get one");
                 assert_eq!(one[0].to_bits(), all[i].to_bits(), "{what}: {} read alone", names[i]);
             }
         }

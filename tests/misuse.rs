@@ -201,7 +201,8 @@ fn illegal_call_sequences_are_refused_and_logged() {
 
 #[test]
 fn bad_values_and_references_name_the_variable() {
-    let cases: Vec<(&str, Box<dyn Fn(b::fmi2Component) -> b::fmi2Status>, &str)> = vec![
+    type Misuse = Box<dyn Fn(b::fmi2Component) -> b::fmi2Status>;
+    let cases: Vec<(&str, Misuse, &str)> = vec![
         ("nan", Box::new(|c| set(c, &[vr("slip")], &[f64::NAN])), "slip"),
         ("nan-omega", Box::new(|c| set(c, &[vr("wheel_speed")], &[f64::NAN])), "wheel_speed"),
         ("inf", Box::new(|c| set(c, &[vr("load")], &[f64::INFINITY])), "load"),

@@ -118,6 +118,9 @@ struct Member<'a> {
 /// then a few per cent of the slope terms' gradient, which only slows the convergence.
 pub const CONSTANT_SPREAD: f64 = 0.02;
 
+/// A point of the joint problem and its residuals per run (`[run] → residuals`).
+type Costed = (Vec<f64>, Vec<Vec<f64>>);
+
 /// The joint problem.
 struct Joint<'a> {
     effect: &'a dyn EffectVariables,
@@ -130,7 +133,7 @@ struct Joint<'a> {
     /// (`[run] → residuals`): the Levenberg–Marquardt solver costs a trial first
     /// ([`Problem::cost_first`]) and asks for the normal equations at the same point
     /// once it accepts it, which then need only the stepped predictions.
-    last_costed: Mutex<Option<(Vec<f64>, Vec<Vec<f64>>)>>,
+    last_costed: Mutex<Option<Costed>>,
 }
 
 impl Joint<'_> {

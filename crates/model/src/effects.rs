@@ -626,6 +626,8 @@ fn advance_from(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64, 
         crate::state::relax_by(state.force_n, curve_n, decays.force)
     };
     if !e.thermal.is_off() {
+        // min/max rather than clamp: a NaN slip gives the limit, not NaN.
+        #[allow(clippy::manual_clamp)]
         let power_w = (curve_n * op.slip.min(1.0).max(-1.0) * op.speed_mps).abs();
         let tau = e.thermal.cooling_time_s;
         let target = power_w * tau;

@@ -671,14 +671,14 @@ impl Profile {
             Some(fc) => format!("{} RMS low-passed at {fc} Hz", m.slip_noise),
         };
         let force = match (self.force_noise_n, m.force_noise_rel) {
-            (n, r) if r == 0.0 => format!("{n} N RMS"),
-            (n, r) if n == 0.0 => format!("{} of load RMS", pct(r)),
+            (n, 0.0) => format!("{n} N RMS"),
+            (0.0, r) => format!("{} of load RMS", pct(r)),
             (n, r) => format!("{n} N + {} of load RMS (in variance)", pct(r)),
         };
         let shapes: Vec<&str> = m.ramp_shapes.iter().map(|s| s.name()).collect();
         let rig = match m.slip_prescribed_share {
-            s if s == 0.0 => "torque-ramped".to_string(),
-            s if s == 1.0 => "slip-prescribed".to_string(),
+            0.0 => "torque-ramped".to_string(),
+            1.0 => "slip-prescribed".to_string(),
             s => format!(
                 "{} % of the runs slip-prescribed, the rest torque-ramped",
                 s * 100.0

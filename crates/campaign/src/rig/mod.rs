@@ -528,6 +528,8 @@ fn simulate_recorded(
     let mut run = Run::new(&name, &spec.name);
     let radius_true = wheel.radius_m / (1.0 + epsilon);
     let mut omega = Vec::with_capacity(if raw { samples } else { 0 });
+    // k indexes the recorded sample, the fine signals (k · substeps) and the noise draws.
+    #[allow(clippy::needless_range_loop)]
     for k in 0..samples {
         let centre = k * substeps;
         let mut force = record(&fine_force, centre, force_delay, substeps, m.decimation)
