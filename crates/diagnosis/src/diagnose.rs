@@ -17,7 +17,7 @@
 //!   fit of the laws, [`candidates::refit_base`]), and its shrink is at least [`MIN_SHRINK`];
 //! - the verdict is the significant candidate with the largest shrink if it explains the
 //!   gap ([`explains`]: its shrink is at least [`EXPLAINED_SHRINK`], or, a tyre effect,
-//!   it takes the held-out gap within the verdict floor), otherwise `unexplained`;
+//!   it takes a held-out gap above the verdict floor within it), otherwise `unexplained`;
 //! - two effects: each candidate after the best whose improvement has t ≥
 //!   [`T_PAIR_SCREEN`] over the base and the refit (up to [`PAIR_CANDIDATES`]) is fitted
 //!   together with the best one; the best pair is named (both, ranked by their single
@@ -123,6 +123,9 @@ pub struct CandidateResult {
     /// (the same time-domain fit of the laws): the part of the gain the effect itself
     /// brings (1).
     pub t_over_refit: f64,
+    /// Paired t statistics of the improvement in the units' log gap² over the base and over
+    /// the refit (1): every unit's relative improvement weighed alike.
+    pub t_log_ratio: [f64; 2],
     /// Whether the improvement is significant.
     pub significant: bool,
     /// Why it was not tested, if so.
@@ -369,6 +372,11 @@ impl Aligned {
 }
 
 impl Scoring<'_> {
+    /// The verdict's floor (N): the noise floor with the model-form allowance.
+    fn verdict_floor_n(&self) -> f64 {
+        self.floor_n.hypot(FORM_ALLOWANCE * self.peak)
+    }
+
     /// Shrink (1) of a held-out gap (N) against the base's: the part of the excess over
     /// the noise floor removed.
     fn shrink(&self, gap_n: f64) -> f64 {
@@ -408,6 +416,7 @@ fn evaluate_candidate(c: Candidate, s: &Scoring) -> CandidateResult {
         separating_tests: BTreeMap::new(),
         t_statistic: 0.0,
         t_over_refit: 0.0,
+        t_log_ratio: [0.0; 2],
         significant: false,
         note: None,
         fitted: None,
@@ -450,11 +459,31 @@ fn evaluate_candidate(c: Candidate, s: &Scoring) -> CandidateResult {
     result.shrink = s.shrink(after.gap_n);
     result.t_statistic = paired_t(&before.units_sq, &after.units_sq);
     result.t_over_refit = paired_t(s.refit_units, &after.units_sq);
-    result.significant = result.t_statistic >= T_SIGNIFICANT && result.t_over_refit >= T_SIGNIFICANT && result.shrink >= MIN_SHRINK;
+    result.t_log_ratio = [paired_t(&ln(&before.units_sq), &ln(&after.units_sq)), paired_t(&ln(s.refit_units), &ln(&after.units_sq))];
+    result.significant = significant(&result, before.gap_n / s.verdict_floor_n());
     result.params.extend(coefficient_values(c.coefficients().iter(), &fitted));
     result.units_sq = after.units_sq;
     result.fitted = Some(fitted);
     result
+}
+
+/// The natural logarithms of units' gap² (N², each at least the smallest positive f64).
+fn ln(units_sq: &[f64]) -> Vec<f64> {
+    units_sq.iter().map(|v| v.max(f64::MIN_POSITIVE).ln()).collect()
+}
+
+/// Whether candidate `r`'s improvement is significant ([`T_SIGNIFICANT`] over the base and
+/// over the refit, shrink at least [`MIN_SHRINK`]), against a base gap of `gap_ratio` (1)
+/// times the verdict floor. Where that gap is far above the floor (more than
+/// [`MAX_NONE_RATIO`]) and the candidate removes most of it ([`EXPLAINED_SHRINK`]), a few
+/// braking units can carry nearly all of it (a slip lag on slip-prescribed runs: 93 % of a
+/// gap 30× the floor removed, t 2.6 on the gap² differences over 61 units); then the paired
+/// t of the units' log gap² ([`CandidateResult::t_log_ratio`]), which weighs every unit's
+/// relative improvement alike, may stand for it.
+fn significant(r: &CandidateResult, gap_ratio: f64) -> bool {
+    let on_differences = r.t_statistic >= T_SIGNIFICANT && r.t_over_refit >= T_SIGNIFICANT;
+    let on_ratios = gap_ratio > MAX_NONE_RATIO && r.shrink >= EXPLAINED_SHRINK && r.t_log_ratio.iter().all(|&t| t >= T_SIGNIFICANT);
+    (on_differences || on_ratios) && r.shrink >= MIN_SHRINK
 }
 
 /// Every candidate evaluated ([`evaluate_candidate`]), in the order of `candidates`: in
@@ -510,16 +539,18 @@ fn within(units_sq: &[f64], gap_n: f64, floor_n: f64) -> bool {
     paired_t(units_sq, &vec![bound * bound; units_sq.len()]) < T_SIGNIFICANT && gap_n <= MAX_NONE_RATIO * floor_n
 }
 
-/// Whether candidate `r` explains the base model's gap: it is significant and either
-/// shrinks the gap by at least [`EXPLAINED_SHRINK`] or, a tyre effect, takes the held-out
-/// gap within the verdict floor `verdict_floor_n` (N: the noise floor with the model-form
-/// allowance). The shrink counts the excess over the noise floor alone, part of which is
-/// the model-form deviation no effect removes; where that part is a large share of a
-/// small gap, an effect that leaves only the allowance has explained all it can. The
-/// channel delay needs its shrink: it is the recording's, and on a clean recording with
-/// a small skew it takes the gap within the floor too.
-fn explains(r: &CandidateResult, verdict_floor_n: f64) -> bool {
-    r.significant && (r.shrink >= EXPLAINED_SHRINK || (r.effect != Candidate::ChannelDelay && r.gap_after_n <= verdict_floor_n))
+/// Whether candidate `r` explains the base model's held-out gap `gap_before_n` (N): it is
+/// significant and either shrinks the gap by at least [`EXPLAINED_SHRINK`] or, a tyre
+/// effect, takes a gap above the verdict floor `verdict_floor_n` (N: the noise floor with
+/// the model-form allowance) within it. The shrink counts the excess over the noise floor
+/// alone, part of which is the model-form deviation no effect removes; where that part is
+/// a large share of a small gap, an effect that leaves only the allowance has explained all
+/// it can. A gap already within the verdict floor needs the shrink (the rule for `none`);
+/// so does the channel delay: it is the recording's, and on a clean recording with a small
+/// skew it takes the gap within the floor too.
+fn explains(r: &CandidateResult, gap_before_n: f64, verdict_floor_n: f64) -> bool {
+    let leaves_the_allowance = r.effect != Candidate::ChannelDelay && gap_before_n > verdict_floor_n && r.gap_after_n <= verdict_floor_n;
+    r.significant && (r.shrink >= EXPLAINED_SHRINK || leaves_the_allowance)
 }
 
 /// Whether tyre effect `x`, fitted on channels aligned by the channel delay `cd` found
@@ -755,7 +786,7 @@ pub fn diagnose(
     results.sort_by(|a, b| b.significant.cmp(&a.significant).then(b.shrink.total_cmp(&a.shrink)));
     let gap_ratio = before.gap_n / verdict_floor_n;
     let within_floor = gap_t < T_SIGNIFICANT && gap_ratio <= MAX_NONE_RATIO;
-    let best_explains = results.first().is_some_and(|b| explains(b, verdict_floor_n));
+    let best_explains = results.first().is_some_and(|b| explains(b, before.gap_n, verdict_floor_n));
     let pair = if within_floor && !best_explains {
         None
     } else {
@@ -924,6 +955,7 @@ mod tests {
             separating_tests: BTreeMap::new(),
             t_statistic: 5.0,
             t_over_refit: 5.0,
+            t_log_ratio: [5.0; 2],
             significant,
             note: None,
             fitted: None,
@@ -998,11 +1030,11 @@ mod tests {
         assert!(!delay_first_with("unexplained", 18.0, true, units(17.0)));
     }
 
-    /// A significant candidate with shrink `shrink` leaving `gap_n` (N), against a verdict
-    /// floor of 20 N.
+    /// A candidate with shrink `shrink` leaving `gap_n` (N) of a base gap of 26 N, against a
+    /// verdict floor of 20 N.
     fn explains_with(effect: Candidate, shrink: f64, gap_n: f64, significant: bool) -> bool {
         let r = CandidateResult { shrink, ..result(effect, gap_n, units(gap_n), significant) };
-        explains(&r, 20.0)
+        explains(&r, 26.0, 20.0)
     }
 
     #[test]
@@ -1015,6 +1047,28 @@ mod tests {
         // The recording's delay needs its shrink.
         assert!(!explains_with(Candidate::ChannelDelay, 0.3, 19.0, true));
         assert!(explains_with(Candidate::ChannelDelay, 0.6, 19.0, true));
+        // A base gap already within the verdict floor needs the shrink too.
+        let r = CandidateResult { shrink: 0.3, ..result(Candidate::Thermal, 17.0, units(17.0), true) };
+        assert!(!explains(&r, 19.0, 20.0));
+    }
+
+    /// A candidate with shrink `shrink`, t statistics `t` on the gap² differences and `t_log`
+    /// on the log gap², against a base gap `gap_ratio` times the verdict floor.
+    fn significant_with(shrink: f64, t: f64, t_log: f64, gap_ratio: f64) -> bool {
+        let r = CandidateResult { shrink, t_statistic: t, t_over_refit: t, t_log_ratio: [t_log; 2], ..result(Candidate::RelaxationLag, 10.0, units(10.0), false) };
+        significant(&r, gap_ratio)
+    }
+
+    #[test]
+    fn a_gap_carried_by_a_few_units_is_judged_on_the_log_ratios() {
+        assert!(significant_with(0.3, 3.5, 0.0, 1.5));
+        assert!(!significant_with(0.1, 3.5, 9.0, 1.5));
+        // Most of a gap far above the floor removed, every unit better, a few much better.
+        assert!(significant_with(0.93, 2.6, 8.0, 30.0));
+        // Not where the gap is small or the shrink partial, nor without consistent units.
+        assert!(!significant_with(0.93, 2.6, 8.0, 1.8));
+        assert!(!significant_with(0.4, 2.6, 8.0, 30.0));
+        assert!(!significant_with(0.93, 2.6, 2.0, 30.0));
     }
 
     #[test]

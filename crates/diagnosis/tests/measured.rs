@@ -96,6 +96,24 @@ fn a_campaign_that_cannot_show_a_sliding_velocity_effect_says_so() {
     assert!(d.notes.iter().any(|n| n == &note), "{:?}", d.notes);
 }
 
+/// A slip lag on a recorder with half the runs slip-prescribed (`recorder-mid`, seed 3):
+/// the lag candidate removes 93 % of a gap 30× the floor, but a few braking units carry
+/// nearly all of it and the paired t on the gap² differences was 2.6 — `unexplained`. On
+/// the units' log gap² (every unit's relative improvement alike) it is 77, and the lag is
+/// named.
+#[test]
+fn a_gap_carried_by_a_few_braking_units_still_names_its_effect() {
+    use qualityrail_campaign::{Form, RigEffect};
+    use qualityrail_diagnosis::bench::run_truth;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/profiles/recorder-mid.toml");
+    let mid = RigVariant { profile: Some(Profile::load(&path).unwrap()), ..RigVariant::default() };
+    let form = Form::from_name(RigEffect::RelaxationLag, "slip_lag").unwrap();
+    let r = run_truth(&[(RigEffect::RelaxationLag, form)], 1.0, 3, &mid).unwrap();
+    assert_eq!(r.verdict, "relaxation_lag", "gaps {:?}, candidates {:?}", r.gaps, r.candidates);
+    let lag = r.candidates.iter().find(|c| c.0 == "relaxation_lag").unwrap();
+    assert!(lag.2 < 3.0, "t {} on the differences: the case no longer tests the rule", lag.2);
+}
+
 /// Bad input: without free rolling the noise cannot be measured from the data; the
 /// diagnosis says so in its notes rather than trusting a floor silently, and a constant
 /// force channel is refused with a message.
