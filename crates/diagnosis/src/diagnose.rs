@@ -34,8 +34,9 @@
 //!   test on the aligned channels), the lag is named only if, fitted on the aligned
 //!   channels, it beats the delay alone with t ≥ [`T_SIGNIFICANT`] and removes at least
 //!   [`EXPLAINED_SHRINK`] of the aligned gap's excess over the noise floor
-//!   ([`explains_aligned`]); otherwise the verdict is `channel_delay`. The other effects
-//!   do not mimic a delay and keep the pair rule above;
+//!   ([`explains_aligned`]); otherwise the verdict is `channel_delay`. As the second effect
+//!   of a pair the lag gives way to the delay in the same way ([`delay_for_second_lag`]).
+//!   The other effects do not mimic a delay and keep the pair rule above;
 //! - another significant candidate is indistinguishable from the verdict when the
 //!   verdict's advantage over it has t < [`T_DISTINCT`] and its own shrink is at least
 //!   [`EXPLAINED_SHRINK`].
@@ -446,7 +447,7 @@ fn evaluate_candidate(c: Candidate, s: &Scoring) -> CandidateResult {
             Err(why) => return with_note(result, why),
         };
         result.params.insert("channel_delay.delay_s".into(), delay);
-        match aligned_fit(None, delay, s) {
+        match aligned_fit(&[], delay, s) {
             Ok((relaws, scored)) => (scored, relaws),
             Err(why) => return with_note(result, why),
         }
@@ -504,7 +505,7 @@ fn pair_result(results: &[CandidateResult], s: &Scoring) -> Option<PairResult> {
     let (effects, fitted, scored) = best_pair(results, &|a, b| {
         if a == Candidate::ChannelDelay || b == Candidate::ChannelDelay {
             let tyre = if a == Candidate::ChannelDelay { b } else { a };
-            return aligned_fit(Some(tyre), delay?, s).ok();
+            return aligned_fit(&[tyre], delay?, s).ok();
         }
         let fitted = candidates::fit_pair(a, b, s.refit, s.calib, s.sigma, s.weights).ok()?;
         let model = Model::new(fitted.clone()).ok()?;
@@ -562,7 +563,7 @@ fn explains_aligned(x: Candidate, cd: &CandidateResult, pair: Option<&PairResult
     let Some(delay) = cd.params.get("channel_delay.delay_s").copied() else { return false };
     let (gap_n, units_sq) = match pair.filter(|p| p.effects == [x, Candidate::ChannelDelay]) {
         Some(p) => (p.gap_after_n, p.units_sq.clone()),
-        None => match aligned_fit(Some(x), delay, s) {
+        None => match aligned_fit(&[x], delay, s) {
             Ok((_, scored)) => (scored.gap_n, scored.units_sq),
             Err(_) => return false,
         },
@@ -591,10 +592,10 @@ fn delay_explains_first(verdict: &str, results: &[CandidateResult], pair: Option
 /// Scoring on channels aligned for a recording's channel delay `delay` (s; the one fitted
 /// to the calibration runs against the refitted base, [`candidates::fit_delay`]): every
 /// run's channels aligned by it ([`candidates::shifted`]), the base laws refitted on the
-/// aligned calibration runs and, with a tyre effect `tyre`, that effect fitted from them;
-/// scored on the aligned held-out runs. Returns the fitted set and its score, or why there
-/// is none.
-fn aligned_fit(tyre: Option<Candidate>, delay: f64, s: &Scoring) -> Result<(Params, Scored), String> {
+/// aligned calibration runs and, with one or two tyre effects `tyre`, those fitted from
+/// them; scored on the aligned held-out runs. Returns the fitted set and its score, or why
+/// there is none.
+fn aligned_fit(tyre: &[Candidate], delay: f64, s: &Scoring) -> Result<(Params, Scored), String> {
     let kept = s.aligned.get_or_init(|| Aligned::new(delay, s));
     let fresh;
     let aligned = if kept.delay_bits == delay.to_bits() {
@@ -604,18 +605,62 @@ fn aligned_fit(tyre: Option<Candidate>, delay: f64, s: &Scoring) -> Result<(Para
         &fresh
     };
     let aligned_calib: Vec<&Run> = aligned.calib.iter().collect();
-    if let Some(tyre) = tyre {
-        candidates::testable(tyre, &aligned_calib)?;
+    for &t in tyre {
+        candidates::testable(t, &aligned_calib)?;
     }
-    let fitted = match tyre {
-        Some(tyre) => candidates::fit(tyre, &aligned.relaws, &aligned_calib, s.sigma, s.weights)?,
-        None => aligned.relaws.clone(),
+    let fitted = match *tyre {
+        [] => aligned.relaws.clone(),
+        [a] => candidates::fit(a, &aligned.relaws, &aligned_calib, s.sigma, s.weights)?,
+        [a, b] => candidates::fit_pair(a, b, &aligned.relaws, &aligned_calib, s.sigma, s.weights)?,
+        _ => return Err("at most two tyre effects are fitted together".into()),
     };
     let model = Model::new(fitted.clone()).map_err(|_| match tyre {
-        Some(_) => "the fitted parameter set is invalid".to_string(),
-        None => "the laws refitted on the aligned channels are invalid".to_string(),
+        [] => "the laws refitted on the aligned channels are invalid".to_string(),
+        _ => "the fitted parameter set is invalid".to_string(),
     })?;
     Ok((fitted, score(&model, &aligned.held.iter().collect::<Vec<_>>(), s.weights)))
+}
+
+/// The delay before the lag as a second effect: a pair `[x, relaxation_lag]` gives way to
+/// `[x, channel_delay]` when the channel delay's gain has t ≥ [`T_SIGNIFICANT`] over the base
+/// and the refit (whatever its shrink), `x` fitted on the channels
+/// aligned by it takes the held-out gap within the verdict floor `verdict_floor_n` (N),
+/// and the lag, fitted together with `x` on those channels, does not explain what that
+/// leaves (t ≥ [`T_SIGNIFICANT`] over it and at least [`EXPLAINED_SHRINK`] of its excess over
+/// the noise floor). A short lag stands for a skew of the channels (and some of the
+/// model-form deviation) as the second effect too (the `recorder-fast` bench: rolling
+/// resistance, judder, thermal named with the lag beside them on a slip channel 3 ms early).
+/// Returns the replacing pair, scored as [`pair_result`] scores one.
+fn delay_for_second_lag(pair: &PairResult, results: &[CandidateResult], s: &Scoring, verdict_floor_n: f64) -> Option<PairResult> {
+    let [x, Candidate::RelaxationLag] = pair.effects else { return None };
+    // The delay's own gain need only be real: beside a first effect it is a small share.
+    let cd = results.iter().find(|r| r.effect == Candidate::ChannelDelay && r.t_statistic >= T_SIGNIFICANT && r.t_over_refit >= T_SIGNIFICANT)?;
+    let delay = cd.params.get("channel_delay.delay_s").copied()?;
+    let (fitted, with_delay) = aligned_fit(&[x], delay, s).ok()?;
+    if !within(&with_delay.units_sq, with_delay.gap_n, verdict_floor_n) {
+        return None;
+    }
+    if let Ok((_, with_both)) = aligned_fit(&[x, Candidate::RelaxationLag], delay, s) {
+        let ex = excess(with_delay.gap_n, s.floor_n);
+        let shrink = if ex > 0.0 { 1.0 - excess(with_both.gap_n, s.floor_n) / ex } else { 0.0 };
+        if paired_t(&with_delay.units_sq, &with_both.units_sq) >= T_SIGNIFICANT && shrink >= EXPLAINED_SHRINK {
+            return None;
+        }
+    }
+    let first = results.iter().find(|r| r.effect == x)?;
+    let mut params = coefficient_values(x.coefficients().iter(), &fitted);
+    params.insert("channel_delay.delay_s".into(), delay);
+    Some(PairResult {
+        effects: [x, Candidate::ChannelDelay],
+        gap_after: with_delay.gap_n / s.peak,
+        gap_after_n: with_delay.gap_n,
+        rmse_after_n: with_delay.rmse_n,
+        shrink: s.shrink(with_delay.gap_n),
+        t_over_first: paired_t(&first.units_sq, &with_delay.units_sq),
+        params,
+        fitted: Some(fitted),
+        units_sq: with_delay.units_sq,
+    })
 }
 
 /// Marks the significant candidates (shrink ≥ [`EXPLAINED_SHRINK`]) that the verdict's
@@ -793,9 +838,13 @@ pub fn diagnose(
         progress("two effects", total, total);
         pair_result(&results, &scoring)
     };
-    let pair_explains = pair.as_ref().is_some_and(|p| {
-        p.t_over_first >= T_SIGNIFICANT && p.shrink >= EXPLAINED_SHRINK && p.shrink >= results[0].shrink + PAIR_GAIN
-    });
+    let pair_passes = |p: &PairResult| p.t_over_first >= T_SIGNIFICANT && p.shrink >= EXPLAINED_SHRINK && p.shrink >= results[0].shrink + PAIR_GAIN;
+    // The delay before the lag as the second effect (the lag standing for a skew).
+    let pair = match pair {
+        Some(p) if pair_passes(&p) => Some(delay_for_second_lag(&p, &results, &scoring, verdict_floor_n).unwrap_or(p)),
+        other => other,
+    };
+    let pair_explains = pair.as_ref().is_some_and(pair_passes);
     // A pair with the recording's channel delay names the tyre's effect.
     let aligned_pair = pair.as_ref().is_some_and(|p| p.effects.contains(&Candidate::ChannelDelay));
     // Within the noise floor alone nothing is named; within the model-form allowance only

@@ -114,6 +114,20 @@ fn a_gap_carried_by_a_few_braking_units_still_names_its_effect() {
     assert!(lag.2 < 3.0, "t {} on the differences: the case no longer tests the rule", lag.2);
 }
 
+/// The delay before the lag as the second effect: on the `recorder-fast` recorder (slip
+/// channel 3 ms early, every run slip-prescribed; here at 500 Hz, seed 1) a short relaxation
+/// lag (σ ≈ 3.5 mm) stood for the skew beside a rolling resistance and was named with it;
+/// the rolling resistance fitted on the channels aligned by the delay takes the gap within
+/// the floor and the lag adds nothing significant there, so the pair is the tyre's rolling
+/// resistance and the recording's delay.
+#[test]
+fn a_short_lag_standing_for_a_skew_gives_way_to_the_delay_as_the_second_effect() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/profiles/recorder-fast.toml");
+    let fast = RigVariant { profile: Some(Profile::load(&path).unwrap()), sample_rate_hz: Some(500.0), ..RigVariant::default() };
+    let r = run_case_on(Some(Effect::RollingResistance), 1.0, 1, &fast).unwrap();
+    assert_eq!(r.effects, ["rolling_resistance", "channel_delay"], "{:?}", r.candidates);
+}
+
 /// Bad input: without free rolling the noise cannot be measured from the data; the
 /// diagnosis says so in its notes rather than trusting a floor silently, and a constant
 /// force channel is refused with a message.
