@@ -7,17 +7,21 @@
 //!   and the gap is at most [`MAX_NONE_RATIO`] × floor (a gap above that is never
 //!   `none`, however few units there are); the floor is the noise floor combined with the
 //!   model-form allowance [`FORM_ALLOWANCE`], and a gap within it that is above the noise
-//!   floor alone still gets the library effect that explains it (significant, shrink ≥
-//!   [`EXPLAINED_SHRINK`]), since the allowance is for deviations no effect explains (a
+//!   floor alone still gets the library effect that explains it ([`explains`]), since the
+//!   allowance is for deviations no effect explains (a
 //!   gap whose units do not exceed the noise floor itself with t ≥ [`T_SIGNIFICANT`] is
 //!   `none` whatever a candidate does);
 //!   `gap_ratio` = gap / that floor is reported;
 //! - a candidate is significant when its improvement has t ≥ [`T_SIGNIFICANT`] both over
 //!   the base and over the base refitted without an effect (the same joint time-domain
 //!   fit of the laws, [`candidates::refit_base`]), and its shrink is at least [`MIN_SHRINK`];
+//!   for a base gap above [`MAX_NONE_RATIO`] × floor and a shrink of at least
+//!   [`EXPLAINED_SHRINK`] the paired t of the units' log gap² may stand for the first
+//!   ([`significant`]);
 //! - the verdict is the significant candidate with the largest shrink if it explains the
 //!   gap ([`explains`]: its shrink is at least [`EXPLAINED_SHRINK`], or, a tyre effect,
-//!   it takes a held-out gap above the verdict floor within it), otherwise `unexplained`;
+//!   it takes a held-out gap above the verdict floor to at most that floor), otherwise
+//!   `unexplained`;
 //! - two effects: each candidate after the best whose improvement has t ≥
 //!   [`T_PAIR_SCREEN`] over the base and the refit (up to [`PAIR_CANDIDATES`]) is fitted
 //!   together with the best one; the best pair is named (both, ranked by their single
@@ -460,7 +464,9 @@ fn evaluate_candidate(c: Candidate, s: &Scoring) -> CandidateResult {
     result.shrink = s.shrink(after.gap_n);
     result.t_statistic = paired_t(&before.units_sq, &after.units_sq);
     result.t_over_refit = paired_t(s.refit_units, &after.units_sq);
-    result.t_log_ratio = [paired_t(&ln(&before.units_sq), &ln(&after.units_sq)), paired_t(&ln(s.refit_units), &ln(&after.units_sq))];
+    // Units are floored at a hundredth of the noise floor's square: no unit is better than the noise.
+    let fl = 0.01 * s.floor_n * s.floor_n;
+    result.t_log_ratio = [paired_t(&ln(&before.units_sq, fl), &ln(&after.units_sq, fl)), paired_t(&ln(s.refit_units, fl), &ln(&after.units_sq, fl))];
     result.significant = significant(&result, before.gap_n / s.verdict_floor_n());
     result.params.extend(coefficient_values(c.coefficients().iter(), &fitted));
     result.units_sq = after.units_sq;
@@ -468,9 +474,10 @@ fn evaluate_candidate(c: Candidate, s: &Scoring) -> CandidateResult {
     result
 }
 
-/// The natural logarithms of units' gap² (N², each at least the smallest positive f64).
-fn ln(units_sq: &[f64]) -> Vec<f64> {
-    units_sq.iter().map(|v| v.max(f64::MIN_POSITIVE).ln()).collect()
+/// The natural logarithms of units' gap² (N²), each taken at least `floor_sq` (N²), so that
+/// a unit of (nearly) zero gap does not dominate.
+fn ln(units_sq: &[f64], floor_sq: f64) -> Vec<f64> {
+    units_sq.iter().map(|v| v.max(floor_sq).max(f64::MIN_POSITIVE).ln()).collect()
 }
 
 /// Whether candidate `r`'s improvement is significant ([`T_SIGNIFICANT`] over the base and
@@ -543,7 +550,7 @@ fn within(units_sq: &[f64], gap_n: f64, floor_n: f64) -> bool {
 /// Whether candidate `r` explains the base model's held-out gap `gap_before_n` (N): it is
 /// significant and either shrinks the gap by at least [`EXPLAINED_SHRINK`] or, a tyre
 /// effect, takes a gap above the verdict floor `verdict_floor_n` (N: the noise floor with
-/// the model-form allowance) within it. The shrink counts the excess over the noise floor
+/// the model-form allowance) to at most that floor. The shrink counts the excess over the noise floor
 /// alone, part of which is the model-form deviation no effect removes; where that part is
 /// a large share of a small gap, an effect that leaves only the allowance has explained all
 /// it can. A gap already within the verdict floor needs the shrink (the rule for `none`);
@@ -630,7 +637,8 @@ fn aligned_fit(tyre: &[Candidate], delay: f64, s: &Scoring) -> Result<(Params, S
 /// the noise floor). A short lag stands for a skew of the channels (and some of the
 /// model-form deviation) as the second effect too (the `recorder-fast` bench: rolling
 /// resistance, judder, thermal named with the lag beside them on a slip channel 3 ms early).
-/// Returns the replacing pair, scored as [`pair_result`] scores one.
+/// Returns the replacing pair, scored as [`pair_result`] scores one; the caller keeps the
+/// lag's pair unless the replacing one passes the pair rules too.
 fn delay_for_second_lag(pair: &PairResult, results: &[CandidateResult], s: &Scoring, verdict_floor_n: f64) -> Option<PairResult> {
     let [x, Candidate::RelaxationLag] = pair.effects else { return None };
     // The delay's own gain need only be real: beside a first effect it is a small share.
@@ -666,13 +674,13 @@ fn delay_for_second_lag(pair: &PairResult, results: &[CandidateResult], s: &Scor
 /// Marks the significant candidates (shrink ≥ [`EXPLAINED_SHRINK`]) that the verdict's
 /// (`results[0]`) beats with t < [`T_DISTINCT`] as indistinguishable from it, both ways,
 /// with the test that would separate them; `second` (a named second effect) is not one.
-fn mark_indistinguishable(results: &mut [CandidateResult], second: Option<Candidate>) {
+fn mark_indistinguishable(results: &mut [CandidateResult], second: Option<Candidate>, gap_before_n: f64, verdict_floor_n: f64) {
     let best_units = results[0].units_sq.clone();
     let best_effect = results[0].effect;
     let twins: Vec<Candidate> = results
         .iter()
         .skip(1)
-        .filter(|r| Some(r.effect) != second && r.significant && r.shrink >= EXPLAINED_SHRINK && paired_t(&r.units_sq, &best_units) < T_DISTINCT)
+        .filter(|r| Some(r.effect) != second && explains(r, gap_before_n, verdict_floor_n) && paired_t(&r.units_sq, &best_units) < T_DISTINCT)
         .map(|r| r.effect)
         .collect();
     for t in &twins {
@@ -687,19 +695,20 @@ fn mark_indistinguishable(results: &mut [CandidateResult], second: Option<Candid
     }
 }
 
-/// Slip range (1, |s|) between the peak and lock where a sliding-speed dependence of the
+/// Slip range (1, |s|) past the peak, short of lock, where a sliding-speed dependence of the
 /// friction shows in the curve's shape.
 pub const SLIDING_REGION: (f64, f64) = (0.3, 0.9);
 /// Share of a condition's samples in [`SLIDING_REGION`] (1) below which the campaign can
 /// hardly show a sliding-velocity effect.
 pub const SLIDING_REGION_MIN_SHARE: f64 = 0.1;
 
-/// A note when `runs` have few samples between the peak and lock: on a torque-ramped
+/// A note when `runs` have few samples in the sliding range past the peak: on a torque-ramped
 /// braked wheel the wheel runs from the peak to lock within a few samples (1–4 % of them
 /// in [`SLIDING_REGION`] on our rig, 32 % on a slip-prescribed one), and at lock the laws'
 /// speed dependence of y2 takes up a sliding-speed dependence, so the campaign can hardly
-/// show one: `sliding_velocity` not named says little there. `None` when every rail
-/// condition has at least [`SLIDING_REGION_MIN_SHARE`] of its samples there.
+/// show one: `sliding_velocity` not named says little there. The note names the rail
+/// conditions with less than [`SLIDING_REGION_MIN_SHARE`] of their samples there; `None`
+/// when there is none.
 pub fn sliding_region_note(runs: &[&Run]) -> Option<String> {
     let mut counts = [[0usize; 2]; 2];
     for run in runs {
@@ -713,12 +722,13 @@ pub fn sliding_region_note(runs: &[&Run]) -> Option<String> {
         .filter(|(_, c)| c[0] > 0)
         .map(|(name, c)| (name, c[1] as f64 / c[0] as f64))
         .collect();
-    if shares.is_empty() || shares.iter().any(|(_, share)| *share >= SLIDING_REGION_MIN_SHARE) {
+    let sparse: Vec<&(&str, f64)> = shares.iter().filter(|(_, share)| *share < SLIDING_REGION_MIN_SHARE).collect();
+    if sparse.is_empty() {
         return None;
     }
-    let listed: Vec<String> = shares.iter().map(|(name, share)| format!("{:.1} % of the {name} samples", 100.0 * share)).collect();
+    let listed: Vec<String> = sparse.iter().map(|(name, share)| format!("{:.1} % of the {name} samples", 100.0 * share)).collect();
     Some(format!(
-        "sliding_velocity: only {} lie between the peak and lock (|slip| {}–{}), where a sliding-speed dependence of the friction shows; at lock the laws' speed dependence of y2 takes it up, so this campaign can hardly show one — hold the slip in that range (slip-prescribed runs) to test for it",
+        "sliding_velocity: only {} lie in the sliding range past the peak (|slip| {}–{}), where a sliding-speed dependence of the friction shows; at lock the laws' speed dependence of y2 takes it up, so this campaign can hardly show one — hold the slip in that range (slip-prescribed runs) to test for it",
         listed.join(" and "),
         SLIDING_REGION.0,
         SLIDING_REGION.1
@@ -734,7 +744,8 @@ fn peak_force(runs: &[&Run]) -> f64 {
 }
 
 /// The base parameters: `options.params`, or the `qualityrail fit` pipeline (with
-/// refinement) on the calibration scenarios; the fit's notes are added to `notes`.
+/// refinement) on the calibration scenarios, the channels as recorded (the fit command's
+/// skew alignment is not applied: the channel-delay candidate judges the skew here); the fit's notes are added to `notes`.
 fn base_params(campaign: &Campaign, options: &Options, holdout: &[String], notes: &mut Vec<String>) -> Result<Params, String> {
     if let Some(p) = &options.params {
         return Ok(p.clone());
@@ -841,7 +852,7 @@ pub fn diagnose(
     let pair_passes = |p: &PairResult| p.t_over_first >= T_SIGNIFICANT && p.shrink >= EXPLAINED_SHRINK && p.shrink >= results[0].shrink + PAIR_GAIN;
     // The delay before the lag as the second effect (the lag standing for a skew).
     let pair = match pair {
-        Some(p) if pair_passes(&p) => Some(delay_for_second_lag(&p, &results, &scoring, verdict_floor_n).unwrap_or(p)),
+        Some(p) if pair_passes(&p) => Some(delay_for_second_lag(&p, &results, &scoring, verdict_floor_n).filter(|q| pair_passes(q)).unwrap_or(p)),
         other => other,
     };
     let pair_explains = pair.as_ref().is_some_and(pair_passes);
@@ -862,7 +873,7 @@ pub fn diagnose(
     let delay_first = delay_explains_first(&verdict, &results, pair.as_ref().filter(|_| pair_explains), &scoring, verdict_floor_n);
     let (verdict, pair_explains) = if delay_first { (Candidate::ChannelDelay.name().to_string(), false) } else { (verdict, pair_explains) };
     if verdict != "none" && verdict != "unexplained" && verdict == results[0].effect.name() {
-        mark_indistinguishable(&mut results, pair.as_ref().filter(|_| pair_explains).map(|p| p.effects[1]));
+        mark_indistinguishable(&mut results, pair.as_ref().filter(|_| pair_explains).map(|p| p.effects[1]), before.gap_n, verdict_floor_n);
     }
     if let (true, Some(p)) = (pair_explains && aligned_pair && verdict != "none", &pair) {
         let d = p.params.get("channel_delay.delay_s").copied().unwrap_or(0.0);
@@ -879,7 +890,7 @@ pub fn diagnose(
             1e3 * d
         ));
     }
-    if verdict != Candidate::SlidingVelocity.name() {
+    if candidates.contains(&Candidate::SlidingVelocity) && verdict != Candidate::SlidingVelocity.name() {
         notes.extend(sliding_region_note(&all_runs));
     }
     let chosen = results.iter().find(|r| r.effect.name() == verdict);

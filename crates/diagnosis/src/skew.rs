@@ -17,6 +17,7 @@ use qualityrail_model::{Model, Params};
 use crate::candidates;
 use crate::diagnose::measurement_noise;
 use crate::noise::RunWeights;
+use crate::series;
 
 /// The delay (s) by which the force channel of `campaign` runs behind its input channels
 /// (negative: ahead), against the model `params` fitted to it: searched on the runs of the
@@ -37,6 +38,12 @@ pub fn channel_skew(campaign: &Campaign, params: &Params, holdout: &[String]) ->
     let corrected: Vec<Run> = calib.iter().map(|r| noise.corrected(r)).collect();
     let weights: HashMap<String, RunWeights> = corrected.iter().map(|r| (r.name.clone(), noise.weights(r, &model))).collect();
     candidates::fit_delay(params, &corrected.iter().collect::<Vec<_>>(), &weights)
+}
+
+/// The campaign's sample step (s): that of its first run with two or more samples (the
+/// median of its positive time steps, [`series::sample_step`]); `None` without such a run.
+pub fn sample_step(campaign: &Campaign) -> Option<f64> {
+    campaign.runs.iter().find(|r| r.len() >= 2).map(series::sample_step)
 }
 
 /// `campaign` with every run's input channels (slip, load, speed, wetness) read `delay_s`

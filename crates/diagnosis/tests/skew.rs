@@ -68,3 +68,14 @@ fn a_recording_without_a_skew_shows_less_than_a_quarter_of_a_sample() {
     let (skew, _, _) = measured(&c);
     assert!(skew.abs() < 0.25 / 200.0, "measured {skew} s without a skew (200 Hz)");
 }
+
+#[test]
+fn the_sample_step_is_that_of_the_first_run_with_two_samples() {
+    use qualityrail_diagnosis::skew::sample_step;
+    let mut c = campaign(Profile::realistic(), 0.0, 1);
+    assert!((sample_step(&c).unwrap() - 0.005).abs() < 1e-12, "200 Hz");
+    for run in c.runs.iter_mut() {
+        run.time_s.truncate(1);
+    }
+    assert_eq!(sample_step(&c), None, "no run has two samples");
+}

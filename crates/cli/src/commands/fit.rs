@@ -54,7 +54,8 @@ pub struct FitArgs {
     /// Take the channels as aligned in time: no search for a skew between the input
     /// channels (slip, load, speed) and the force. By default the fit measures that skew
     /// against a first fit and, where the channels are skewed, fits again on the channels
-    /// aligned by it (a slip channel 2 ms late biases the peak slip x1 by about 1 %).
+    /// aligned by it (a slip channel 2 ms late biases the peak slip x1 by about 1 %);
+    /// `--exact-inputs` takes the channels as recorded too.
     #[arg(long)]
     pub no_align: bool,
     /// Also fit a pure-longitudinal Magic Formula and print both models' errors side by side.
@@ -191,34 +192,61 @@ const SKEW_ROUNDS: usize = 2;
 
 /// The fit on channels aligned for the recording's skew: the skew between the input
 /// channels and the force measured against `first`, the fit of `campaign` as recorded
-/// ([`skew::channel_skew`]); where it is at least [`MIN_SKEW_SAMPLES`], the campaign aligned
-/// by it ([`skew::aligned`]) and fitted again, the rest of the skew measured against that
-/// fit, up to [`SKEW_ROUNDS`] times; a note gives the skew undone. Returns the campaign and
-/// the fit to use from here on.
-fn aligned_fit(campaign: Campaign, first: Fit, template: &Params, options: &FitOptions) -> Result<(Campaign, Fit)> {
-    let step = campaign.runs.iter().find_map(|r| r.time_s.get(1).zip(r.time_s.first()).map(|(b, a)| b - a)).unwrap_or(0.0);
+/// ([`skew::channel_skew`]); where it is at least [`MIN_SKEW_SAMPLES`] of the campaign's
+/// sample step ([`skew::sample_step`]), the campaign aligned by it ([`skew::aligned`]) and
+/// fitted again, the rest of the skew measured against that fit, up to [`SKEW_ROUNDS`]
+/// times; a note gives the skew undone. Where the skew cannot be measured or the aligned
+/// channels cannot be fitted, the fit as recorded stands, with a note saying why. Returns
+/// the campaign and the fit to use from here on.
+fn aligned_fit(campaign: Campaign, mut first: Fit, template: &Params, options: &FitOptions) -> Result<(Campaign, Fit)> {
+    let Some(step) = skew::sample_step(&campaign) else { return Ok((campaign, first)) };
     let spinner = progress::spinner("measuring the channel skew");
     let (mut total, mut current) = (0.0, None::<(Campaign, Fit)>);
+    let mut failed = None;
     for _ in 0..SKEW_ROUNDS {
         let (data, fit) = current.as_ref().map_or((&campaign, &first), |(c, f)| (c, f));
-        let delay = skew::channel_skew(data, &fit.params, &options.holdout).map_err(anyhow::Error::msg)?;
+        let delay = match skew::channel_skew(data, &fit.params, &options.holdout) {
+            Ok(d) => d,
+            Err(why) => {
+                failed = Some(format!("the channel skew could not be measured ({why})"));
+                break;
+            }
+        };
         if delay.abs() < MIN_SKEW_SAMPLES * step {
             break;
         }
-        total += delay;
-        let aligned = skew::aligned(&campaign, total);
-        let fit = fit_campaign(&aligned, template, options, &mut |_, _, _| {})
-            .map_err(anyhow::Error::msg)
-            .context("the fit of the channels aligned for the skew")?;
-        current = Some((aligned, fit));
+        let aligned = skew::aligned(&campaign, total + delay);
+        match fit_campaign(&aligned, template, options, &mut |_, _, _| {}) {
+            Ok(fit) => {
+                total += delay;
+                current = Some((aligned, fit));
+            }
+            Err(why) => {
+                failed = Some(format!("the channels aligned for a skew of {:.2} ms could not be fitted ({why})", 1e3 * (total + delay)));
+                break;
+            }
+        }
     }
     spinner.finish_and_clear();
-    let Some((aligned, mut fit)) = current else { return Ok((campaign, first)) };
-    fit.notes.push(format!(
-        "channel skew: the force channel runs {:.2} ms behind the slip, load and speed channels (negative: ahead), measured against the fit; the fit is of the channels aligned by it (--no-align fits them as recorded)",
-        1e3 * total
-    ));
-    Ok((aligned, fit))
+    let note = |fit: &mut Fit, text: String| fit.notes.push(text);
+    match current {
+        Some((aligned, mut fit)) => {
+            note(&mut fit, format!(
+                "channel skew: the force channel runs {:.2} ms behind the slip, load and speed channels (negative: ahead), measured against the fit; the fit, its errors above and the written parameter file are of the channels aligned by it — align the channels of data compared with it (validate, an FMU run); the bootstrap sets, if any, keep this skew fixed; --no-align fits the channels as recorded",
+                1e3 * total
+            ));
+            if let Some(why) = failed {
+                note(&mut fit, format!("channel skew: a further round stopped: {why}"));
+            }
+            Ok((aligned, fit))
+        }
+        None => {
+            if let Some(why) = failed {
+                note(&mut first, format!("channel skew: the channels are fitted as recorded: {why}"));
+            }
+            Ok((campaign, first))
+        }
+    }
 }
 
 /// `x` as a percentage with `d` decimals.
