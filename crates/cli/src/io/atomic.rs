@@ -35,11 +35,24 @@ fn temp_path_for(target: &Path) -> Result<PathBuf> {
 }
 
 /// Writes `target` atomically: `fill` writes the whole content into the given writer;
-/// only if it and the flush succeed is the result renamed to `target`.
+/// only if it and the flush succeed is the result renamed to `target`. A target that
+/// exists and is not a regular file (a device such as `/dev/null`, a named pipe) is
+/// written directly: renaming over it would replace the device with a file.
 pub fn write_atomically<F>(target: &Path, fill: F) -> Result<()>
 where
     F: FnOnce(&mut dyn Write) -> Result<()>,
 {
+    if fs::metadata(target).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+        let file = fs::OpenOptions::new()
+            .write(true)
+            .open(target)
+            .with_context(|| format!("{}: cannot open for writing", target.display()))?;
+        let mut writer = BufWriter::new(file);
+        fill(&mut writer)?;
+        return writer
+            .flush()
+            .with_context(|| format!("{}: cannot write output", target.display()));
+    }
     let temp = temp_path_for(target)?;
     let file = File::create(&temp)
         .with_context(|| format!("{}: cannot create output file", target.display()))?;
@@ -69,6 +82,38 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A target that is not a regular file is written in place: `--out /dev/null` had
+    /// renamed a temporary file over the device (as root), leaving a regular file that
+    /// later reads of /dev/null returned the written text from. Checked on a named pipe,
+    /// which a failure cannot harm.
+    #[cfg(unix)]
+    #[test]
+    fn a_named_pipe_target_is_written_in_place() {
+        use std::io::Read;
+        use std::os::unix::fs::FileTypeExt;
+        let dir = std::env::temp_dir().join(format!("qr-atomic-fifo-{}", std::process::id()));
+        fs::create_dir_all(&dir).unwrap();
+        let fifo = dir.join("out.csv");
+        let _ = fs::remove_file(&fifo);
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if !made.is_ok_and(|s| s.success()) {
+            return; // no mkfifo here
+        }
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || {
+                let mut text = String::new();
+                File::open(&fifo).unwrap().read_to_string(&mut text).unwrap();
+                text
+            })
+        };
+        write_atomically(&fifo, |w| Ok(w.write_all(b"through the pipe")?)).unwrap();
+        // Checked before joining: had the pipe been replaced, its reader would wait forever.
+        assert!(fs::metadata(&fifo).unwrap().file_type().is_fifo(), "the pipe was replaced");
+        assert_eq!(reader.join().unwrap(), "through the pipe");
+        let _ = fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn failure_leaves_no_file_and_no_temp() {
