@@ -121,17 +121,7 @@ fn run(args: Args) -> Result<()> {
     for build in &builds {
         eprintln!("building qualityrail-fmu for {} ({}) in {}", build.platform, build.how, krate.target_directory.display());
         eprintln!("  {}", build.command);
-        if let Err(first) = build.command.run() {
-            // Cargo keeps a failed rustc probe ("failed to run `rustc` to learn about
-            // target-specific information") in <target>/.rustc_info.json, so a retry as
-            // it stands fails the same way. Seen here with cargo-zigbuild 0.24.1 on fresh
-            // target directories, the probe's stdin holding another rustc's diagnostics:
-            // drop that cache and build once more; a real build error fails again.
-            let cache = krate.target_directory.join(".rustc_info.json");
-            eprintln!("  {first}; once more without cargo's cached rustc probe ({})", cache.display());
-            let _ = std::fs::remove_file(&cache);
-            build.command.run()?;
-        }
+        build.command.run()?;
         if !build.output.is_file() {
             bail!("the build succeeded but {} does not exist", build.output.display());
         }
