@@ -335,6 +335,30 @@ fn excess(gap: f64, floor: f64) -> f64 {
     (gap * gap - floor * floor).max(0.0).sqrt()
 }
 
+/// Shrink (1) from a held-out gap `from_n` to `to_n` (N): the part of `from_n`'s excess over
+/// the noise floor `floor_n` (N) removed; 0 when `from_n` has none.
+fn shrink_between(from_n: f64, to_n: f64, floor_n: f64) -> f64 {
+    let ex = excess(from_n, floor_n);
+    if ex > 0.0 {
+        1.0 - excess(to_n, floor_n) / ex
+    } else {
+        0.0
+    }
+}
+
+/// Whether the held-out units' gap² `to_sq` (N², pooled gap `to_n`) explain what `from_sq`
+/// (pooled `from_n`) leave: better with t ≥ [`T_SIGNIFICANT`] and at least
+/// [`EXPLAINED_SHRINK`] of `from_n`'s excess over the noise floor `floor_n` (N) removed.
+fn explains_more(from_sq: &[f64], from_n: f64, to_sq: &[f64], to_n: f64, floor_n: f64) -> bool {
+    paired_t(from_sq, to_sq) >= T_SIGNIFICANT && shrink_between(from_n, to_n, floor_n) >= EXPLAINED_SHRINK
+}
+
+/// The verdict's floor (N): the noise floor `floor_n` (N) with the model-form allowance of
+/// the held-out peak force `peak` (N).
+fn verdict_floor(floor_n: f64, peak: f64) -> f64 {
+    floor_n.hypot(FORM_ALLOWANCE * peak)
+}
+
 /// What every candidate is scored against: the calibration and held-out runs, the
 /// metric's weights, the base model's held-out score, the refitted base and the floor.
 struct Scoring<'a> {
@@ -379,18 +403,13 @@ impl Aligned {
 impl Scoring<'_> {
     /// The verdict's floor (N): the noise floor with the model-form allowance.
     fn verdict_floor_n(&self) -> f64 {
-        self.floor_n.hypot(FORM_ALLOWANCE * self.peak)
+        verdict_floor(self.floor_n, self.peak)
     }
 
     /// Shrink (1) of a held-out gap (N) against the base's: the part of the excess over
     /// the noise floor removed.
     fn shrink(&self, gap_n: f64) -> f64 {
-        let ex_before = excess(self.before.gap_n, self.floor_n);
-        if ex_before > 0.0 {
-            1.0 - excess(gap_n, self.floor_n) / ex_before
-        } else {
-            0.0
-        }
+        shrink_between(self.before.gap_n, gap_n, self.floor_n)
     }
 }
 
@@ -526,17 +545,25 @@ fn pair_result(results: &[CandidateResult], s: &Scoring) -> Option<PairResult> {
         // The tyre's effect first: the delay is the recording's.
         effects.sort_by_key(|&c| c == Candidate::ChannelDelay);
     }
-    Some(PairResult {
-        effects,
-        gap_after: scored.gap_n / s.peak,
-        gap_after_n: scored.gap_n,
-        rmse_after_n: scored.rmse_n,
-        shrink: s.shrink(scored.gap_n),
-        t_over_first: paired_t(&first.units_sq, &scored.units_sq),
-        params,
-        fitted: Some(fitted),
-        units_sq: scored.units_sq,
-    })
+    Some(PairResult::scored(effects, params, fitted, scored, first, s))
+}
+
+impl PairResult {
+    /// The pair `effects` with its fitted effect parameters `params`, the full fitted set
+    /// and its held-out score, compared with `first` (the better single effect alone).
+    fn scored(effects: [Candidate; 2], params: BTreeMap<String, f64>, fitted: Params, scored: Scored, first: &CandidateResult, s: &Scoring) -> PairResult {
+        PairResult {
+            effects,
+            gap_after: scored.gap_n / s.peak,
+            gap_after_n: scored.gap_n,
+            rmse_after_n: scored.rmse_n,
+            shrink: s.shrink(scored.gap_n),
+            t_over_first: paired_t(&first.units_sq, &scored.units_sq),
+            params,
+            fitted: Some(fitted),
+            units_sq: scored.units_sq,
+        }
+    }
 }
 
 /// Whether the `none` test passes on these held-out units' gap² (N²) and pooled gap
@@ -575,9 +602,7 @@ fn explains_aligned(x: Candidate, cd: &CandidateResult, pair: Option<&PairResult
             Err(_) => return false,
         },
     };
-    let ex_cd = excess(cd.gap_after_n, s.floor_n);
-    let shrink = if ex_cd > 0.0 { 1.0 - excess(gap_n, s.floor_n) / ex_cd } else { 0.0 };
-    paired_t(&cd.units_sq, &units_sq) >= T_SIGNIFICANT && shrink >= EXPLAINED_SHRINK
+    explains_more(&cd.units_sq, cd.gap_after_n, &units_sq, gap_n, s.floor_n)
 }
 
 /// The delay before the lag (module documentation): whether a `verdict` of
@@ -649,29 +674,17 @@ fn delay_for_second_lag(pair: &PairResult, results: &[CandidateResult], s: &Scor
         return None;
     }
     if let Ok((_, with_both)) = aligned_fit(&[x, Candidate::RelaxationLag], delay, s) {
-        let ex = excess(with_delay.gap_n, s.floor_n);
-        let shrink = if ex > 0.0 { 1.0 - excess(with_both.gap_n, s.floor_n) / ex } else { 0.0 };
-        if paired_t(&with_delay.units_sq, &with_both.units_sq) >= T_SIGNIFICANT && shrink >= EXPLAINED_SHRINK {
+        if explains_more(&with_delay.units_sq, with_delay.gap_n, &with_both.units_sq, with_both.gap_n, s.floor_n) {
             return None;
         }
     }
     let first = results.iter().find(|r| r.effect == x)?;
     let mut params = coefficient_values(x.coefficients().iter(), &fitted);
     params.insert("channel_delay.delay_s".into(), delay);
-    Some(PairResult {
-        effects: [x, Candidate::ChannelDelay],
-        gap_after: with_delay.gap_n / s.peak,
-        gap_after_n: with_delay.gap_n,
-        rmse_after_n: with_delay.rmse_n,
-        shrink: s.shrink(with_delay.gap_n),
-        t_over_first: paired_t(&first.units_sq, &with_delay.units_sq),
-        params,
-        fitted: Some(fitted),
-        units_sq: with_delay.units_sq,
-    })
+    Some(PairResult::scored([x, Candidate::ChannelDelay], params, fitted, with_delay, first, s))
 }
 
-/// Marks the significant candidates (shrink ≥ [`EXPLAINED_SHRINK`]) that the verdict's
+/// Marks the candidates that explain the gap as well ([`explains`]) and that the verdict's
 /// (`results[0]`) beats with t < [`T_DISTINCT`] as indistinguishable from it, both ways,
 /// with the test that would separate them; `second` (a named second effect) is not one.
 fn mark_indistinguishable(results: &mut [CandidateResult], second: Option<Candidate>, gap_before_n: f64, verdict_floor_n: f64) {
@@ -810,7 +823,7 @@ pub fn diagnose(
             before.units_sq.len()
         ));
     }
-    let verdict_floor_n = floor_n.hypot(FORM_ALLOWANCE * peak);
+    let verdict_floor_n = verdict_floor(floor_n, peak);
     let t_against = |floor: f64| paired_t(&before.units_sq, &vec![floor * floor; before.units_sq.len()]);
     let gap_t = t_against(NONE_RATIO * verdict_floor_n);
 

@@ -228,22 +228,17 @@ fn aligned_fit(campaign: Campaign, mut first: Fit, template: &Params, options: &
         }
     }
     spinner.finish_and_clear();
-    let note = |fit: &mut Fit, text: String| fit.notes.push(text);
     match current {
         Some((aligned, mut fit)) => {
-            note(&mut fit, format!(
+            fit.notes.push(format!(
                 "channel skew: the force channel runs {:.2} ms behind the slip, load and speed channels (negative: ahead), measured against the fit; the fit, its errors above and the written parameter file are of the channels aligned by it — align the channels of data compared with it (validate, an FMU run); the bootstrap sets, if any, keep this skew fixed; --no-align fits the channels as recorded",
                 1e3 * total
             ));
-            if let Some(why) = failed {
-                note(&mut fit, format!("channel skew: a further round stopped: {why}"));
-            }
+            fit.notes.extend(failed.map(|why| format!("channel skew: a further round stopped: {why}")));
             Ok((aligned, fit))
         }
         None => {
-            if let Some(why) = failed {
-                note(&mut first, format!("channel skew: the channels are fitted as recorded: {why}"));
-            }
+            first.notes.extend(failed.map(|why| format!("channel skew: the channels are fitted as recorded: {why}")));
             Ok((campaign, first))
         }
     }
