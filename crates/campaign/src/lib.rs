@@ -4,6 +4,8 @@
 //!   [`Campaign`] of [`Run`]s (one vector per column, rows ordered by time).
 //! - [`read`]: the reader, with every error located by line and column and rows left
 //!   out on purpose (non-finite values) counted in [`SkippedRows`].
+//! - [`dead`]: runs whose slip or force channel is dead (one constant value), left out
+//!   with a note.
 //! - [`write`](mod@write): the writer (fixed decimal places, deterministic text).
 //! - [`raw`]: raw rig channels (wheel speed instead of slip): reader, writer, and the
 //!   campaign they give with a known rolling radius (the kinematic slip of the model).
@@ -19,6 +21,7 @@
 //! slip and negative force, −1 = locked wheel.
 #![warn(missing_docs)]
 
+pub mod dead;
 pub mod effects;
 pub mod error;
 pub mod format;
@@ -28,6 +31,7 @@ pub mod rig;
 pub mod scenario;
 pub mod write;
 
+pub use dead::DeadChannel;
 pub use effects::{Effect, Effects, Form, FormPool, RigEffect};
 pub use error::CampaignError;
 pub use format::{Campaign, Run, Sample, SkippedRow, SkippedRows};

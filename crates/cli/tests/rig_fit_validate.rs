@@ -266,6 +266,62 @@ fn skipped_rows_are_reported() {
     );
 }
 
+/// `text` with the slip column (4th) of every row of run `run` (or of every run for
+/// `None`) set to 0: a dead slip sensor.
+fn zero_slip(text: &str, run: Option<&str>) -> String {
+    let mut lines = text.lines();
+    let mut out = format!("{}\n", lines.next().unwrap());
+    for line in lines {
+        let mut fields: Vec<&str> = line.split(',').collect();
+        if run.is_none_or(|r| fields[0] == r) {
+            fields[3] = "0";
+        }
+        out.push_str(&fields.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// A run whose slip channel is dead (0 throughout a braking) is left out of the fit and
+/// the diagnosis with a note naming the run and its first line, on standard error, in
+/// the fitted file and in the diagnosis JSON; a campaign whose every run is dead is an
+/// error that writes nothing.
+#[test]
+fn a_run_with_a_dead_slip_channel_is_left_out_with_a_note() {
+    let dir = scratch("dead-channel");
+    let data = dir.join("campaign.csv");
+    assert!(small_rig(&data, "2", &[]).status.success());
+    let text = std::fs::read_to_string(&data).unwrap();
+    let dead = "dry_18.5kN_8.4kmh/brake1";
+    let first_line = text.lines().position(|l| l.starts_with(&format!("{dead},"))).unwrap() + 1;
+    let expected = format!("run '{dead}' (from line {first_line}) left out: its slip channel is constant (0)");
+    std::fs::write(&data, zero_slip(&text, Some(dead))).unwrap();
+
+    let params = dir.join("p.toml");
+    let out = run(&["fit".as_ref(), "--data".as_ref(), data.as_os_str(), "--out".as_ref(), params.as_os_str()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stderr(&out).contains(&expected), "{}", stderr(&out));
+    assert!(stdout(&out).contains(" samples in 19 runs, 19 scenarios"), "{}", stdout(&out));
+    let fitted = std::fs::read_to_string(&params).unwrap();
+    assert!(fitted.contains(&format!("# Note: {}: {expected}", data.display())), "{fitted}");
+
+    let json = dir.join("d.json");
+    let out = run(&["diagnose".as_ref(), "--data".as_ref(), data.as_os_str(), "--json".as_ref(), json.as_os_str(), "--candidates".as_ref(), "rolling_resistance".as_ref()]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let d: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let notes: Vec<&str> = d["notes"].as_array().unwrap().iter().map(|n| n.as_str().unwrap()).collect();
+    assert!(notes[0].contains(&expected), "{notes:?}");
+
+    std::fs::write(&data, zero_slip(&text, None)).unwrap();
+    let (params, json) = (dir.join("none.toml"), dir.join("none.json"));
+    let out = run(&["fit".as_ref(), "--data".as_ref(), data.as_os_str(), "--out".as_ref(), params.as_os_str()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("every one of the 20 runs has a dead channel"), "{}", stderr(&out));
+    let out = run(&["diagnose".as_ref(), "--data".as_ref(), data.as_os_str(), "--json".as_ref(), json.as_os_str()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!params.exists() && !json.exists(), "no output on error");
+}
+
 /// The largest deviation from the truth (%) that a `fit --truth` report prints.
 fn largest_deviation(report: &str) -> f64 {
     report

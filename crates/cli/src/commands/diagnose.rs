@@ -45,7 +45,7 @@ pub struct DiagnoseArgs {
 
 /// Runs `qualityrail diagnose`.
 pub fn run(args: &DiagnoseArgs) -> Result<()> {
-    let campaign = load_campaign(&args.data)?;
+    let (campaign, load_notes) = load_campaign(&args.data)?;
     let params = args.params.as_deref().map(load_params).transpose()?;
     let candidates = match &args.candidates {
         None => Vec::new(),
@@ -68,6 +68,8 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
     })
     .map_err(|e| anyhow!(e))?;
     bar.finish_and_clear();
+    let mut d = d;
+    d.notes.splice(0..0, load_notes);
     let json = serde_json::to_string_pretty(&d)?;
     write_atomically(&args.json, |out| Ok(out.write_all(json.as_bytes())?))?;
     if let Some(path) = &args.augmented {

@@ -110,7 +110,7 @@ pub fn scenario_list(text: &str) -> Vec<String> {
 
 /// Runs `qualityrail fit`.
 pub fn run(args: &FitArgs) -> Result<()> {
-    let campaign = load_campaign(&args.data)?;
+    let (campaign, load_notes) = load_campaign(&args.data)?;
     let template = match &args.template {
         Some(path) => load_params(path)?,
         None => Params::default_tyre(),
@@ -140,6 +140,8 @@ pub fn run(args: &FitArgs) -> Result<()> {
     } else {
         aligned_fit(campaign, fit, &template, &options)?
     };
+    let mut fit = fit;
+    fit.notes.splice(0..0, load_notes);
     let model = Model::new(fit.params.clone()).context("the fitted parameters")?;
 
     let mut report = fit_report(&campaign, &groups, &fit, &model);

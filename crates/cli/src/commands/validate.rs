@@ -43,7 +43,7 @@ pub struct ValidateArgs {
 /// Runs `qualityrail validate`.
 pub fn run(args: &ValidateArgs) -> Result<()> {
     let model = load_model(&args.params)?;
-    let campaign = load_campaign(&args.data)?;
+    let (campaign, _notes) = load_campaign(&args.data)?;
     let groups = scenario::group(&campaign);
     let names = match &args.scenarios {
         Some(text) => scenario_list(text),
