@@ -4,6 +4,8 @@
 //!   [`Campaign`] of [`Run`]s (one vector per column, rows ordered by time).
 //! - [`read`]: the reader, with every error located by line and column and rows left
 //!   out on purpose (non-finite values) counted in [`SkippedRows`].
+//! - [`units`]: the check that every run is in the format's units and sign convention
+//!   (the reader's last step).
 //! - [`dead`]: runs whose slip or force channel is dead (one constant value), left out
 //!   with a note.
 //! - [`write`](mod@write): the writer (fixed decimal places, deterministic text).
@@ -29,6 +31,7 @@ pub mod raw;
 pub mod read;
 pub mod rig;
 pub mod scenario;
+pub mod units;
 pub mod write;
 
 pub use dead::DeadChannel;

@@ -4,7 +4,8 @@
 //! an empty file, a header without data rows, a missing or duplicated column, a row
 //! with the wrong number of fields, an empty field, text where a number belongs, a
 //! load ≤ 0, a wetness outside [0, 1], an empty run or scenario name, a run whose rows
-//! name different scenarios, invalid UTF-8. Nothing is dropped silently: rows with a
+//! name different scenarios, invalid UTF-8, a run in other units or the other sign
+//! convention ([`crate::units`]). Nothing is dropped silently: rows with a
 //! non-finite number (`NaN`, `inf`, as data loggers write for dropouts) are left out
 //! on purpose and counted in [`Campaign::skipped`].
 //!
@@ -312,12 +313,14 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
             run.scenario = scenario_name(load, speed, wetness);
         }
     }
-    Ok(Campaign {
+    let campaign = Campaign {
         source: source.to_string(),
         runs,
         scenario_column: layout.scenario.is_some(),
         skipped,
-    })
+    };
+    crate::units::check_units(&campaign)?;
+    Ok(campaign)
 }
 
 #[cfg(test)]
@@ -402,6 +405,23 @@ mod tests {
             ),
             "{e}"
         );
+    }
+
+    /// The reader's last step checks units and sign ([`crate::units`]): a braking with
+    /// the force's sign flipped is an error at the run's first line.
+    #[test]
+    fn a_run_in_the_other_sign_convention_is_an_error() {
+        let rows = |sign: f64| -> String {
+            (0..60)
+                .map(|i| {
+                    let slip = -0.01 * i as f64;
+                    format!("a,s,{},{slip},20000,2,0,{}\n", 0.01 * i as f64, sign * 8000.0 * slip / 0.3)
+                })
+                .collect()
+        };
+        assert!(read(&format!("{HEADER}{}", rows(1.0))).is_ok());
+        let e = read(&format!("{HEADER}{}", rows(-1.0))).unwrap_err().to_string();
+        assert!(e.starts_with("c.csv:2: run 'a': the force has the opposite sign to the slip"), "{e}");
     }
 
     #[test]

@@ -211,6 +211,7 @@ pub fn fit_campaign_adjusted(
     }
     let mut notes = Vec::new();
     let axes = Axes::of(template);
+    notes.extend(outside_validity(&scenarios, &axes));
     let noise = run_noise(campaign, options, &mut notes);
 
     // Step 1: points per scenario (extracted in parallel, taken in the fit set's order).
@@ -455,6 +456,36 @@ fn with_laws_of(params: &Params, from: &Params, condition: Condition) -> Params 
 
 /// The measurement noise of every run of `campaign` (none with `exact_inputs`); a note
 /// names the runs without one and says what their samples are fitted with.
+/// The note naming the scenarios whose nominal load or speed lies outside the
+/// template's validity ranges, where the laws hold the inputs at the range's edge (so
+/// such a scenario is fitted as if at the edge); `None` if all lie inside.
+fn outside_validity(scenarios: &[Scenario], axes: &Axes) -> Option<String> {
+    let (load_lo, load_hi) = axes.load_range_n;
+    let (speed_lo, speed_hi) = axes.speed_range_mps;
+    let outside: Vec<String> = scenarios
+        .iter()
+        .filter_map(|s| {
+            let speed = s.speed_mps.abs();
+            let load_out = !(load_lo..=load_hi).contains(&s.load_n);
+            let speed_out = !(speed_lo..=speed_hi).contains(&speed);
+            (load_out || speed_out).then(|| format!("'{}' ({:.0} N, {:.3} m/s)", s.name, s.load_n, speed))
+        })
+        .collect();
+    if outside.is_empty() {
+        return None;
+    }
+    let shown = outside.iter().take(3).cloned().collect::<Vec<_>>().join(", ");
+    let more = if outside.len() > 3 { format!(" and {} more", outside.len() - 3) } else { String::new() };
+    Some(format!(
+        "{} of {} scenarios lie outside the validity ranges of the template (load {load_lo}–{load_hi} N, speed \
+         {speed_lo}–{speed_hi} m/s): {shown}{more}; the laws hold the inputs at the range's edge, so these are \
+         fitted as if there — check the units (load_N in N, speed_mps in m/s) or widen [validity] in a template \
+         (--template)",
+        outside.len(),
+        scenarios.len()
+    ))
+}
+
 fn run_noise(campaign: &Campaign, options: &FitOptions, notes: &mut Vec<String>) -> Vec<Option<RunNoise>> {
     if options.exact_inputs {
         return vec![None; campaign.runs.len()];
@@ -471,4 +502,26 @@ fn run_noise(campaign: &Campaign, options: &FitOptions, notes: &mut Vec<String>)
         ));
     }
     all.into_iter().map(Result::ok).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scenario(name: &str, load_n: f64, speed_mps: f64) -> Scenario {
+        Scenario { name: name.into(), load_n, speed_mps, wetness: 0.0, runs: vec![0], samples: 100 }
+    }
+
+    /// Speeds written in km/h into the m/s column lie above the default validity range
+    /// (0.5–5 m/s): the note names them; scenarios inside give none.
+    #[test]
+    fn scenarios_outside_the_validity_ranges_are_named() {
+        let axes = Axes::of(&Params::default_tyre());
+        let inside = [scenario("a", 18_500.0, 1.1), scenario("b", 30_500.0, -4.5)];
+        assert_eq!(outside_validity(&inside, &axes), None);
+        let kmh = [scenario("a", 18_500.0, 4.0), scenario("b", 18_500.0, 8.4), scenario("c", 40_000.0, 2.0)];
+        let note = outside_validity(&kmh, &axes).expect("a note");
+        assert!(note.starts_with("2 of 3 scenarios lie outside the validity ranges"), "{note}");
+        assert!(note.contains("'b' (18500 N, 8.400 m/s), 'c' (40000 N, 2.000 m/s)"), "{note}");
+    }
 }

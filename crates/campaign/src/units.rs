@@ -1,0 +1,192 @@
+//! Checks that a campaign's columns are in the format's units and sign convention
+//! ([`crate::format`]): the mistakes a data file from another tool most often carries
+//! — the force with the other sign convention, the slip in percent, the time in
+//! milliseconds, the load or the force in kN — each an error naming the file, the
+//! column, a run and its first line, and what to change. Each would otherwise be fitted
+//! without complaint into a curve that means nothing.
+//!
+//! The thresholds are far from any real braking: a friction coefficient between 0.02
+//! and 3 at the peak of a run, a recorder faster than 10 Hz, slips within ±2 but for a
+//! few samples (a spinning driven wheel at walking pace). Runs of fewer than
+//! [`MIN_SAMPLES`] samples are not judged.
+
+use crate::error::CampaignError;
+use crate::format::{self, Campaign, Run};
+
+/// Samples with |slip| above this and |force| above [`SIGN_FORCE_SHARE`] of the load
+/// vote on the sign convention (1).
+pub const SIGN_SLIP: f64 = 0.05;
+/// See [`SIGN_SLIP`] (1, fraction of the load).
+pub const SIGN_FORCE_SHARE: f64 = 0.05;
+/// Share of the voting samples of a run with the force against the slip that makes its
+/// sign convention the other one (1).
+pub const OPPOSITE_SHARE: f64 = 0.9;
+/// Fewest voting samples for a run's sign to be judged.
+pub const MIN_VOTES: usize = 20;
+/// |slip| beyond which a sample looks like percent (1).
+pub const PERCENT_SLIP: f64 = 2.0;
+/// Share of a run's samples beyond [`PERCENT_SLIP`] that makes its slip percent (1).
+pub const PERCENT_SHARE: f64 = 0.05;
+/// Largest median sample step of a run (s): slower than 10 Hz is not a braking record.
+pub const MAX_SAMPLE_STEP_S: f64 = 0.1;
+/// Fewest samples for a run to be judged: a shorter one is not a braking record (a
+/// hand-written example, a fragment).
+pub const MIN_SAMPLES: usize = 50;
+/// Plausible range of a run's largest |force| / median load (1).
+pub const PEAK_RATIO_RANGE: (f64, f64) = (0.02, 3.0);
+
+/// The error for `run` of `campaign`: "FILE:LINE: run 'R': WHAT".
+fn error(campaign: &Campaign, run: &Run, what: String) -> CampaignError {
+    let message = format!("run '{}': {what}", run.name);
+    if run.first_line > 0 {
+        CampaignError::at_line(&campaign.source, run.first_line, message)
+    } else {
+        CampaignError::new(&campaign.source, message)
+    }
+}
+
+/// The median of the positive steps between consecutive times (s); `None` without one.
+fn median_step(time_s: &[f64]) -> Option<f64> {
+    let steps: Vec<f64> = time_s.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).collect();
+    format::median(&steps)
+}
+
+/// Checks every run of `campaign` against the format's units and sign convention; the
+/// first run found wrong gives the error.
+pub fn check_units(campaign: &Campaign) -> Result<(), CampaignError> {
+    for run in &campaign.runs {
+        check_run(campaign, run)?;
+    }
+    Ok(())
+}
+
+/// [`check_units`] for one run.
+fn check_run(campaign: &Campaign, run: &Run) -> Result<(), CampaignError> {
+    let Some((load, _, _)) = run.nominal().filter(|_| run.len() >= MIN_SAMPLES) else {
+        return Ok(());
+    };
+    let beyond = run.slip.iter().filter(|s| s.abs() > PERCENT_SLIP).count();
+    if beyond as f64 > PERCENT_SHARE * run.len() as f64 {
+        let largest = run.slip.iter().copied().fold(0.0_f64, |m, s| if s.abs() > m.abs() { s } else { m });
+        return Err(error(
+            campaign,
+            run,
+            format!(
+                "{beyond} of its {} samples have |slip| > {PERCENT_SLIP} (up to {largest}): the slip column is a \
+                 fraction (−1 = locked wheel), not percent — divide it by 100",
+                run.len()
+            ),
+        ));
+    }
+    if let Some(step) = median_step(&run.time_s) {
+        if step > MAX_SAMPLE_STEP_S {
+            return Err(error(
+                campaign,
+                run,
+                format!(
+                    "its median sample step is {step} s ({:.3} Hz): time_s is in seconds — are these milliseconds?",
+                    1.0 / step
+                ),
+            ));
+        }
+    }
+    let peak = run.force_n.iter().fold(0.0_f64, |m, f| m.max(f.abs()));
+    let ratio = peak / load;
+    let live = run.slip.iter().any(|s| s.abs() > SIGN_SLIP);
+    if live && !(PEAK_RATIO_RANGE.0..=PEAK_RATIO_RANGE.1).contains(&ratio) {
+        return Err(error(
+            campaign,
+            run,
+            format!(
+                "its largest |force_N| is {peak:.1} at a median load_N of {load:.3}, a friction coefficient of {ratio:.3} \
+                 (a braking shows {}–{}): force_N and load_N are both in N — is one of them in kN?",
+                PEAK_RATIO_RANGE.0, PEAK_RATIO_RANGE.1
+            ),
+        ));
+    }
+    let (mut with, mut against) = (0usize, 0usize);
+    for (s, f) in run.slip.iter().zip(&run.force_n) {
+        if s.abs() > SIGN_SLIP && f.abs() > SIGN_FORCE_SHARE * load {
+            if (*s > 0.0) == (*f > 0.0) {
+                with += 1;
+            } else {
+                against += 1;
+            }
+        }
+    }
+    let votes = with + against;
+    if votes >= MIN_VOTES && against as f64 > OPPOSITE_SHARE * votes as f64 {
+        return Err(error(
+            campaign,
+            run,
+            format!(
+                "the force has the opposite sign to the slip in {against} of its {votes} samples with |slip| > {SIGN_SLIP}: \
+                 the format's convention (ISO 8855) is braking = negative slip and negative force — flip the sign of \
+                 force_N (or of the slip)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::format::Sample;
+
+    /// A braking run at 20 kN and 100 Hz: slip 0 → −0.5, force −20 kN·0.8·|s|/0.5.
+    fn braking() -> Run {
+        let mut run = Run::new("r1", "s");
+        run.first_line = 12;
+        for i in 0..200 {
+            let slip = -0.5 * i as f64 / 200.0;
+            run.push(Sample {
+                time_s: 0.01 * i as f64,
+                slip,
+                load_n: 20_000.0,
+                speed_mps: 2.0,
+                wetness: 0.0,
+                force_n: 20_000.0 * 0.8 * slip / 0.5,
+            });
+        }
+        run
+    }
+
+    fn check(run: Run) -> Result<(), String> {
+        let campaign = Campaign { source: "c.csv".into(), runs: vec![run], ..Campaign::default() };
+        check_units(&campaign).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn a_braking_in_the_format_passes() {
+        assert_eq!(check(braking()), Ok(()));
+        // Free rolling only: no vote on the sign, no peak to judge.
+        let mut free = braking();
+        free.slip.iter_mut().for_each(|s| *s = 0.001);
+        free.force_n.iter_mut().for_each(|f| *f = 30.0);
+        assert_eq!(check(free), Ok(()));
+    }
+
+    #[test]
+    fn each_unit_mistake_is_named_with_file_line_and_run() {
+        let mut flipped = braking();
+        flipped.force_n.iter_mut().for_each(|f| *f = -*f);
+        let e = check(flipped).unwrap_err();
+        assert!(e.starts_with("c.csv:12: run 'r1': the force has the opposite sign"), "{e}");
+
+        let mut percent = braking();
+        percent.slip.iter_mut().for_each(|s| *s *= 100.0);
+        assert!(check(percent).unwrap_err().contains("not percent — divide it by 100"));
+
+        let mut ms = braking();
+        ms.time_s.iter_mut().for_each(|t| *t *= 1000.0);
+        assert!(check(ms).unwrap_err().contains("median sample step is 10 s"));
+
+        let mut kn = braking();
+        kn.load_n.iter_mut().for_each(|l| *l /= 1000.0);
+        assert!(check(kn).unwrap_err().contains("friction coefficient of 796.000"), "kN load");
+        let mut kn_force = braking();
+        kn_force.force_n.iter_mut().for_each(|f| *f /= 1000.0);
+        assert!(check(kn_force).unwrap_err().contains("is one of them in kN?"));
+    }
+}
