@@ -134,6 +134,18 @@ where
     F: FnOnce(&mut File) -> Result<()>,
     C: FnOnce(&Path) -> Result<T>,
 {
+    // Renaming over a device or a pipe (run as root, `--out /dev/null`) would replace
+    // it with a regular file, and a zip archive cannot be streamed into one.
+    if std::fs::metadata(dest).is_ok_and(|m| !m.is_file()) {
+        return Err(Error::io(
+            format!(
+                "writing {}: it exists and is not a regular file (a directory, a device or a pipe); \
+                 the archive is renamed into place when complete — give a file path",
+                dest.display()
+            ),
+            std::io::ErrorKind::InvalidInput.into(),
+        ));
+    }
     let dir = match dest.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),

@@ -89,6 +89,22 @@ fn injected_failure_keeps_the_previous_fmu() {
     assert_eq!(listing(dir.path()), ["M.fmu"]);
 }
 
+/// A target that is not a regular file (a named pipe here, `/dev/null` run as root) is
+/// refused and left as it is: renaming the archive over it would replace it.
+#[cfg(unix)]
+#[test]
+fn a_target_that_is_not_a_regular_file_is_refused_and_kept() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = tempfile::tempdir().unwrap();
+    let pipe = dir.path().join("M.fmu");
+    let made = std::process::Command::new("mkfifo").arg(&pipe).status().unwrap();
+    assert!(made.success());
+    let err = write_fmu(&pipe, &entries()).unwrap_err().to_string();
+    assert!(err.contains("is not a regular file"), "{err}");
+    assert!(std::fs::symlink_metadata(&pipe).unwrap().file_type().is_fifo());
+    assert_eq!(listing(dir.path()), ["M.fmu"]);
+}
+
 #[test]
 fn failure_inside_the_zip_writer_leaves_nothing() {
     let dir = tempfile::tempdir().unwrap();
@@ -109,7 +125,7 @@ fn destination_that_is_a_directory_fails_cleanly() {
     std::fs::create_dir(&dest).unwrap();
     std::fs::write(dest.join("keep"), b"x").unwrap();
     let err = write_fmu(&dest, &entries()).unwrap_err();
-    assert!(err.to_string().contains("renaming"), "{err}");
+    assert!(err.to_string().contains("it exists and is not a regular file"), "{err}");
     assert_eq!(listing(dir.path()), ["M.fmu"], "temporary file left behind");
     assert_eq!(listing(&dest), ["keep"]);
 }
