@@ -976,7 +976,8 @@ fn best_pair(
 }
 
 /// The measurement noise of `runs` from their free rolling ([`NoiseModel`]); runs without
-/// enough free rolling get a note. Without any estimate, the force noise of the runs'
+/// enough free rolling carry their scenario's other runs' noise, or the campaign's force
+/// noise with an exact slip where their scenario has none, with a note either way. Without any estimate, the force noise of the runs'
 /// first differences ([`noise_sigma`]) stands for every run, with no slip noise, and a
 /// note says so; without that either, an error.
 pub(crate) fn measurement_noise(runs: &[&Run], source: &str, notes: &mut Vec<String>) -> Result<NoiseModel, String> {
@@ -988,6 +989,15 @@ pub(crate) fn measurement_noise(runs: &[&Run], source: &str, notes: &mut Vec<Str
                 runs.len(),
                 model.notes.iter().take(3).cloned().collect::<Vec<_>>().join("; "),
                 if model.notes.len() > 3 { "; …" } else { "" }
+            ));
+        }
+        if !model.borrowed.is_empty() {
+            notes.push(format!(
+                "{} of {} runs have too little free rolling of their own to measure their noise; the noise and slip offset of their scenario's other runs stand for theirs: {}{}",
+                model.borrowed.len(),
+                runs.len(),
+                model.borrowed.iter().take(3).map(|r| format!("'{r}'")).collect::<Vec<_>>().join(", "),
+                if model.borrowed.len() > 3 { ", …" } else { "" }
             ));
         }
         return Ok(model);
@@ -1008,6 +1018,7 @@ pub(crate) fn measurement_noise(runs: &[&Run], source: &str, notes: &mut Vec<Str
         load_law: None,
         median_slip_ar: 0.0,
         notes: Vec::new(),
+        borrowed: Vec::new(),
     })
 }
 

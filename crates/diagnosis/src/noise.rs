@@ -23,7 +23,7 @@
 use std::collections::HashMap;
 
 use qualityrail_campaign::Run;
-use qualityrail_fit::noise::{estimate_run, pool_scenario_offsets, NoiseError, RunNoise};
+use qualityrail_fit::noise::{borrow_within_scenarios, estimate_run, pool_scenario_offsets, NoiseError, RunNoise};
 use qualityrail_model::Model;
 
 use crate::series::operating;
@@ -88,6 +88,9 @@ pub struct NoiseModel {
     pub median_slip_ar: f64,
     /// Messages for the runs without an estimate.
     pub notes: Vec<String>,
+    /// The runs without an estimate of their own that carry their scenario's
+    /// ([`borrow_within_scenarios`]); not counted in the medians and the load law.
+    pub borrowed: Vec<String>,
 }
 
 /// Least squares of σ² = a + b·L² over the points (L load N, σ N), a, b ≥ 0 (the
@@ -132,8 +135,13 @@ impl NoiseModel {
         let mut estimates: Vec<Result<RunNoise, NoiseError>> = runs.iter().map(|r| estimate_run(r)).collect();
         let mut known: Vec<Option<&mut RunNoise>> = estimates.iter_mut().map(|e| e.as_mut().ok()).collect();
         pool_scenario_offsets(runs, &mut known);
+        borrow_within_scenarios(runs, &mut estimates);
         for (run, estimate) in runs.iter().zip(estimates) {
             match estimate {
+                Ok(n) if n.borrowed => {
+                    out.borrowed.push(run.name.clone());
+                    out.runs.insert(run.name.clone(), Some(n));
+                }
                 Ok(n) => {
                     sigmas.push(n.force_sigma_n);
                     slips.push(n.effective_slip_sigma());

@@ -78,6 +78,9 @@ pub struct RunNoise {
     pub free_s: f64,
     /// The free-rolling stretches used, as sample ranges (start, end exclusive).
     pub stretches: Vec<(usize, usize)>,
+    /// Whether the run had no estimate of its own and carries its scenario's
+    /// ([`borrow_within_scenarios`]; then no stretches and no free samples).
+    pub borrowed: bool,
 }
 
 impl RunNoise {
@@ -347,6 +350,7 @@ pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
         free_samples: samples,
         free_s,
         stretches: segs,
+        borrowed: false,
     })
 }
 
@@ -357,7 +361,54 @@ pub fn estimate_all(runs: &[Run]) -> Vec<Result<RunNoise, NoiseError>> {
     let refs: Vec<&Run> = runs.iter().collect();
     let mut known: Vec<Option<&mut RunNoise>> = out.iter_mut().map(|r| r.as_mut().ok()).collect();
     pool_scenario_offsets(&refs, &mut known);
+    borrow_within_scenarios(&refs, &mut out);
     out
+}
+
+/// The median of `values` (upper middle for an even count); 0 if empty.
+fn median_of(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values.get(values.len() / 2).copied().unwrap_or(0.0)
+}
+
+/// Gives each run without an estimate of its own (too little free rolling, most often)
+/// the noise of its scenario's runs that have one: the median slip noise σ_s, its
+/// lag-1 correlation, force noise and force offset, and the scenario's slip offset ε
+/// (their median, pooled by [`pool_scenario_offsets`] before). The slip sensor, the load
+/// cell and the wheel are the same within a scenario; taking such a run's slip as exact
+/// instead leaves it with the errors-in-variables bias of the ordinary fit (x1 +5 %
+/// measured on a scenario where two of three runs had 0.3 s of free rolling, 1000 Hz,
+/// low-passed slip noise). `noise[i]` is for `runs[i]`; returns the indices given one.
+/// A run whose scenario has no estimate keeps its error.
+pub fn borrow_within_scenarios(runs: &[&Run], noise: &mut [Result<RunNoise, NoiseError>]) -> Vec<usize> {
+    let mut given = Vec::new();
+    for i in 0..runs.len() {
+        if noise[i].is_ok() {
+            continue;
+        }
+        let own: Vec<&RunNoise> = (0..runs.len())
+            .filter(|&j| runs[j].scenario == runs[i].scenario)
+            .filter_map(|j| noise[j].as_ref().ok().filter(|n| !n.borrowed))
+            .collect();
+        if own.is_empty() {
+            continue;
+        }
+        let median = |f: fn(&RunNoise) -> f64| median_of(own.iter().map(|n| f(n)).collect());
+        noise[i] = Ok(RunNoise {
+            run: runs[i].name.clone(),
+            slip_offset: median(|n| n.slip_offset),
+            slip_sigma: median(|n| n.slip_sigma),
+            force_offset_n: median(|n| n.force_offset_n),
+            force_sigma_n: median(|n| n.force_sigma_n),
+            slip_ar: median(|n| n.slip_ar),
+            free_samples: 0,
+            free_s: 0.0,
+            stretches: Vec::new(),
+            borrowed: true,
+        });
+        given.push(i);
+    }
+    given
 }
 
 /// Replaces each run's slip offset ε by its scenario's, the free-rolling samples'
@@ -490,5 +541,34 @@ mod tests {
         assert_eq!(pooled[2].true_slip(-0.1), -0.1);
         // On the noisy channel even a small offset is undone.
         assert!((pooled[0].true_slip(mean)).abs() < 1e-15);
+    }
+
+    /// A run with too little free rolling carries its scenario's noise and offset (the
+    /// median of its runs with an estimate); one alone in its scenario keeps its error.
+    #[test]
+    fn a_run_without_free_rolling_borrows_its_scenarios_noise() {
+        let noisy = |i: usize| 0.003 * ((i * 7919) % 13) as f64 / 6.0 - 0.003;
+        let mut runs = vec![run(0.0006, &noisy, 50.0), run(0.0006, &noisy, 70.0), run(0.0006, &noisy, 60.0), run(0.0006, &noisy, 60.0)];
+        for (k, r) in runs.iter_mut().enumerate() {
+            r.name = format!("r{k}");
+            r.scenario = if k < 3 { "a".into() } else { "b".into() };
+        }
+        // r2 and r3 start braking at once and never roll free again for 0.4 s.
+        for r in &mut runs[2..] {
+            let keep = r.time_s.iter().position(|&t| t >= 1.0).unwrap();
+            for column in [&mut r.time_s, &mut r.slip, &mut r.load_n, &mut r.speed_mps, &mut r.wetness, &mut r.force_n] {
+                column.drain(..keep);
+                column.truncate(column.len() - 150);
+            }
+        }
+        assert!(estimate_run(&runs[2]).is_err() && estimate_run(&runs[3]).is_err());
+        let all = estimate_all(&runs);
+        let (r0, r1) = (all[0].as_ref().unwrap(), all[1].as_ref().unwrap());
+        let r2 = all[2].as_ref().expect("borrowed");
+        assert!(r2.borrowed && !r0.borrowed && r2.stretches.is_empty() && r2.free_samples == 0);
+        assert_eq!(r2.run, "r2");
+        assert_eq!(r2.slip_offset, r0.slip_offset, "the scenario's pooled offset");
+        assert_eq!(r2.force_sigma_n, r0.force_sigma_n.max(r1.force_sigma_n), "median of two: the upper");
+        assert!(all[3].is_err(), "alone in its scenario");
     }
 }

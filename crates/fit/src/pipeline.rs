@@ -491,6 +491,16 @@ fn run_noise(campaign: &Campaign, options: &FitOptions, notes: &mut Vec<String>)
         return vec![None; campaign.runs.len()];
     }
     let all = estimate_all(&campaign.runs);
+    let borrowed: Vec<&str> = all.iter().filter_map(|r| r.as_ref().ok().filter(|n| n.borrowed).map(|n| n.run.as_str())).collect();
+    if !borrowed.is_empty() {
+        notes.push(format!(
+            "{} of {} runs have too little free rolling of their own to estimate the measurement noise; the noise and slip offset of their scenario's other runs stand for theirs: {}{}",
+            borrowed.len(),
+            all.len(),
+            borrowed.iter().take(3).map(|r| format!("'{r}'")).collect::<Vec<_>>().join(", "),
+            if borrowed.len() > 3 { ", …" } else { "" }
+        ));
+    }
     let failed: Vec<String> = all.iter().filter_map(|r| r.as_ref().err().map(|e| e.0.clone())).collect();
     if !failed.is_empty() {
         notes.push(format!(
