@@ -23,7 +23,7 @@
 use std::collections::HashMap;
 
 use qualityrail_campaign::Run;
-use qualityrail_fit::noise::{borrow_within_scenarios, estimate_run, pool_scenario_offsets, NoiseError, RunNoise};
+use qualityrail_fit::noise::{estimate_runs, NoiseError, RunNoise};
 use qualityrail_model::Model;
 
 use crate::series::operating;
@@ -132,10 +132,7 @@ impl NoiseModel {
         let mut slips = Vec::new();
         let mut ars = Vec::new();
         let mut by_load = Vec::new();
-        let mut estimates: Vec<Result<RunNoise, NoiseError>> = runs.iter().map(|r| estimate_run(r)).collect();
-        let mut known: Vec<Option<&mut RunNoise>> = estimates.iter_mut().map(|e| e.as_mut().ok()).collect();
-        pool_scenario_offsets(runs, &mut known);
-        borrow_within_scenarios(runs, &mut estimates);
+        let estimates: Vec<Result<RunNoise, NoiseError>> = estimate_runs(runs);
         for (run, estimate) in runs.iter().zip(estimates) {
             match estimate {
                 Ok(n) if n.borrowed => {

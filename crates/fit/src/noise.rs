@@ -23,7 +23,9 @@
 //! The noise is then what a centred moving average of [`HIGH_PASS_S`] leaves of the
 //! signal within each stretch, scaled for white noise (a slow swing of the wheel after a
 //! lagged release, or a decaying force tail, is the wheel's motion, not the sensor's);
-//! the slip noise's colour is its lag-1 correlation from var(Δs) = 2·σ²·(1 − φ). Only
+//! the slip noise's colour is its lag-1 correlation from var(Δs) = 2·σ²·(1 − φ), and a
+//! clearly coloured one (φ ≥ 0.2 pooled over the campaign) has σ_s rescaled for the share
+//! of its variance the high-pass keeps ([`correct_colour`]). Only
 //! the stretches whose slip variance is within [`QUIET_RATIO`] of the quietest one's are
 //! used: sensor noise is in all of them alike, the wheel's own swing after a lagged
 //! release (fast, at low speed) only in some. A
@@ -81,6 +83,23 @@ pub struct RunNoise {
     /// Whether the run had no estimate of its own and carries its scenario's
     /// ([`borrow_within_scenarios`]; then no stretches and no free samples).
     pub borrowed: bool,
+    /// The free-rolling slip statistics the colour correction pools ([`correct_colour`]).
+    pub moments: SlipMoments,
+}
+
+/// A run's free-rolling slip statistics: sums of squares and their counts.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct SlipMoments {
+    /// Σ of the squares the high-pass moving average leaves (1).
+    pub remainder_ss: f64,
+    /// Their count.
+    pub remainder_n: usize,
+    /// Σ of the squared first differences (1).
+    pub diff_ss: f64,
+    /// Their count.
+    pub diff_n: usize,
+    /// The high-pass window (samples, odd).
+    pub window: usize,
 }
 
 impl RunNoise {
@@ -351,17 +370,113 @@ pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
         free_s,
         stretches: segs,
         borrowed: false,
+        moments: SlipMoments { remainder_ss: ss_slip, remainder_n: count, diff_ss: ss_diff, diff_n: diffs, window: k },
     })
+}
+
+/// Pooled lag-1 correlation φ of the slip noise at and above which [`correct_colour`]
+/// rescales σ_s (1): below it the white-noise scale errs by under 4 % in σ_s.
+pub const COLOUR_MIN_AR: f64 = 0.2;
+
+/// The share of an AR(1) noise's variance (lag-1 correlation `phi`) that the remainder
+/// after a centred moving average of `k` samples keeps (1): 1 − 2·S1/k + S2/k² with S1
+/// the correlations summed over the window and S2 over every pair in it; 1 − 1/k for
+/// white noise.
+pub fn remainder_share(phi: f64, k: usize) -> f64 {
+    let half = (k / 2) as i32;
+    let s1: f64 = (-half..=half).map(|j| phi.powi(j.abs())).sum();
+    let s2: f64 = (1..k).map(|d| 2.0 * (k - d) as f64 * phi.powi(d as i32)).sum::<f64>() + k as f64;
+    let k = k as f64;
+    1.0 - 2.0 * s1 / k + s2 / (k * k)
+}
+
+/// The largest lag-1 correlation [`ar_of_ratio`] returns for a high-pass window of `k`
+/// samples (1): a correlation time −1/ln φ of at most k/4 samples. Beyond it the
+/// remainder keeps so little of the variance that the ratio hardly changes with φ, and
+/// a small error in it (or a noise that is not AR(1)) would inflate σ_s many times.
+pub fn max_ar(k: usize) -> f64 {
+    (-4.0 / k as f64).exp()
+}
+
+/// The lag-1 correlation φ of an AR(1) noise whose mean squared first difference over
+/// mean squared high-pass remainder (window `k`) is `ratio`: the root of
+/// 2·(1 − φ)/[`remainder_share`](φ, k) = ratio, to 0.001, in [0, [`max_ar`](k)] (the
+/// bound where the ratio lies below); 0 where the ratio is that of white noise or above.
+pub fn ar_of_ratio(ratio: f64, k: usize) -> f64 {
+    let g = |phi: f64| 2.0 * (1.0 - phi) / remainder_share(phi, k);
+    let mut best = 0.0;
+    let mut last = g(0.0);
+    if ratio >= last {
+        return 0.0;
+    }
+    let top = (max_ar(k) * 1000.0).floor() as usize;
+    for i in 1..=top {
+        let phi = i as f64 * 1e-3;
+        let v = g(phi);
+        if v >= last {
+            break;
+        }
+        last = v;
+        best = phi;
+        if v <= ratio {
+            break;
+        }
+    }
+    best
+}
+
+/// Corrects the slip noise for its colour. The high-pass estimate of σ_s is scaled for
+/// white noise; a low-passed noise keeps less of its variance in the remainder (σ_s
+/// 22 % low at 1000 Hz for a 20 Hz low-pass, 16 % at 200 Hz, as [`remainder_share`]
+/// predicts). Per high-pass window, the runs' statistics are pooled into one φ (the
+/// sensor's, measured over the whole campaign to ±0.01 rather than one run's ±0.1);
+/// where it is at least [`COLOUR_MIN_AR`], every such run's σ_s becomes
+/// √(remainder mean square / share) and its lag-1 correlation that φ. Below, nothing
+/// changes. Borrowed estimates ([`borrow_within_scenarios`]) are not touched.
+pub fn correct_colour(noise: &mut [Result<RunNoise, NoiseError>]) {
+    let mut windows: Vec<usize> = noise.iter().filter_map(|n| n.as_ref().ok()).filter(|n| !n.borrowed).map(|n| n.moments.window).collect();
+    windows.sort_unstable();
+    windows.dedup();
+    for k in windows {
+        let members = || noise.iter().filter_map(|n| n.as_ref().ok()).filter(|n| !n.borrowed && n.moments.window == k);
+        let (mut r, mut rn, mut d, mut dn) = (0.0, 0usize, 0.0, 0usize);
+        for n in members() {
+            r += n.moments.remainder_ss;
+            rn += n.moments.remainder_n;
+            d += n.moments.diff_ss;
+            dn += n.moments.diff_n;
+        }
+        if r <= 0.0 || rn == 0 || dn == 0 {
+            continue;
+        }
+        let phi = ar_of_ratio((d / dn as f64) / (r / rn as f64), k);
+        if phi < COLOUR_MIN_AR {
+            continue;
+        }
+        let share = remainder_share(phi, k);
+        for n in noise.iter_mut().filter_map(|n| n.as_mut().ok()).filter(|n| !n.borrowed && n.moments.window == k) {
+            n.slip_sigma = (n.moments.remainder_ss / (n.moments.remainder_n.max(1) as f64 * share)).sqrt();
+            n.slip_ar = phi;
+        }
+    }
 }
 
 /// The noise of every run of a campaign, in run order: each an estimate or the reason
 /// there is none, the slip offsets pooled per scenario ([`pool_scenario_offsets`]).
 pub fn estimate_all(runs: &[Run]) -> Vec<Result<RunNoise, NoiseError>> {
-    let mut out: Vec<Result<RunNoise, NoiseError>> = runs.iter().map(estimate_run).collect();
     let refs: Vec<&Run> = runs.iter().collect();
+    estimate_runs(&refs)
+}
+
+/// [`estimate_all`] for runs given by reference: each run's estimate, the slip noise
+/// corrected for its colour ([`correct_colour`]), the offsets pooled per scenario, and
+/// the scenario's noise for runs without an estimate ([`borrow_within_scenarios`]).
+pub fn estimate_runs(runs: &[&Run]) -> Vec<Result<RunNoise, NoiseError>> {
+    let mut out: Vec<Result<RunNoise, NoiseError>> = runs.iter().map(|r| estimate_run(r)).collect();
+    correct_colour(&mut out);
     let mut known: Vec<Option<&mut RunNoise>> = out.iter_mut().map(|r| r.as_mut().ok()).collect();
-    pool_scenario_offsets(&refs, &mut known);
-    borrow_within_scenarios(&refs, &mut out);
+    pool_scenario_offsets(runs, &mut known);
+    borrow_within_scenarios(runs, &mut out);
     out
 }
 
@@ -405,6 +520,7 @@ pub fn borrow_within_scenarios(runs: &[&Run], noise: &mut [Result<RunNoise, Nois
             free_s: 0.0,
             stretches: Vec::new(),
             borrowed: true,
+            moments: SlipMoments::default(),
         });
         given.push(i);
     }
@@ -541,6 +657,59 @@ mod tests {
         assert_eq!(pooled[2].true_slip(-0.1), -0.1);
         // On the noisy channel even a small offset is undone.
         assert!((pooled[0].true_slip(mean)).abs() < 1e-15);
+    }
+
+    /// The share of white noise is 1 − 1/k; an AR(1) series of known φ has its φ and σ
+    /// recovered from the two statistics the runs carry.
+    #[test]
+    fn the_colour_of_an_ar1_noise_is_recovered() {
+        for k in [5, 9, 41] {
+            assert!((remainder_share(0.0, k) - (1.0 - 1.0 / k as f64)).abs() < 1e-15);
+        }
+        let mut state = 7u64;
+        let mut gauss = move || {
+            // Sum of 12 uniforms − 6: near-Gaussian, unit variance.
+            (0..12)
+                .map(|_| {
+                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    (state >> 11) as f64 / (1u64 << 53) as f64
+                })
+                .sum::<f64>()
+                - 6.0
+        };
+        let (phi, sigma, k): (f64, f64, usize) = (0.85, 0.004, 41);
+        let mut x = vec![0.0; 200_000];
+        for i in 1..x.len() {
+            x[i] = phi * x[i - 1] + sigma * (1.0 - phi * phi).sqrt() * gauss();
+        }
+        let ma = moving_average(&x, k);
+        let inner = k / 2..x.len() - k / 2;
+        let r = inner.clone().map(|i| (x[i] - ma[i]).powi(2)).sum::<f64>() / inner.len() as f64;
+        let d = x.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>() / (x.len() - 1) as f64;
+        let found = ar_of_ratio(d / r, k);
+        assert!((found - phi).abs() < 0.01, "{found}");
+        let s = (r / remainder_share(found, k)).sqrt();
+        assert!((s / sigma - 1.0).abs() < 0.03, "{s}");
+        // Scaled for white noise instead, σ is about 20 % low.
+        assert!((r / (1.0 - 1.0 / k as f64)).sqrt() < 0.85 * sigma);
+        assert_eq!(ar_of_ratio(2.0 / (1.0 - 1.0 / k as f64), k), 0.0, "white");
+        // A ratio below what any φ up to the bound gives stops at the bound.
+        assert!((ar_of_ratio(1e-3, 9) - max_ar(9)).abs() < 1e-3 && max_ar(9) < 0.65);
+    }
+
+    /// White slip noise is left as the high-pass estimate gave it, bit for bit.
+    #[test]
+    fn white_slip_noise_is_not_rescaled() {
+        // A hash of the sample index, uniform in ±0.005 (σ ≈ 0.0029).
+        let white = |i: usize| {
+            let h = (i as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(29).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            0.01 * ((h >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+        };
+        let runs = vec![run(0.0, &white, 50.0), run(0.0, &white, 50.0)];
+        let own: Vec<RunNoise> = runs.iter().map(|r| estimate_run(r).unwrap()).collect();
+        let mut all: Vec<Result<RunNoise, NoiseError>> = own.iter().cloned().map(Ok).collect();
+        correct_colour(&mut all);
+        assert_eq!(all[0].as_ref().unwrap(), &own[0]);
     }
 
     /// A run with too little free rolling carries its scenario's noise and offset (the
