@@ -89,7 +89,8 @@ pub struct NoiseModel {
     /// Messages for the runs without an estimate.
     pub notes: Vec<String>,
     /// The runs without an estimate of their own that carry their scenario's
-    /// ([`borrow_within_scenarios`]); not counted in the medians and the load law.
+    /// ([`qualityrail_fit::noise::borrow_within_scenarios`]); not counted in the medians
+    /// and the load law.
     pub borrowed: Vec<String>,
 }
 

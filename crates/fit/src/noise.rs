@@ -400,7 +400,7 @@ pub fn max_ar(k: usize) -> f64 {
 
 /// The lag-1 correlation φ of an AR(1) noise whose mean squared first difference over
 /// mean squared high-pass remainder (window `k`) is `ratio`: the root of
-/// 2·(1 − φ)/[`remainder_share`](φ, k) = ratio, to 0.001, in [0, [`max_ar`](k)] (the
+/// 2·(1 − φ)/`remainder_share(φ, k)` = ratio, to 0.001, in [0, `max_ar(k)`] (the
 /// bound where the ratio lies below); 0 where the ratio is that of white noise or above.
 pub fn ar_of_ratio(ratio: f64, k: usize) -> f64 {
     let g = |phi: f64| 2.0 * (1.0 - phi) / remainder_share(phi, k);
