@@ -977,9 +977,10 @@ fn best_pair(
 
 /// The measurement noise of `runs` from their free rolling ([`NoiseModel`]); runs without
 /// enough free rolling carry their scenario's other runs' noise, or the campaign's force
-/// noise with an exact slip where their scenario has none, with a note either way. Without any estimate, the force noise of the runs'
-/// first differences ([`noise_sigma`]) stands for every run, with no slip noise, and a
-/// note says so; without that either, an error.
+/// noise with an exact slip where their scenario has none, with a note either way.
+/// Without any estimate, the force noise of the runs' first differences
+/// ([`noise_sigma`]) stands for every run, with no slip noise, and a note says so;
+/// without that either, an error.
 pub(crate) fn measurement_noise(runs: &[&Run], source: &str, notes: &mut Vec<String>) -> Result<NoiseModel, String> {
     if let Some(model) = NoiseModel::estimate(runs) {
         if !model.notes.is_empty() {
@@ -991,15 +992,8 @@ pub(crate) fn measurement_noise(runs: &[&Run], source: &str, notes: &mut Vec<Str
                 if model.notes.len() > 3 { "; …" } else { "" }
             ));
         }
-        if !model.borrowed.is_empty() {
-            notes.push(format!(
-                "{} of {} runs have too little free rolling of their own to measure their noise; the noise and slip offset of their scenario's other runs stand for theirs: {}{}",
-                model.borrowed.len(),
-                runs.len(),
-                model.borrowed.iter().take(3).map(|r| format!("'{r}'")).collect::<Vec<_>>().join(", "),
-                if model.borrowed.len() > 3 { ", …" } else { "" }
-            ));
-        }
+        let borrowed: Vec<&str> = model.borrowed.iter().map(String::as_str).collect();
+        notes.extend(qualityrail_fit::noise::borrowed_note(&borrowed, runs.len()));
         return Ok(model);
     }
     let (sigma, per_run) = noise_sigma(runs).ok_or_else(|| {

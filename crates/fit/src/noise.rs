@@ -493,10 +493,10 @@ fn median_of(mut values: Vec<f64>) -> f64 {
 /// cell and the wheel are the same within a scenario; taking such a run's slip as exact
 /// instead leaves it with the errors-in-variables bias of the ordinary fit (x1 +5 %
 /// measured on a scenario where two of three runs had 0.3 s of free rolling, 1000 Hz,
-/// low-passed slip noise). `noise[i]` is for `runs[i]`; returns the indices given one.
-/// A run whose scenario has no estimate keeps its error.
-pub fn borrow_within_scenarios(runs: &[&Run], noise: &mut [Result<RunNoise, NoiseError>]) -> Vec<usize> {
-    let mut given = Vec::new();
+/// low-passed slip noise). `noise[i]` is for `runs[i]`; a borrowed estimate says so
+/// ([`RunNoise::borrowed`], [`borrowed_note`]). A run whose scenario has no estimate
+/// keeps its error.
+pub fn borrow_within_scenarios(runs: &[&Run], noise: &mut [Result<RunNoise, NoiseError>]) {
     for i in 0..runs.len() {
         if noise[i].is_ok() {
             continue;
@@ -522,9 +522,22 @@ pub fn borrow_within_scenarios(runs: &[&Run], noise: &mut [Result<RunNoise, Nois
             borrowed: true,
             moments: SlipMoments::default(),
         });
-        given.push(i);
     }
-    given
+}
+
+/// The note for the runs (by name) that carry their scenario's noise
+/// ([`borrow_within_scenarios`]), out of `total` runs; `None` without any.
+pub fn borrowed_note(borrowed: &[&str], total: usize) -> Option<String> {
+    if borrowed.is_empty() {
+        return None;
+    }
+    Some(format!(
+        "{} of {total} runs have too little free rolling of their own to estimate the measurement noise; the noise \
+         and slip offset of their scenario's other runs stand for theirs: {}{}",
+        borrowed.len(),
+        borrowed.iter().take(3).map(|r| format!("'{r}'")).collect::<Vec<_>>().join(", "),
+        if borrowed.len() > 3 { ", …" } else { "" }
+    ))
 }
 
 /// Replaces each run's slip offset ε by its scenario's, the free-rolling samples'

@@ -11,7 +11,7 @@ use qualityrail_model::params::Scaling;
 use qualityrail_model::Params;
 
 use crate::data::{Condition, ScenarioData};
-use crate::noise::{estimate_all, RunNoise};
+use crate::noise::{borrowed_note, estimate_all, RunNoise};
 use crate::params::{law, set_law, Coordinate};
 use crate::points::{extract, Extracted};
 use crate::refine::{refine, Refinement};
@@ -454,8 +454,6 @@ fn with_laws_of(params: &Params, from: &Params, condition: Condition) -> Params 
     out
 }
 
-/// The measurement noise of every run of `campaign` (none with `exact_inputs`); a note
-/// names the runs without one and says what their samples are fitted with.
 /// The note naming the scenarios whose nominal load or speed lies outside the
 /// template's validity ranges, where the laws hold the inputs at the range's edge (so
 /// such a scenario is fitted as if at the edge); `None` if all lie inside.
@@ -486,21 +484,15 @@ fn outside_validity(scenarios: &[Scenario], axes: &Axes) -> Option<String> {
     ))
 }
 
+/// The measurement noise of every run of `campaign` (none with `exact_inputs`); a note
+/// names the runs without one and says what their samples are fitted with.
 fn run_noise(campaign: &Campaign, options: &FitOptions, notes: &mut Vec<String>) -> Vec<Option<RunNoise>> {
     if options.exact_inputs {
         return vec![None; campaign.runs.len()];
     }
     let all = estimate_all(&campaign.runs);
     let borrowed: Vec<&str> = all.iter().filter_map(|r| r.as_ref().ok().filter(|n| n.borrowed).map(|n| n.run.as_str())).collect();
-    if !borrowed.is_empty() {
-        notes.push(format!(
-            "{} of {} runs have too little free rolling of their own to estimate the measurement noise; the noise and slip offset of their scenario's other runs stand for theirs: {}{}",
-            borrowed.len(),
-            all.len(),
-            borrowed.iter().take(3).map(|r| format!("'{r}'")).collect::<Vec<_>>().join(", "),
-            if borrowed.len() > 3 { ", …" } else { "" }
-        ));
-    }
+    notes.extend(borrowed_note(&borrowed, all.len()));
     let failed: Vec<String> = all.iter().filter_map(|r| r.as_ref().err().map(|e| e.0.clone())).collect();
     if !failed.is_empty() {
         notes.push(format!(
