@@ -766,8 +766,10 @@ fn base_params(campaign: &Campaign, options: &Options, holdout: &[String], notes
     let template = options.template.clone().unwrap_or_else(Params::default_tyre);
     let options = FitOptions { holdout: holdout.to_vec(), refine: true, ..Default::default() };
     let fit = fit_campaign(campaign, &template, &options, &mut |_, _, _| {}).map_err(|e| e.to_string())?;
-    // The runs without a noise estimate are noted once, by the diagnosis's own noise stage.
-    notes.extend(fit.notes.into_iter().filter(|n| !n.contains("have no noise estimate")));
+    // The fit estimates the noise of the same runs as the diagnosis's own noise stage, which
+    // notes the runs without an estimate of their own once.
+    let own = |n: &String| n.contains("have no noise estimate") || n.contains("too little free rolling of their own");
+    notes.extend(fit.notes.into_iter().filter(|n| !own(n)));
     Ok(fit.params)
 }
 
@@ -785,6 +787,10 @@ pub fn diagnose(
     let mut notes = Vec::new();
     let recorded: Vec<&Run> = campaign.runs.iter().collect();
     let noise = measurement_noise(&recorded, &campaign.source, &mut notes)?;
+    // The base fit estimates the noise itself, so it is given the runs as recorded: on the
+    // corrected runs, whose free-rolling slip is pinned to 0, it would find no slip noise
+    // and fit with the ordinary fit's errors-in-variables bias.
+    let as_recorded = campaign;
     let corrected = Campaign { runs: campaign.runs.iter().map(|r| noise.corrected(r)).collect(), ..campaign.clone() };
     let campaign = &corrected;
 
@@ -806,7 +812,7 @@ pub fn diagnose(
     let total = candidates.len() + 4;
 
     progress("base fit", 0, total);
-    let base = base_params(campaign, options, &holdout, &mut notes)?;
+    let base = base_params(as_recorded, options, &holdout, &mut notes)?;
     let base_model = Model::new(base.clone()).map_err(|e| e.to_string())?;
 
     progress("noise floor", 1, total);

@@ -154,3 +154,33 @@ fn missing_free_rolling_is_a_note_and_a_constant_force_an_error() {
     let e = diagnose(&flat, &Options::default(), &mut |_, _, _| {}).unwrap_err();
     assert!(e.contains("cannot estimate the measurement noise"), "{e}");
 }
+
+/// The base fit is the fit command's fit of the runs as recorded, which estimates the
+/// slip noise from their free rolling. It was run on the runs with their offsets undone and
+/// their free-rolling slip pinned to 0, where it found no slip noise and fitted with the
+/// ordinary fit's errors-in-variables bias; its note on the runs that borrow their
+/// scenario's noise then named other runs than the diagnosis's own.
+#[test]
+fn the_base_fit_is_the_fit_of_the_runs_as_recorded() {
+    use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
+    use qualityrail_diagnosis::candidates::Candidate;
+    use qualityrail_diagnosis::{diagnose, Options};
+    use qualityrail_fit::{fit_campaign, FitOptions};
+    use qualityrail_model::Params;
+    let config = RigConfig { seed: 2, ..Profile::realistic().apply(RigConfig::default()) };
+    let mut c = simulate(&Params::default_tyre(), &config, &test_matrix()).unwrap();
+    // One run with too little free rolling of its own: it borrows its scenario's noise.
+    let run = &mut c.runs[4];
+    let keep: Vec<usize> = (0..run.len()).filter(|&i| run.slip[i].abs() >= 0.02 || run.time_s[i] > run.time_s[0] + 0.3 && run.time_s[i] < run.time_s[0] + 0.5).collect();
+    for col in [&mut run.time_s, &mut run.slip, &mut run.load_n, &mut run.speed_mps, &mut run.wetness, &mut run.force_n] {
+        *col = keep.iter().map(|&i| col[i]).collect();
+    }
+    let options = Options { candidates: vec![Candidate::RollingResistance], ..Options::default() };
+    let d = diagnose(&c, &options, &mut |_, _, _| {}).unwrap();
+    let fit_options = FitOptions { holdout: d.holdout.clone(), refine: true, ..Default::default() };
+    let fit = fit_campaign(&c, &Params::default_tyre(), &fit_options, &mut |_, _, _| {}).unwrap();
+    assert!(d.base.as_ref() == Some(&fit.params), "the diagnosis's base fit differs from the fit of the recorded runs");
+    let borrowed: Vec<&String> = d.notes.iter().filter(|n| n.contains("too little free rolling of their own")).collect();
+    assert_eq!(borrowed.len(), 1, "{:?}", d.notes);
+    assert!(borrowed[0].starts_with("1 of "), "{}", borrowed[0]);
+}
