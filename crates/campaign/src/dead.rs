@@ -112,24 +112,10 @@ impl Campaign {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::format::Sample;
 
-    /// A braking run of `n` samples at 20 kN: slip 0 → −0.5, force following it.
+    /// A braking run of `n` samples at 20 kN from line 7: slip 0 → −0.5, force following it.
     fn braking(name: &str, n: usize) -> Run {
-        let mut run = Run::new(name, "s");
-        run.first_line = 7;
-        for i in 0..n {
-            let slip = -0.5 * i as f64 / n as f64;
-            run.push(Sample {
-                time_s: 0.01 * i as f64,
-                slip,
-                load_n: 20_000.0,
-                speed_mps: 2.0,
-                wetness: 0.0,
-                force_n: 20_000.0 * slip,
-            });
-        }
-        run
+        crate::test_runs::braking_run(name, n, 7, 1.0)
     }
 
     #[test]

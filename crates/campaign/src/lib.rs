@@ -31,6 +31,8 @@ pub mod raw;
 pub mod read;
 pub mod rig;
 pub mod scenario;
+#[cfg(test)]
+mod test_runs;
 pub mod units;
 pub mod write;
 

@@ -132,24 +132,10 @@ fn check_run(campaign: &Campaign, run: &Run) -> Result<(), CampaignError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::format::Sample;
 
-    /// A braking run at 20 kN and 100 Hz: slip 0 → −0.5, force −20 kN·0.8·|s|/0.5.
+    /// A braking run at 20 kN and 100 Hz from line 12: slip 0 → −0.5, force −20 kN·0.8·|s|/0.5.
     fn braking() -> Run {
-        let mut run = Run::new("r1", "s");
-        run.first_line = 12;
-        for i in 0..200 {
-            let slip = -0.5 * i as f64 / 200.0;
-            run.push(Sample {
-                time_s: 0.01 * i as f64,
-                slip,
-                load_n: 20_000.0,
-                speed_mps: 2.0,
-                wetness: 0.0,
-                force_n: 20_000.0 * 0.8 * slip / 0.5,
-            });
-        }
-        run
+        crate::test_runs::braking_run("r1", 200, 12, 0.8 / 0.5)
     }
 
     fn check(run: Run) -> Result<(), String> {
