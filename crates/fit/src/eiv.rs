@@ -11,8 +11,8 @@
 //! cᵢ = (yᵢ − f(ŝᵢ))² / a  +  (sᵢ − ŝᵢ)² / b          a = σ_F², b = σ_s²
 //! ```
 //!
-//! is minimised over ŝᵢ for every sample (a 1-D Gauss–Newton iteration from the
-//! previous ŝᵢ, [`latent`]) and over the curve's parameters θ. By the envelope theorem
+//! is minimised over ŝᵢ for every sample (a 1-D Newton iteration from the previous ŝᵢ,
+//! [`latent`]) and over the curve's parameters θ. By the envelope theorem
 //! the gradient of Σ cᵢ in θ is Σ −2·(yᵢ − f(ŝᵢ))·∂f/∂θ(ŝᵢ)/a; with the effective
 //! variance Dᵢ = a + f′(ŝᵢ)²·b this is the normal-equation form of a residual
 //! rᵢ = (f(ŝᵢ) − yᵢ)·Dᵢ/a of weight 1/Dᵢ, whose JᵀWJ = Σ ∂f∂fᵀ/Dᵢ is the reduced
@@ -24,7 +24,7 @@
 
 use qualityrail_model::curve::Curve;
 
-/// Gauss–Newton iterations of the latent slip per evaluation (warm-started).
+/// Newton iterations of the latent slip per evaluation (warm-started; at most).
 pub const LATENT_ITERATIONS: usize = 6;
 
 /// One sample's errors-in-variables solution against a curve.
@@ -59,11 +59,24 @@ pub fn latent(curve: &Curve, s: f64, y: f64, scale: f64, a: f64, b: f64, start: 
         };
     }
     let reach = 8.0 * b.sqrt();
+    // The reciprocals once, off the iterations' chain: each Newton step then waits
+    // on one division only (the step's, written with a·b cleared from its fractions).
+    let (inv_a, inv_b) = (1.0 / a, 1.0 / b);
     let mut x = start.clamp(s - reach, s + reach).clamp(-1.0, 1.0);
+    // The parabola's second derivative magnitude |μ''| = 2·y1/x1² (1), for |ŝ| < x0; the
+    // straight part has none.
+    let bend = scale * 2.0 * curve.points.y1 / (curve.points.x1 * curve.points.x1);
     for _ in 0..LATENT_ITERATIONS {
         let (mu, slope) = curve.mu_and_slope(x);
         let (f, g) = (scale * mu, scale * slope);
-        let step = ((y - f) * g / a + (s - x) / b) / (g * g / a + 1.0 / b);
+        let f2 = if x.abs() < curve.x0 { -bend.copysign(x) } else { 0.0 };
+        // Newton on cᵢ, both derivatives multiplied through by a·b/2; where the residual's
+        // term takes the curvature below half the Gauss–Newton one (towards a concave
+        // cost), the Gauss–Newton curvature stands instead.
+        let gauss_newton = g * g * b + a;
+        let newton = gauss_newton - (y - f) * f2 * b;
+        let h = if newton > 0.5 * gauss_newton { newton } else { gauss_newton };
+        let step = ((y - f) * g * b + (s - x) * a) / h;
         let next = (x + step).clamp(s - reach, s + reach).clamp(-1.0, 1.0);
         let moved = (next - x).abs();
         x = next;
@@ -77,10 +90,10 @@ pub fn latent(curve: &Curve, s: f64, y: f64, scale: f64, a: f64, b: f64, start: 
     let r = f - y;
     Latent {
         slip: x,
-        cost: r * r / a + (s - x) * (s - x) / b,
-        residual: r * d / a,
+        cost: r * r * inv_a + (s - x) * (s - x) * inv_b,
+        residual: r * d * inv_a,
         weight: 1.0 / d,
-        standardised: -r * d.sqrt() / a,
+        standardised: -r * d.sqrt() * inv_a,
     }
 }
 
@@ -112,6 +125,23 @@ mod tests {
         // The residual and weight reproduce the envelope gradient's factor (f − y)/a.
         let f = c.mu_and_slope(l.slip).0;
         assert!((l.residual * l.weight - (f - y) / a).abs() < 1e-9 * (f - y).abs() / a);
+    }
+
+    /// A sample far off the curve (a model that misses the data, as the base fit of a
+    /// campaign with an unmodelled effect does), started away from its latent slip: the
+    /// Gauss–Newton iteration converges only linearly there and had not reached the
+    /// minimum within its iterations, so the cost moved from one evaluation to the next
+    /// and the fits around it crawled; the Newton iteration reaches it.
+    #[test]
+    fn a_sample_far_off_the_curve_reaches_its_latent_minimum() {
+        let c = Curve::new(DefiningPoints { x1: 0.15, y1: 0.6, y2: 0.5 });
+        let (s, y, a, b) = (-0.1, -0.7, 1e-4, 1.6e-5);
+        let l = latent(&c, s, y, 1.0, a, b, s + 0.005);
+        let cost = |x: f64| (y - c.mu_and_slope(x).0).powi(2) / a + (s - x).powi(2) / b;
+        let h = 1e-7;
+        let derivative = (cost(l.slip + h) - cost(l.slip - h)) / (2.0 * h);
+        assert!(derivative.abs() < 1e-3, "cost derivative {derivative} at {l:?}");
+        assert!(cost(l.slip + 1e-5) >= l.cost && cost(l.slip - 1e-5) >= l.cost, "{l:?}");
     }
 
     #[test]

@@ -718,7 +718,7 @@ mod tests {
             let h = (i as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15).rotate_left(29).wrapping_mul(0xBF58_476D_1CE4_E5B9);
             0.01 * ((h >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
         };
-        let runs = vec![run(0.0, &white, 50.0), run(0.0, &white, 50.0)];
+        let runs = [run(0.0, &white, 50.0), run(0.0, &white, 50.0)];
         let own: Vec<RunNoise> = runs.iter().map(|r| estimate_run(r).unwrap()).collect();
         let mut all: Vec<Result<RunNoise, NoiseError>> = own.iter().cloned().map(Ok).collect();
         correct_colour(&mut all);

@@ -172,7 +172,7 @@ fn initial_guess(slip: &[f64], mu: &[f64]) -> [f64; 3] {
 fn robust_fit(slip: &[f64], mu: &[f64], mu_var: &[f64], slip_var: &[f64], x0: &[f64]) -> Vec<f64> {
     let mut weight = vec![1.0; mu.len()];
     let mut x = x0.to_vec();
-    let options = lm::Options::default();
+    let options = lm::Options { relative_tolerance: 1e-8, ..lm::Options::default() };
     let latent = RefCell::new(slip.to_vec());
     for round in 0..=REWEIGHTING_ROUNDS {
         let problem = CurveProblem {
