@@ -496,22 +496,87 @@ pub fn fit_weighted(
         };
         (problem.feasible(&x0) && problem.evaluate(&x0, None).is_finite()).then(|| lm::minimize(&problem, &x0, &options))
     };
-    // The first start decides admissibility. Another start is first probed for
-    // PROBE_ITERATIONS: only if it is already below the first start's end is it run in
-    // full (from its start again), and its result replaces the first only when strictly
-    // lower. So a start in a worse basin costs a few iterations, not a whole fit.
-    let mut best = from(&effect.start(), iterations)?;
-    for start in effect.other_starts() {
-        if from(&start, PROBE_ITERATIONS.min(iterations)).is_none_or(|probe| probe.cost >= best.cost) {
-            continue;
-        }
-        if let Some(out) = from(&start, iterations).filter(|o| o.cost < best.cost) {
-            best = out;
-        }
-    }
+    let best = best_of_starts(&effect.start(), &effect.other_starts(), iterations, from)?;
     Some(problem.params(&best.x))
 }
 
+/// The fit from `first` (`from(start, iterations)`), replaced by the fit from another
+/// start where that ends strictly lower. The first start decides admissibility (`None`
+/// if it has no fit). Another start is first probed for [`PROBE_ITERATIONS`]: only if it
+/// is already below the first start's end is it run in full (from its start again). So a
+/// start in a worse basin costs a few iterations, not a whole fit.
+pub fn best_of_starts(
+    first: &[f64],
+    others: &[Vec<f64>],
+    iterations: usize,
+    from: impl Fn(&[f64], usize) -> Option<lm::Outcome>,
+) -> Option<lm::Outcome> {
+    let mut best = from(first, iterations)?;
+    for start in others {
+        if from(start, PROBE_ITERATIONS.min(iterations)).is_none_or(|probe| probe.cost >= best.cost) {
+            continue;
+        }
+        if let Some(out) = from(start, iterations).filter(|o| o.cost < best.cost) {
+            best = out;
+        }
+    }
+    Some(best)
+}
+
 /// Iterations an alternative start of a joint fit ([`EffectVariables::other_starts`]) is
-/// run before it is kept or dropped (1).
-pub const PROBE_ITERATIONS: usize = 2;
+/// run before it is kept or dropped. Damped steps from a far start are often rejected
+/// while λ settles: on a 1000 Hz campaign with a slip lag, the slip-lag start's cost was
+/// 2.7× the force-lag fit's after 2 iterations (its second step rejected) and 0.4× after 4.
+pub const PROBE_ITERATIONS: usize = 4;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A two-well cost, ½(k²(x² − 1)² + c²(x − 1)²): the well at x = −1 costs 2c², the
+    /// one at x = 1 nothing. From x = 0.3 the first Gauss–Newton steps overshoot far past
+    /// x = 1 and are rejected until λ has grown.
+    fn two_wells() -> impl Problem {
+        let (k, c) = (10.0, 1.0);
+        lm::Dense {
+            parameters: 1,
+            residuals: 2,
+            f: move |x: &[f64], r: &mut [f64], jac: Option<&mut [f64]>| {
+                r[0] = k * (x[0] * x[0] - 1.0);
+                r[1] = c * (x[0] - 1.0);
+                if let Some(j) = jac {
+                    j[0] = 2.0 * k * x[0];
+                    j[1] = c;
+                }
+            },
+            feasible: lm::anywhere,
+        }
+    }
+
+    fn fit_from(problem: &impl Problem) -> impl Fn(&[f64], usize) -> Option<lm::Outcome> + '_ {
+        |start, iterations| {
+            let options = lm::Options { max_iterations: iterations, relative_tolerance: 1e-12, initial_lambda: 1e-3 };
+            Some(lm::minimize(problem, start, &options))
+        }
+    }
+
+    #[test]
+    fn another_start_whose_first_steps_are_rejected_is_kept_when_it_ends_lower() {
+        let problem = two_wells();
+        let from = fit_from(&problem);
+        // The premise: from 0.3, the first two iterations leave the cost where it was.
+        let start_cost = problem.evaluate(&[0.3], None);
+        assert_eq!(from(&[0.3], 2).unwrap().cost, start_cost);
+        let best = best_of_starts(&[-1.5], &[vec![0.3]], 50, &from).unwrap();
+        assert!((best.x[0] - 1.0).abs() < 1e-6, "kept x = {}", best.x[0]);
+    }
+
+    #[test]
+    fn another_start_that_ends_higher_leaves_the_first() {
+        let problem = two_wells();
+        let from = fit_from(&problem);
+        let best = best_of_starts(&[1.5], &[vec![-1.5]], 50, &from).unwrap();
+        assert!((best.x[0] - 1.0).abs() < 1e-6, "kept x = {}", best.x[0]);
+        assert!(best_of_starts(&[1.5], &[vec![-1.5]], 50, |_, _| None).is_none());
+    }
+}
