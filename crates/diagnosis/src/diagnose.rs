@@ -57,6 +57,7 @@ use qualityrail_model::{Model, Params, COEFFICIENTS};
 use serde::Serialize;
 
 use crate::candidates::{self, Candidate};
+use crate::joint;
 use crate::locate::{locate, residual_map, Bin, Where};
 use crate::metric::{noise_floor, noise_sigma, paired_t, pooled_gap_sq, units, Unit};
 use crate::noise::{NoiseModel, RunWeights};
@@ -428,24 +429,7 @@ fn coefficient_values<'a>(names: impl Iterator<Item = &'a &'static str>, p: &Par
 /// scores it on the held-out runs; a candidate that cannot be tested or fitted keeps the
 /// base's figures with a note.
 fn evaluate_candidate(c: Candidate, s: &Scoring) -> CandidateResult {
-    let before = s.before;
-    let mut result = CandidateResult {
-        effect: c,
-        gap_after: before.gap_n / s.peak,
-        gap_after_n: before.gap_n,
-        rmse_after_n: before.rmse_n,
-        shrink: 0.0,
-        params: BTreeMap::new(),
-        indistinguishable_from: Vec::new(),
-        separating_tests: BTreeMap::new(),
-        t_statistic: 0.0,
-        t_over_refit: 0.0,
-        t_log_ratio: [0.0; 2],
-        significant: false,
-        note: None,
-        fitted: None,
-        units_sq: before.units_sq.clone(),
-    };
+    let mut result = unscored(c, s);
     let with_note = |mut r: CandidateResult, why: String| {
         r.note = Some(why);
         r
@@ -477,6 +461,34 @@ fn evaluate_candidate(c: Candidate, s: &Scoring) -> CandidateResult {
     } else {
         (score(&model, s.held, s.weights), fitted)
     };
+    scored_candidate(result, after, fitted, s)
+}
+
+/// Candidate `c` with the base's figures (no fit yet).
+fn unscored(c: Candidate, s: &Scoring) -> CandidateResult {
+    let before = s.before;
+    CandidateResult {
+        effect: c,
+        gap_after: before.gap_n / s.peak,
+        gap_after_n: before.gap_n,
+        rmse_after_n: before.rmse_n,
+        shrink: 0.0,
+        params: BTreeMap::new(),
+        indistinguishable_from: Vec::new(),
+        separating_tests: BTreeMap::new(),
+        t_statistic: 0.0,
+        t_over_refit: 0.0,
+        t_log_ratio: [0.0; 2],
+        significant: false,
+        note: None,
+        fitted: None,
+        units_sq: before.units_sq.clone(),
+    }
+}
+
+/// `result` completed with its fitted set `fitted` and that set's held-out score `after`.
+fn scored_candidate(mut result: CandidateResult, after: Scored, fitted: Params, s: &Scoring) -> CandidateResult {
+    let (c, before) = (result.effect, s.before);
     result.gap_after = after.gap_n / s.peak;
     result.gap_after_n = after.gap_n;
     result.rmse_after_n = after.rmse_n;
@@ -546,6 +558,51 @@ fn pair_result(results: &[CandidateResult], s: &Scoring) -> Option<PairResult> {
         effects.sort_by_key(|&c| c == Candidate::ChannelDelay);
     }
     Some(PairResult::scored(effects, params, fitted, scored, first, s))
+}
+
+/// The pair's first effect with the pair's fitted set, the second effect switched off (its
+/// coefficients as in the refit), in place of `first`'s own fit where that costs less on the
+/// calibration runs ([`joint::calibration_cost`]). The first's own fit starts from the
+/// refit's laws and can end in a local minimum the pair's start avoided; the pair would then
+/// be credited with the better minimum's gain and name a second effect that is not there
+/// (issue10-like profile, force lag, seed 2: the lag's own fit cost 1.44·10⁹, the pair's set
+/// with thermal off 5.11·10⁸, and thermal was named beside the lag). Chosen on the
+/// calibration runs only; `None` where the own fit is as good, or for a pair with judder
+/// (fitted on top of the other's own fit) or with the channel delay (on aligned runs).
+fn first_from_pair(first: &CandidateResult, pair: &PairResult, s: &Scoring) -> Option<CandidateResult> {
+    let [a, b] = pair.effects;
+    if a != first.effect || pair.effects.iter().any(|&c| matches!(c, Candidate::Judder | Candidate::ChannelDelay)) {
+        return None;
+    }
+    let mut alone = pair.fitted.clone()?;
+    for name in b.coefficients() {
+        let coef = COEFFICIENTS.iter().find(|x| x.name == *name)?;
+        (coef.set)(&mut alone, (coef.get)(s.refit));
+    }
+    let own = joint::calibration_cost(first.fitted.as_ref()?, s.calib, s.weights)?;
+    if joint::calibration_cost(&alone, s.calib, s.weights)? >= own {
+        return None;
+    }
+    let model = Model::new(alone.clone()).ok()?;
+    let after = score(&model, s.held, s.weights);
+    Some(scored_candidate(unscored(a, s), after, alone, s))
+}
+
+/// `pair` after the first effect alone took the pair's set ([`first_from_pair`]) where
+/// that fits better: `results` (sorted best first) updated and sorted again, the pair
+/// compared with the new first, or chosen again if another candidate is now first.
+fn with_first_from_pair(results: &mut [CandidateResult], pair: Option<PairResult>, s: &Scoring) -> Option<PairResult> {
+    let better = pair.as_ref().and_then(|p| first_from_pair(&results[0], p, s));
+    let Some(better) = better else { return pair };
+    results[0] = better;
+    results.sort_by(|a, b| b.significant.cmp(&a.significant).then(b.shrink.total_cmp(&a.shrink)));
+    match pair {
+        Some(mut p) if p.effects[0] == results[0].effect => {
+            p.t_over_first = paired_t(&results[0].units_sq, &p.units_sq);
+            Some(p)
+        }
+        _ => pair_result(results, s),
+    }
 }
 
 impl PairResult {
@@ -866,7 +923,8 @@ pub fn diagnose(
         None
     } else {
         progress("two effects", total, total);
-        pair_result(&results, &scoring)
+        let pair = pair_result(&results, &scoring);
+        with_first_from_pair(&mut results, pair, &scoring)
     };
     let pair_passes = |p: &PairResult| p.t_over_first >= T_SIGNIFICANT && p.shrink >= EXPLAINED_SHRINK && p.shrink >= results[0].shrink + PAIR_GAIN;
     // The delay before the lag as the second effect (the lag standing for a skew).

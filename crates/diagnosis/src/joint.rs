@@ -438,6 +438,34 @@ pub fn fit_weighted(
     weights: &HashMap<String, RunWeights>,
     iterations: usize,
 ) -> Option<Params> {
+    let problem = joint_problem(effect, base, runs, weights);
+    let from = |start: &[f64], iterations: usize| {
+        let mut x0 = start.to_vec();
+        x0.resize(problem.parameters(), 0.0);
+        let options = lm::Options {
+            max_iterations: iterations,
+            relative_tolerance: 1e-6,
+            initial_lambda: 1e-3,
+        };
+        (problem.feasible(&x0) && problem.evaluate(&x0, None).is_finite()).then(|| lm::minimize(&problem, &x0, &options))
+    };
+    let best = best_of_starts(&effect.start(), &effect.other_starts(), iterations, from)?;
+    Some(problem.params(&best.x))
+}
+
+/// The calibration cost ½·Σ (gain·r)² of `p` on `runs` (every [`RESIDUAL_STRIDE`]-th
+/// sample, N²): the quantity [`fit_weighted`] minimises, so that fits of different
+/// effects, or from different starts, compare on the same runs. `None` if `p` is not a
+/// valid parameter set.
+pub fn calibration_cost(p: &Params, runs: &[&Run], weights: &HashMap<String, RunWeights>) -> Option<f64> {
+    let problem = joint_problem(&NoEffect, p, runs, weights);
+    let x = vec![0.0; problem.parameters()];
+    let cost = problem.evaluate(&x, None);
+    (problem.feasible(&x) && cost.is_finite()).then_some(cost)
+}
+
+/// The joint problem of `effect` and `base`'s laws on `runs` (module documentation).
+fn joint_problem<'a>(effect: &'a dyn EffectVariables, base: &'a Params, runs: &[&'a Run], weights: &'a HashMap<String, RunWeights>) -> Joint<'a> {
     let axes = Axes::of(base);
     let members: Vec<Member> = runs
         .iter()
@@ -477,7 +505,7 @@ pub fn fit_weighted(
         }
     }
     let stateless = base.dynamics.relaxation_length_m == 0.0 && base.effects.is_off() && !effect.has_state();
-    let problem = Joint {
+    Joint {
         effect,
         axes,
         base,
@@ -485,19 +513,7 @@ pub fn fit_weighted(
         laws,
         stateless,
         last_costed: Mutex::new(None),
-    };
-    let from = |start: &[f64], iterations: usize| {
-        let mut x0 = start.to_vec();
-        x0.resize(problem.parameters(), 0.0);
-        let options = lm::Options {
-            max_iterations: iterations,
-            relative_tolerance: 1e-6,
-            initial_lambda: 1e-3,
-        };
-        (problem.feasible(&x0) && problem.evaluate(&x0, None).is_finite()).then(|| lm::minimize(&problem, &x0, &options))
-    };
-    let best = best_of_starts(&effect.start(), &effect.other_starts(), iterations, from)?;
-    Some(problem.params(&best.x))
+    }
 }
 
 /// The fit from `first` (`from(start, iterations)`), replaced by the fit from another

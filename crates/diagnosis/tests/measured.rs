@@ -184,3 +184,20 @@ fn the_base_fit_is_the_fit_of_the_runs_as_recorded() {
     assert_eq!(borrowed.len(), 1, "{:?}", d.notes);
     assert!(borrowed[0].starts_with("1 of "), "{}", borrowed[0]);
 }
+
+/// A single effect's own fit that ends in a local minimum does not make a pair: on the
+/// `issue10-like` profile (seed 2, force lag) the lag's own fit from the refit's laws cost
+/// 1.44·10⁹ on the calibration runs, the lag + thermal pair's set with thermal off
+/// 5.11·10⁸, and thermal was named beside the lag as a second effect that is not there.
+/// The lag now takes the pair's set with thermal off, and is named alone.
+#[test]
+fn a_pair_is_not_credited_with_a_better_minimum_of_its_first_effect() {
+    use qualityrail_campaign::{Form, RigEffect};
+    use qualityrail_diagnosis::bench::run_truth;
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/profiles/issue10-like.toml");
+    let issue10 = RigVariant { profile: Some(Profile::load(&path).unwrap()), ..RigVariant::default() };
+    let form = Form::from_name(RigEffect::RelaxationLag, "force_lag").unwrap();
+    let r = run_truth(&[(RigEffect::RelaxationLag, form)], 1.0, 2, &issue10).unwrap();
+    assert_eq!(r.effects, ["relaxation_lag"], "{:?}", r.candidates);
+    assert!(r.shrink > 0.85, "shrink {}", r.shrink);
+}
