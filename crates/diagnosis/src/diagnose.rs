@@ -52,6 +52,8 @@ use rayon::prelude::*;
 
 use qualityrail_campaign::scenario::{self, Scenario};
 use qualityrail_campaign::{Campaign, Run};
+use qualityrail_fit::noise::BORROWED_NOTE_WORDS;
+use qualityrail_fit::pipeline::NO_ESTIMATE_NOTE_WORDS;
 use qualityrail_fit::{fit_campaign, Condition, FitOptions};
 use qualityrail_model::{Model, Params, COEFFICIENTS};
 use serde::Serialize;
@@ -588,6 +590,11 @@ fn first_from_pair(first: &CandidateResult, pair: &PairResult, s: &Scoring) -> O
     Some(scored_candidate(unscored(a, s), after, alone, s))
 }
 
+/// Sorts `results` best first: the significant ones, then by shrink.
+fn rank(results: &mut [CandidateResult]) {
+    results.sort_by(|a, b| b.significant.cmp(&a.significant).then(b.shrink.total_cmp(&a.shrink)));
+}
+
 /// `pair` after the first effect alone took the pair's set ([`first_from_pair`]) where
 /// that fits better: `results` (sorted best first) updated and sorted again, the pair
 /// compared with the new first, or chosen again if another candidate is now first.
@@ -595,7 +602,7 @@ fn with_first_from_pair(results: &mut [CandidateResult], pair: Option<PairResult
     let better = pair.as_ref().and_then(|p| first_from_pair(&results[0], p, s));
     let Some(better) = better else { return pair };
     results[0] = better;
-    results.sort_by(|a, b| b.significant.cmp(&a.significant).then(b.shrink.total_cmp(&a.shrink)));
+    rank(results);
     match pair {
         Some(mut p) if p.effects[0] == results[0].effect => {
             p.t_over_first = paired_t(&results[0].units_sq, &p.units_sq);
@@ -825,7 +832,7 @@ fn base_params(campaign: &Campaign, options: &Options, holdout: &[String], notes
     let fit = fit_campaign(campaign, &template, &options, &mut |_, _, _| {}).map_err(|e| e.to_string())?;
     // The fit estimates the noise of the same runs as the diagnosis's own noise stage, which
     // notes the runs without an estimate of their own once.
-    let own = |n: &String| n.contains("have no noise estimate") || n.contains("too little free rolling of their own");
+    let own = |n: &String| n.contains(NO_ESTIMATE_NOTE_WORDS) || n.contains(BORROWED_NOTE_WORDS);
     notes.extend(fit.notes.into_iter().filter(|n| !own(n)));
     Ok(fit.params)
 }
@@ -915,7 +922,7 @@ pub fn diagnose(
     let scoring = Scoring { refit: &refit, calib: &calib, held: &held, weights: &weights, sigma, peak, floor_n, before: &before, refit_units: &refit_units, aligned: &aligned };
 
     progress("verdict", total, total);
-    results.sort_by(|a, b| b.significant.cmp(&a.significant).then(b.shrink.total_cmp(&a.shrink)));
+    rank(&mut results);
     let gap_ratio = before.gap_n / verdict_floor_n;
     let within_floor = gap_t < T_SIGNIFICANT && gap_ratio <= MAX_NONE_RATIO;
     let best_explains = results.first().is_some_and(|b| explains(b, before.gap_n, verdict_floor_n));

@@ -11,6 +11,12 @@ fn realistic() -> RigVariant {
     RigVariant { profile: Some(Profile::realistic()), ..RigVariant::default() }
 }
 
+/// The measurement profile `data/profiles/<name>.toml`.
+fn profile_file(name: &str) -> Profile {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../../data/profiles/{name}.toml"));
+    Profile::load(&path).unwrap()
+}
+
 #[test]
 fn clean_realistic_campaign_is_within_the_floor() {
     let r = run_case_on(None, 0.0, 3, &realistic()).unwrap();
@@ -105,8 +111,7 @@ fn a_campaign_that_cannot_show_a_sliding_velocity_effect_says_so() {
 fn a_gap_carried_by_a_few_braking_units_still_names_its_effect() {
     use qualityrail_campaign::{Form, RigEffect};
     use qualityrail_diagnosis::bench::run_truth;
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/profiles/recorder-mid.toml");
-    let mid = RigVariant { profile: Some(Profile::load(&path).unwrap()), ..RigVariant::default() };
+    let mid = RigVariant { profile: Some(profile_file("recorder-mid")), ..RigVariant::default() };
     let form = Form::from_name(RigEffect::RelaxationLag, "slip_lag").unwrap();
     let r = run_truth(&[(RigEffect::RelaxationLag, form)], 1.0, 3, &mid).unwrap();
     assert_eq!(r.verdict, "relaxation_lag", "gaps {:?}, candidates {:?}", r.gaps, r.candidates);
@@ -122,8 +127,7 @@ fn a_gap_carried_by_a_few_braking_units_still_names_its_effect() {
 /// resistance and the recording's delay.
 #[test]
 fn a_short_lag_standing_for_a_skew_gives_way_to_the_delay_as_the_second_effect() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/profiles/recorder-fast.toml");
-    let fast = RigVariant { profile: Some(Profile::load(&path).unwrap()), sample_rate_hz: Some(500.0), ..RigVariant::default() };
+    let fast = RigVariant { profile: Some(profile_file("recorder-fast")), sample_rate_hz: Some(500.0), ..RigVariant::default() };
     let r = run_case_on(Some(Effect::RollingResistance), 1.0, 1, &fast).unwrap();
     assert_eq!(r.effects, ["rolling_resistance", "channel_delay"], "{:?}", r.candidates);
 }
@@ -194,8 +198,7 @@ fn the_base_fit_is_the_fit_of_the_runs_as_recorded() {
 fn a_pair_is_not_credited_with_a_better_minimum_of_its_first_effect() {
     use qualityrail_campaign::{Form, RigEffect};
     use qualityrail_diagnosis::bench::run_truth;
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/profiles/issue10-like.toml");
-    let issue10 = RigVariant { profile: Some(Profile::load(&path).unwrap()), ..RigVariant::default() };
+    let issue10 = RigVariant { profile: Some(profile_file("issue10-like")), ..RigVariant::default() };
     let form = Form::from_name(RigEffect::RelaxationLag, "force_lag").unwrap();
     let r = run_truth(&[(RigEffect::RelaxationLag, form)], 1.0, 2, &issue10).unwrap();
     assert_eq!(r.effects, ["relaxation_lag"], "{:?}", r.candidates);

@@ -54,8 +54,7 @@ fn measured_fit(c: &mut Criterion) {
     let mut group = c.benchmark_group("full campaign fit, measured slip");
     group.sample_size(10).measurement_time(Duration::from_secs(20));
     for rate in [200.0, 1000.0] {
-        let config = RigConfig { seed: 2, ..Profile::realistic().apply(RigConfig::default()) };
-        let config = RigConfig { sample_rate_hz: rate, ..config };
+        let config = RigConfig { seed: 2, sample_rate_hz: rate, ..Profile::realistic().apply(RigConfig::default()) };
         let campaign = simulate(&truth, &config, &test_matrix()).expect("valid truth");
         let options = FitOptions { holdout: default_holdout(&scenario::group(&campaign)), refine: true, ..Default::default() };
         let samples: usize = campaign.runs.iter().map(|r| r.len()).sum();

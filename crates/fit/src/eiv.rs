@@ -59,8 +59,8 @@ pub fn latent(curve: &Curve, s: f64, y: f64, scale: f64, a: f64, b: f64, start: 
         };
     }
     let reach = 8.0 * b.sqrt();
-    // The reciprocals once, off the iterations' chain: each Newton step then waits
-    // on one division only (the step's, written with a·b cleared from its fractions).
+    // Each Newton step waits on one division only (the step's, written with a·b cleared
+    // from its fractions); the reciprocals serve the result after the iterations.
     let (inv_a, inv_b) = (1.0 / a, 1.0 / b);
     let mut x = start.clamp(s - reach, s + reach).clamp(-1.0, 1.0);
     // The parabola's second derivative magnitude |μ''| = 2·y1/x1² (1), for |ŝ| < x0; the

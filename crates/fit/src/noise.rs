@@ -525,6 +525,9 @@ pub fn borrow_within_scenarios(runs: &[&Run], noise: &mut [Result<RunNoise, Nois
     }
 }
 
+/// Words every [`borrowed_note`] holds, for a caller that notes those runs itself.
+pub const BORROWED_NOTE_WORDS: &str = "too little free rolling of their own";
+
 /// The note for the runs (by name) that carry their scenario's noise
 /// ([`borrow_within_scenarios`]), out of `total` runs; `None` without any.
 pub fn borrowed_note(borrowed: &[&str], total: usize) -> Option<String> {
@@ -532,7 +535,7 @@ pub fn borrowed_note(borrowed: &[&str], total: usize) -> Option<String> {
         return None;
     }
     Some(format!(
-        "{} of {total} runs have too little free rolling of their own to estimate the measurement noise; the noise \
+        "{} of {total} runs have {BORROWED_NOTE_WORDS} to estimate the measurement noise; the noise \
          and slip offset of their scenario's other runs stand for theirs: {}{}",
         borrowed.len(),
         borrowed.iter().take(3).map(|r| format!("'{r}'")).collect::<Vec<_>>().join(", "),

@@ -484,6 +484,10 @@ fn outside_validity(scenarios: &[Scenario], axes: &Axes) -> Option<String> {
     ))
 }
 
+/// Words the note on runs without a noise estimate holds ([`run_noise`]), for a caller
+/// that notes those runs itself.
+pub const NO_ESTIMATE_NOTE_WORDS: &str = "have no noise estimate";
+
 /// The measurement noise of every run of `campaign` (none with `exact_inputs`); a note
 /// names the runs without one and says what their samples are fitted with.
 fn run_noise(campaign: &Campaign, options: &FitOptions, notes: &mut Vec<String>) -> Vec<Option<RunNoise>> {
@@ -496,7 +500,7 @@ fn run_noise(campaign: &Campaign, options: &FitOptions, notes: &mut Vec<String>)
     let failed: Vec<String> = all.iter().filter_map(|r| r.as_ref().err().map(|e| e.0.clone())).collect();
     if !failed.is_empty() {
         notes.push(format!(
-            "{} of {} runs have no noise estimate, so their slip is taken as recorded (no offset correction, no slip noise): {}{}",
+            "{} of {} runs {NO_ESTIMATE_NOTE_WORDS}, so their slip is taken as recorded (no offset correction, no slip noise): {}{}",
             failed.len(),
             all.len(),
             failed.iter().take(3).cloned().collect::<Vec<_>>().join("; "),
