@@ -224,6 +224,74 @@ fn decimation_gives_the_requested_rate() {
     );
 }
 
+/// The delay (s) of `shifted` against `base` (same instants, 1 kHz): the shift d in
+/// 0–10 ms (0.05 ms steps) whose `base` interpolated at t − d is closest to `shifted` in
+/// least squares.
+fn delay_between(base: &[f64], shifted: &[f64], dt: f64) -> f64 {
+    let at = |t: f64| {
+        let x = t / dt;
+        let i = x.floor() as usize;
+        base[i] + (x - i as f64) * (base[i + 1] - base[i])
+    };
+    let cost = |d: f64| {
+        (20..shifted.len() - 20)
+            .map(|k| (shifted[k] - at(k as f64 * dt - d)).powi(2))
+            .sum::<f64>()
+    };
+    (0..=200)
+        .map(|i| i as f64 * 5e-5)
+        .min_by(|a, b| cost(*a).total_cmp(&cost(*b)))
+        .unwrap()
+}
+
+#[test]
+fn causal_filters_delay_their_channels() {
+    let at = |decimation, force_filter_hz| {
+        let config = RigConfig {
+            sample_rate_hz: 1000.0,
+            force_noise_n: 0.0,
+            repeats: 1,
+            measurement: Measurement {
+                decimation,
+                force_filter_hz,
+                ..Measurement::default()
+            },
+            ..RigConfig::default()
+        };
+        runs(&config, &spec()).remove(0)
+    };
+    let dt = 1e-3;
+    let base = at(Decimation::Point, None);
+    // The force cell's first-order filter at 50 Hz lags the force alone: by τ = 1/(2π·fc)
+    // on a ramp, by less on a step such as the lock-up (its half-rise time is ln 2·τ);
+    // measured 2.8 ms for τ 3.2 ms.
+    let cell = at(Decimation::Point, Some(50.0));
+    assert_eq!(cell.slip, base.slip, "the slip channel is not filtered");
+    let tau = 1.0 / (2.0 * std::f64::consts::PI * 50.0);
+    let lag = delay_between(&base.force_n, &cell.force_n, dt);
+    assert!(
+        (0.7 * tau..=1.05 * tau).contains(&lag),
+        "force lag {lag} s, τ {tau} s"
+    );
+    // The Butterworth anti-alias filter (250 Hz at 1 kHz) delays slip and force alike.
+    let aa = at(Decimation::Butterworth, None);
+    let group = std::f64::consts::SQRT_2 / (2.0 * std::f64::consts::PI * 250.0);
+    let (slip_lag, force_lag) = (
+        delay_between(&base.slip, &aa.slip, dt),
+        delay_between(&base.force_n, &aa.force_n, dt),
+    );
+    assert!(
+        (slip_lag - group).abs() < 0.3e-3 && (force_lag - group).abs() < 0.3e-3,
+        "slip {slip_lag} s, force {force_lag} s, group delay {group} s"
+    );
+    // Away from the transients a filter passes the signal unchanged.
+    let i = 300; // free rolling, 0.3 s in
+    assert!(
+        (aa.force_n[i] - base.force_n[i]).abs() < 1e-6
+            && (cell.force_n[i] - base.force_n[i]).abs() < 1e-6
+    );
+}
+
 #[test]
 fn skew_shifts_the_slip_channel() {
     let at = |skew_s| {

@@ -106,6 +106,13 @@ pub enum Decimation {
     /// relation). Its first zero is at the recorded rate; at 0.4 × the rate it passes
     /// 76 % of the amplitude.
     MovingAverage,
+    /// A causal anti-alias filter, then point samples: a second-order Butterworth low-pass
+    /// at a quarter of the recorded rate ([`Decimation::butterworth_cutoff_hz`]) on every
+    /// channel, as the analogue filter before a sampling ADC. It delays every channel alike
+    /// (by √2/(2π·fc) at low frequencies: 4.5 ms at 200 Hz), so the slip–force relation
+    /// keeps no skew from it; what it changes is the fast transients (lock-up, release),
+    /// where the curve of the filtered slip is not the filtered force.
+    Butterworth,
 }
 
 impl Decimation {
@@ -114,14 +121,25 @@ impl Decimation {
         match self {
             Decimation::Point => "point",
             Decimation::MovingAverage => "moving_average",
+            Decimation::Butterworth => "butterworth",
         }
+    }
+
+    /// The cut-off (Hz) of [`Decimation::Butterworth`] at the recorded rate `rate_hz`
+    /// (Hz): a quarter of it, half the Nyquist frequency.
+    pub fn butterworth_cutoff_hz(rate_hz: f64) -> f64 {
+        0.25 * rate_hz
     }
 
     /// The decimation called `name` (as [`Decimation::name`]).
     pub fn from_name(name: &str) -> Option<Decimation> {
-        [Decimation::Point, Decimation::MovingAverage]
-            .into_iter()
-            .find(|d| d.name() == name.trim())
+        [
+            Decimation::Point,
+            Decimation::MovingAverage,
+            Decimation::Butterworth,
+        ]
+        .into_iter()
+        .find(|d| d.name() == name.trim())
     }
 }
 
@@ -145,6 +163,11 @@ pub struct Measurement {
     pub force_noise_rel: f64,
     /// Anti-alias filter and decimation of the recorder.
     pub decimation: Decimation,
+    /// Cut-off (Hz) of a first-order causal low-pass on the force channel alone (the load
+    /// cell's amplifier), before the anti-alias filter: `None` = none; 10–500 Hz. It lags
+    /// the force behind the slip by 1/(2π·fc) at low frequencies (3.2 ms at 50 Hz): a
+    /// recording lag that no tyre effect causes.
+    pub force_filter_hz: Option<f64>,
     /// Time skew of the slip, load and speed channels against the force channel (s),
     /// |skew| ≤ 0.010: positive = those channels are recorded late (the slip recorded at
     /// t is the wheel's slip at t − skew).
@@ -173,6 +196,7 @@ impl Default for Measurement {
             load_noise: 0.0,
             force_noise_rel: 0.0,
             decimation: Decimation::Point,
+            force_filter_hz: None,
             skew_s: 0.0,
             slip_offset: 0.0,
             form_deviation: 0.0,
@@ -347,12 +371,13 @@ struct ProfileFile {
     slip_offset: Option<f64>,
     form_deviation: Option<f64>,
     decimation: Option<String>,
+    force_filter_hz: Option<f64>,
     slip_prescribed_share: Option<f64>,
     ramp_shapes: Option<Vec<String>>,
 }
 
 /// The inclusive range of each numeric field (for messages and checks).
-pub const RANGES: [(&str, f64, f64); 11] = [
+pub const RANGES: [(&str, f64, f64); 12] = [
     ("sample_rate_hz", 100.0, 1000.0),
     ("force_noise_n", 0.0, 1000.0),
     ("force_noise_rel", 0.0, 0.01),
@@ -364,7 +389,12 @@ pub const RANGES: [(&str, f64, f64); 11] = [
     ("form_deviation", 0.0, 0.005),
     ("slip_prescribed_share", 0.0, 1.0),
     ("slip_noise_cutoff_hz", 0.0, 500.0),
+    ("force_filter_hz", 0.0, 500.0),
 ];
+
+/// The lowest cut-off (Hz) of the force channel's filter: below it the filter would be
+/// a lag of over 16 ms, not a recorder.
+pub const FORCE_FILTER_MIN_HZ: f64 = 10.0;
 
 /// The inclusive range (lo, hi) of the numeric field `field`.
 pub fn range_of(field: &str) -> Option<(f64, f64)> {
@@ -425,6 +455,7 @@ impl Profile {
                 load_noise: 0.003,
                 force_noise_rel: 0.006,
                 decimation: Decimation::MovingAverage,
+                force_filter_hz: None,
                 skew_s: 0.002,
                 slip_offset: 0.001,
                 form_deviation: 0.003,
@@ -449,6 +480,7 @@ impl Profile {
                 load_noise: 0.005,
                 force_noise_rel: 0.01,
                 decimation: Decimation::MovingAverage,
+                force_filter_hz: None,
                 skew_s: 0.008,
                 slip_offset: 0.002,
                 form_deviation: 0.005,
@@ -582,9 +614,13 @@ impl Profile {
             m.decimation = Decimation::from_name(d).ok_or_else(|| {
                 err(
                     "decimation",
-                    format!("unknown decimation {d:?} (valid: point, moving_average)"),
+                    format!("unknown decimation {d:?} (valid: point, moving_average, butterworth)"),
                 )
             })?;
+        }
+        if let Some(fc) = file.force_filter_hz {
+            check_value("force_filter_hz", fc).map_err(|e| err("force_filter_hz", e))?;
+            m.force_filter_hz = (fc > 0.0).then_some(fc);
         }
         if let Some(shapes) = &file.ramp_shapes {
             m.ramp_shapes = parse_shapes(shapes).map_err(|e| err("ramp_shapes", e))?;
@@ -617,6 +653,16 @@ impl Profile {
                     format!(
                         "{fc} Hz is not in (0, {}] Hz (half the sample rate; 0 or none = white)",
                         0.5 * self.sample_rate_hz
+                    ),
+                ));
+            }
+        }
+        if let Some(fc) = m.force_filter_hz {
+            if !(fc.is_finite() && (FORCE_FILTER_MIN_HZ..=500.0).contains(&fc)) {
+                return Err((
+                    "force_filter_hz",
+                    format!(
+                        "{fc} Hz is not in [{FORCE_FILTER_MIN_HZ}, 500] Hz (0 or none = no filter)"
                     ),
                 ));
             }
@@ -684,9 +730,13 @@ impl Profile {
                 s * 100.0
             ),
         };
+        let force_filter = match m.force_filter_hz {
+            None => String::new(),
+            Some(fc) => format!("; force channel low-passed (first order) at {fc} Hz"),
+        };
         format!(
             "measurement profile: {} (synthetic assumptions)\n\
-             \x20 recorded {} Hz, {}; force noise {force}\n\
+             \x20 recorded {} Hz, {}{force_filter}; force noise {force}\n\
              \x20 slip noise {slip_noise}, speed noise {}, load noise {}, slip/load/speed skew {} ms\n\
              \x20 slip offset ε within ±{} per scenario, form deviation {} of the peak force\n\
              \x20 rig {rig}, ramp shapes {}\n",
@@ -695,6 +745,10 @@ impl Profile {
             match m.decimation {
                 Decimation::Point => "point samples".to_string(),
                 Decimation::MovingAverage => "moving-average anti-alias filter".to_string(),
+                Decimation::Butterworth => format!(
+                    "causal Butterworth anti-alias filter at {} Hz",
+                    Decimation::butterworth_cutoff_hz(self.sample_rate_hz)
+                ),
             },
             pct(m.speed_noise),
             pct(m.load_noise),
@@ -726,6 +780,7 @@ impl Profile {
              slip_offset = {:?}\n\
              form_deviation = {:?}\n\
              decimation = \"{}\"\n\
+             force_filter_hz = {:?}\n\
              slip_prescribed_share = {:?}\n\
              ramp_shapes = [{}]\n",
             self.name,
@@ -740,6 +795,7 @@ impl Profile {
             m.slip_offset,
             m.form_deviation,
             m.decimation.name(),
+            m.force_filter_hz.unwrap_or(0.0),
             m.slip_prescribed_share,
             shapes.join(", "),
         )
@@ -779,6 +835,19 @@ mod tests {
             assert_eq!(back, p, "{name}");
         }
         assert_eq!(Profile::exact().measurement, Measurement::default());
+        // The causal filters round-trip too.
+        let p = Profile::parse(
+            "base = \"realistic\"\ndecimation = \"butterworth\"\nforce_filter_hz = 60\n",
+            "p.toml",
+        )
+        .unwrap();
+        assert_eq!(
+            (p.measurement.decimation, p.measurement.force_filter_hz),
+            (Decimation::Butterworth, Some(60.0))
+        );
+        assert_eq!(Profile::parse(&p.to_toml(), "mem.toml").unwrap(), p);
+        let off = Profile::parse("force_filter_hz = 0\n", "p.toml").unwrap();
+        assert_eq!(off.measurement.force_filter_hz, None);
     }
 
     #[test]
@@ -821,6 +890,13 @@ mod tests {
         );
         let e = Profile::parse("decimation = \"median\"\n", "p.toml").unwrap_err();
         assert_eq!(e.field, "decimation");
+        let e = Profile::parse("slip_noise = 0.001\nforce_filter_hz = 5\n", "p.toml").unwrap_err();
+        assert_eq!(
+            (e.line, e.field.as_str()),
+            (Some(2), "force_filter_hz"),
+            "{e}"
+        );
+        assert!(e.message.contains("[10, 500]"), "{e}");
         // A base with overrides.
         let p = Profile::parse(
             "base = \"harsh\"\nname = \"mine\"\nskew_s = -0.001\nslip_noise_cutoff_hz = 0\n",

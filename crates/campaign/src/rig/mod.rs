@@ -49,6 +49,7 @@
 //!   error becomes the wheel's true radius R/(1 + ε) ([`raw_radius_m`]) and the slip
 //!   noise the encoder's noise on ω ([`simulate_run_with_raw`]).
 
+pub mod filter;
 pub mod measurement;
 pub mod schedule;
 pub mod truth;
@@ -306,7 +307,7 @@ fn sample_at(fine: &[f64], x: f64) -> f64 {
 fn record(fine: &[f64], centre: usize, delay: f64, width: usize, decimation: Decimation) -> f64 {
     let x = centre as f64 - delay;
     match decimation {
-        Decimation::Point => sample_at(fine, x),
+        Decimation::Point | Decimation::Butterworth => sample_at(fine, x),
         Decimation::MovingAverage => {
             let half = (width / 2) as isize;
             let mut sum = 0.0;
@@ -514,7 +515,16 @@ fn simulate_recorded(
         }
     }
 
-    // The recorder.
+    // The recorder: its causal filters on the fine signals first (the force cell's
+    // amplifier, then the anti-alias filter of every channel), then the sampling.
+    if let Some(fc) = m.force_filter_hz {
+        fine_force = filter::first_order(&fine_force, fc, h);
+    }
+    if m.decimation == Decimation::Butterworth {
+        let fc = Decimation::butterworth_cutoff_hz(config.sample_rate_hz);
+        fine_force = filter::butterworth2(&fine_force, fc, h);
+        fine_slip = filter::butterworth2(&fine_slip, fc, h);
+    }
     let epsilon = m.slip_offset_for(config.seed, &spec.name);
     let delay = m.skew_s / h;
     // The channel_delay effect: the force column at t shows the force of t − d.

@@ -45,7 +45,8 @@ MEASUREMENT (--profile, default exact; all profiles are synthetic assumptions):
              100 Hz, skew 8 ms, eps in +-0.002, form 0.5 %, half the runs slip-prescribed,
              all ramp shapes (linear, convex, concave, s_curve)
   FILE.toml  every field of a profile (see data/profiles/); `base = \"realistic\"` starts from one
-The options --slip-noise, --slip-noise-cutoff-Hz (0 = white), --load-noise, --speed-noise, \
+The options --slip-noise, --slip-noise-cutoff-Hz (0 = white), --force-filter-Hz (0 = none), \
+--load-noise, --speed-noise, \
 --force-noise-rel, --noise-N, --sample-rate-Hz, --skew-ms, --slip-offset, --form-deviation, \
 --rig torque|slip and --ramp-shapes override single fields of the profile. Recorded slip = \
 (1 + eps)(1 + s) - 1 with the scenario's rolling-radius error eps; the force noise is \
@@ -132,6 +133,9 @@ pub struct RigArgs {
     /// Cut-off of the slip noise's first-order low-pass (Hz); 0 = white.
     #[arg(long = "slip-noise-cutoff-Hz", value_name = "HZ")]
     pub slip_noise_cutoff_hz: Option<f64>,
+    /// Cut-off of a first-order low-pass on the force channel alone (Hz), 10-500; 0 = none.
+    #[arg(long = "force-filter-Hz", value_name = "HZ")]
+    pub force_filter_hz: Option<f64>,
     /// Load-channel noise RMS relative to the load (1), 0-0.005.
     #[arg(long = "load-noise", value_name = "RMS")]
     pub load_noise: Option<f64>,
@@ -167,6 +171,7 @@ pub fn profile(args: &RigArgs) -> Result<Profile> {
         &args.sample_rate_hz,
         &args.slip_noise,
         &args.slip_noise_cutoff_hz,
+        &args.force_filter_hz,
         &args.load_noise,
         &args.speed_noise,
         &args.force_noise_rel,
@@ -255,6 +260,9 @@ pub fn profile(args: &RigArgs) -> Result<Profile> {
     if let Some(fc) = args.slip_noise_cutoff_hz {
         m.slip_noise_cutoff_hz = (fc != 0.0).then_some(fc);
     }
+    if let Some(fc) = args.force_filter_hz {
+        m.force_filter_hz = (fc != 0.0).then_some(fc);
+    }
     if let Some(rig) = &args.rig {
         m.slip_prescribed_share = match rig.trim() {
             "torque" => 0.0,
@@ -273,6 +281,7 @@ pub fn profile(args: &RigArgs) -> Result<Profile> {
     if let Err((field, e)) = p.check() {
         let option = match field {
             "slip_noise_cutoff_hz" => "--slip-noise-cutoff-Hz",
+            "force_filter_hz" => "--force-filter-Hz",
             "sample_rate_hz" => "--sample-rate-Hz",
             _ => "--profile",
         };
@@ -602,6 +611,10 @@ mod tests {
                 vec!["--noise-N=-5"],
                 "--noise-N: -5 is not a noise level >= 0 N",
             ),
+            (
+                vec!["--force-filter-Hz", "5"],
+                "--force-filter-Hz: force_filter_hz: 5 Hz is not in [10, 500] Hz",
+            ),
         ] {
             let e = config(&args(&extra)).unwrap_err().to_string();
             assert!(e.starts_with(want), "{extra:?}: {e}");
@@ -713,12 +726,27 @@ mod tests {
             let path = entry.unwrap().path();
             if path.extension().is_some_and(|e| e == "toml") {
                 let p = Profile::load(&path).unwrap_or_else(|e| panic!("{e}"));
-                assert_eq!(Some(p.name.as_str()), path.file_stem().and_then(|s| s.to_str()), "{}", path.display());
+                assert_eq!(
+                    Some(p.name.as_str()),
+                    path.file_stem().and_then(|s| s.to_str()),
+                    "{}",
+                    path.display()
+                );
                 names.push(p.name);
             }
         }
-        for name in ["issue10-like", "recorder-fast", "recorder-slow"] {
-            assert!(names.iter().any(|n| n == name), "{name} missing from {}", dir.display());
+        for name in [
+            "issue10-like",
+            "recorder-fast",
+            "recorder-slow",
+            "recorder-mid",
+            "recorder-daq",
+        ] {
+            assert!(
+                names.iter().any(|n| n == name),
+                "{name} missing from {}",
+                dir.display()
+            );
         }
     }
 }

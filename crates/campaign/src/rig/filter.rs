@@ -1,0 +1,105 @@
+//! Causal low-pass filters of the recorder, run on the rig's fine internal signals.
+//!
+//! A real recorder's analogue filters act before the sampling and are causal: they delay
+//! what they pass (a first-order low-pass with cut-off fc by 1/(2π·fc) at low
+//! frequencies, a second-order Butterworth by √2/(2π·fc)). Both start at rest at the
+//! signal's first value, as a filter that has seen the free rolling before the record.
+
+use std::f64::consts::{PI, SQRT_2};
+
+/// `x` (sampled every `h_s` s) through a first-order low-pass with cut-off `fc_hz` (Hz):
+/// the exact discretisation of τ·dy/dt = x − y, τ = 1/(2π·fc), each sample held over the
+/// step that ends at it.
+pub fn first_order(x: &[f64], fc_hz: f64, h_s: f64) -> Vec<f64> {
+    let Some(&first) = x.first() else {
+        return Vec::new();
+    };
+    let approach = -(-2.0 * PI * fc_hz * h_s).exp_m1();
+    let mut y = first;
+    x.iter()
+        .map(|&v| {
+            y += (v - y) * approach;
+            y
+        })
+        .collect()
+}
+
+/// `x` (sampled every `h_s` s) through a second-order Butterworth low-pass with cut-off
+/// `fc_hz` (Hz; below half the sample rate): the bilinear transform with the cut-off
+/// pre-warped, a direct-form-I biquad.
+pub fn butterworth2(x: &[f64], fc_hz: f64, h_s: f64) -> Vec<f64> {
+    let Some(&first) = x.first() else {
+        return Vec::new();
+    };
+    let k = (PI * fc_hz * h_s).tan();
+    let norm = 1.0 / (1.0 + SQRT_2 * k + k * k);
+    let b0 = k * k * norm;
+    let (b1, b2) = (2.0 * b0, b0);
+    let a1 = 2.0 * (k * k - 1.0) * norm;
+    let a2 = (1.0 - SQRT_2 * k + k * k) * norm;
+    let (mut x1, mut x2, mut y1, mut y2) = (first, first, first, first);
+    x.iter()
+        .map(|&v| {
+            let y = b0 * v + b1 * x1 + b2 * x2 - a1 * y1 - a2 * y2;
+            (x2, x1, y2, y1) = (x1, v, y1, y);
+            y
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The delay (s) of a slow ramp through `filter`: how far the output lags the input
+    /// once the transient has died.
+    fn ramp_delay(filter: impl Fn(&[f64]) -> Vec<f64>, h: f64) -> f64 {
+        let x: Vec<f64> = (0..20_000).map(|i| i as f64 * h).collect();
+        let y = filter(&x);
+        x.last().unwrap() - y.last().unwrap()
+    }
+
+    #[test]
+    fn a_constant_passes_unchanged() {
+        for y in [
+            first_order(&[3.0; 50], 40.0, 1e-4),
+            butterworth2(&[3.0; 50], 40.0, 1e-4),
+        ] {
+            assert!(y.iter().all(|v| (v - 3.0).abs() < 1e-12), "{y:?}");
+        }
+        assert!(
+            first_order(&[], 40.0, 1e-4).is_empty() && butterworth2(&[], 40.0, 1e-4).is_empty()
+        );
+    }
+
+    #[test]
+    fn a_ramp_lags_by_the_filters_group_delay() {
+        let (fc, h) = (50.0, 1.0 / 4000.0);
+        let first = ramp_delay(|x| first_order(x, fc, h), h);
+        // τ less half a step: each sample is held over the step that ends at it.
+        let tau = 1.0 / (2.0 * PI * fc);
+        assert!(
+            (first - (tau - 0.5 * h)).abs() < 0.01 * tau,
+            "first order {first} s, τ {tau} s"
+        );
+        let second = ramp_delay(|x| butterworth2(x, fc, h), h);
+        let group = SQRT_2 / (2.0 * PI * fc);
+        assert!(
+            (second - group).abs() < 0.02 * group,
+            "Butterworth {second} s, √2/(2π·fc) {group} s"
+        );
+    }
+
+    #[test]
+    fn the_butterworth_passes_half_the_power_at_its_cut_off() {
+        let (fc, h) = (50.0, 1.0 / 4000.0);
+        let n = 40_000;
+        let x: Vec<f64> = (0..n)
+            .map(|i| (2.0 * PI * fc * i as f64 * h).sin())
+            .collect();
+        let y = butterworth2(&x, fc, h);
+        let rms = |v: &[f64]| (v.iter().map(|a| a * a).sum::<f64>() / v.len() as f64).sqrt();
+        let gain = rms(&y[n / 2..]) / rms(&x[n / 2..]);
+        assert!((gain - 0.5f64.sqrt()).abs() < 0.01, "gain {gain}");
+    }
+}
