@@ -837,129 +837,187 @@ fn base_params(campaign: &Campaign, options: &Options, holdout: &[String], notes
     Ok(fit.params)
 }
 
-/// Diagnoses `campaign`. `progress(stage, done, total)` is called as work proceeds.
-///
-/// Stages: the measurement noise of every run (offsets undone); hold-out and
-/// calibration; the base fit; the metric's weights and the floor; the base's held-out
-/// score; WHERE; the base refitted without an effect; every candidate; the best pair;
-/// the verdict (module documentation); the indistinguishable candidates.
-pub fn diagnose(
-    campaign: &Campaign,
-    options: &Options,
-    progress: &mut dyn FnMut(&str, usize, usize),
-) -> Result<Diagnosis, String> {
-    let mut notes = Vec::new();
-    let recorded: Vec<&Run> = campaign.runs.iter().collect();
-    let noise = measurement_noise(&recorded, &campaign.source, &mut notes)?;
-    // The base fit estimates the noise itself, so it is given the runs as recorded: on the
-    // corrected runs, whose free-rolling slip is pinned to 0, it would find no slip noise
-    // and fit with the ordinary fit's errors-in-variables bias.
-    let as_recorded = campaign;
-    let corrected = Campaign { runs: campaign.runs.iter().map(|r| noise.corrected(r)).collect(), ..campaign.clone() };
-    let campaign = &corrected;
+/// The held-out and calibration runs of a campaign.
+struct Split<'a> {
+    /// The held-out scenarios' names, as the hold-out gives them.
+    holdout: Vec<String>,
+    /// Held-out runs, in the order the hold-out names their scenarios.
+    held: Vec<&'a Run>,
+    /// Calibration runs, in campaign order.
+    calib: Vec<&'a Run>,
+    /// Calibration scenarios' names, in campaign order.
+    calibration: Vec<String>,
+}
 
-    let scenarios = scenario::group(campaign);
-    let holdout = options.holdout.clone().unwrap_or_else(|| default_holdout(&scenarios));
-    if holdout.is_empty() {
-        return Err(format!("{}: no held-out scenarios (give --holdout)", campaign.source));
+impl<'a> Split<'a> {
+    /// The split of `campaign` by `holdout` (`None` = [`default_holdout`]); an error when
+    /// nothing is held out, a name is not a scenario, or nothing is left to calibrate on.
+    fn of(campaign: &'a Campaign, holdout: Option<&[String]>) -> Result<Split<'a>, String> {
+        let scenarios = scenario::group(campaign);
+        let holdout = holdout.map_or_else(|| default_holdout(&scenarios), <[String]>::to_vec);
+        if holdout.is_empty() {
+            return Err(format!("{}: no held-out scenarios (give --holdout)", campaign.source));
+        }
+        let held_idx = scenario::select(&scenarios, &holdout, &campaign.source).map_err(|e| e.to_string())?;
+        let runs_of = |s: &Scenario| s.runs.iter().map(|&r| &campaign.runs[r]).collect::<Vec<_>>();
+        let held: Vec<&Run> = held_idx.iter().flat_map(|&i| runs_of(&scenarios[i])).collect();
+        let calibrating = || scenarios.iter().enumerate().filter(|(i, _)| !held_idx.contains(i)).map(|(_, s)| s);
+        let calib: Vec<&Run> = calibrating().flat_map(runs_of).collect();
+        let calibration: Vec<String> = calibrating().map(|s| s.name.clone()).collect();
+        if calib.is_empty() {
+            return Err(format!("{}: every scenario is held out; nothing is left to calibrate on", campaign.source));
+        }
+        Ok(Split { holdout, held, calib, calibration })
     }
-    let held_idx = scenario::select(&scenarios, &holdout, &campaign.source).map_err(|e| e.to_string())?;
-    let runs_of = |s: &Scenario| s.runs.iter().map(|&r| &campaign.runs[r]).collect::<Vec<_>>();
-    // Held-out runs in the order the hold-out names them, calibration runs in campaign order.
-    let held: Vec<&Run> = held_idx.iter().flat_map(|&i| runs_of(&scenarios[i])).collect();
-    let calib: Vec<&Run> = scenarios.iter().enumerate().filter(|(i, _)| !held_idx.contains(i)).flat_map(|(_, s)| runs_of(s)).collect();
-    let calibration: Vec<String> = scenarios.iter().enumerate().filter(|(i, _)| !held_idx.contains(i)).map(|(_, s)| s.name.clone()).collect();
-    if calib.is_empty() {
-        return Err(format!("{}: every scenario is held out; nothing is left to calibrate on", campaign.source));
+}
+
+/// The base model's standing on the held-out runs: the metric's weights, the floors and
+/// its score.
+struct Baseline {
+    model: Model,
+    /// The metric's weights of every run (by name).
+    weights: HashMap<String, RunWeights>,
+    /// The noise floor of the held-out gap (N).
+    floor_n: f64,
+    /// The held-out peak force (N).
+    peak: f64,
+    /// The base model's held-out score.
+    before: Scored,
+    /// The verdict's floor (N): the noise floor with the model-form allowance.
+    verdict_floor_n: f64,
+    /// t of the base gap exceeding [`NONE_RATIO`] × the verdict floor (1).
+    gap_t: f64,
+    /// t of the base gap exceeding the noise floor alone (1).
+    noise_t: f64,
+}
+
+impl Baseline {
+    /// The standing of the base `model` on `held` (the floors from the held-out runs'
+    /// weights), the weights of every run of `runs` from `noise`; a note when too few
+    /// held-out units are left for a paired t.
+    fn of(model: Model, runs: &[&Run], held: &[&Run], noise: &NoiseModel, notes: &mut Vec<String>) -> Baseline {
+        let weights: HashMap<String, RunWeights> = runs.iter().map(|r| (r.name.clone(), noise.weights(r, &model))).collect();
+        let held_weights: Vec<RunWeights> = held.iter().map(|r| weights[&r.name].clone()).collect();
+        let floor_n = noise_floor(held, &held_weights);
+        let peak = peak_force(held);
+        let before = score(&model, held, &weights);
+        if before.units_sq.len() < 3 {
+            notes.push(format!(
+                "only {} held-out braking unit(s): no paired t statistic can be formed (3 are needed), so no gap or improvement can be significant; hold out more scenarios",
+                before.units_sq.len()
+            ));
+        }
+        let verdict_floor_n = verdict_floor(floor_n, peak);
+        let t_against = |floor: f64| paired_t(&before.units_sq, &vec![floor * floor; before.units_sq.len()]);
+        let (gap_t, noise_t) = (t_against(NONE_RATIO * verdict_floor_n), t_against(floor_n));
+        Baseline { model, weights, floor_n, peak, before, verdict_floor_n, gap_t, noise_t }
     }
-    let candidates: Vec<Candidate> = if options.candidates.is_empty() { Candidate::ALL.to_vec() } else { options.candidates.clone() };
-    let total = candidates.len() + 4;
 
-    progress("base fit", 0, total);
-    let base = base_params(as_recorded, options, &holdout, &mut notes)?;
-    let base_model = Model::new(base.clone()).map_err(|e| e.to_string())?;
-
-    progress("noise floor", 1, total);
-    let all_runs: Vec<&Run> = campaign.runs.iter().collect();
-    let sigma = noise.median_sigma_n;
-    let weights: HashMap<String, RunWeights> = all_runs.iter().map(|r| (r.name.clone(), noise.weights(r, &base_model))).collect();
-    let held_weights: Vec<RunWeights> = held.iter().map(|r| weights[&r.name].clone()).collect();
-    let floor_n = noise_floor(&held, &held_weights);
-    let peak = peak_force(&held);
-    let before = score(&base_model, &held, &weights);
-    if before.units_sq.len() < 3 {
-        notes.push(format!(
-            "only {} held-out braking unit(s): no paired t statistic can be formed (3 are needed), so no gap or improvement can be significant; hold out more scenarios",
-            before.units_sq.len()
-        ));
+    /// The base gap over the verdict floor (1).
+    fn gap_ratio(&self) -> f64 {
+        self.before.gap_n / self.verdict_floor_n
     }
-    let verdict_floor_n = verdict_floor(floor_n, peak);
-    let t_against = |floor: f64| paired_t(&before.units_sq, &vec![floor * floor; before.units_sq.len()]);
-    let gap_t = t_against(NONE_RATIO * verdict_floor_n);
 
-    // WHERE (the base's residual map, for the report) beside the refit and the
-    // candidates, which do not need it.
-    progress("where, refit without an effect and candidates (in parallel)", 2, total);
-    let aligned = OnceLock::new();
-    let ((map, where_), (refit, refit_gap_n, refit_units, mut results)) = rayon::join(
-        || {
-            let map = residual_map(&base_model, &all_runs, &weights);
-            let where_ = locate(&base_model, &all_runs, &map, sigma);
-            (map, where_)
-        },
-        || {
-            let refit = candidates::refit_base(&base, &calib, &weights);
-            let refit_scored = Model::new(refit.clone()).ok().map(|m| score(&m, &held, &weights));
-            let (refit_gap_n, refit_units) = match refit_scored {
-                Some(s) => (s.gap_n, s.units_sq),
-                None => (before.gap_n, before.units_sq.clone()),
-            };
-            let scoring = Scoring { refit: &refit, calib: &calib, held: &held, weights: &weights, sigma, peak, floor_n, before: &before, refit_units: &refit_units, aligned: &aligned };
-            let results = evaluate_all(&candidates, &scoring);
-            (refit, refit_gap_n, refit_units, results)
-        },
-    );
-    let scoring = Scoring { refit: &refit, calib: &calib, held: &held, weights: &weights, sigma, peak, floor_n, before: &before, refit_units: &refit_units, aligned: &aligned };
+    /// Whether the base gap is within the verdict floor (the `none` test).
+    fn within_floor(&self) -> bool {
+        self.gap_t < T_SIGNIFICANT && self.gap_ratio() <= MAX_NONE_RATIO
+    }
 
-    progress("verdict", total, total);
-    rank(&mut results);
-    let gap_ratio = before.gap_n / verdict_floor_n;
-    let within_floor = gap_t < T_SIGNIFICANT && gap_ratio <= MAX_NONE_RATIO;
-    let best_explains = results.first().is_some_and(|b| explains(b, before.gap_n, verdict_floor_n));
-    let pair = if within_floor && !best_explains {
-        None
-    } else {
-        progress("two effects", total, total);
-        let pair = pair_result(&results, &scoring);
-        with_first_from_pair(&mut results, pair, &scoring)
+    /// Whether the base gap is within the noise floor alone: then nothing is named,
+    /// whatever a candidate does.
+    fn within_noise(&self) -> bool {
+        self.noise_t < T_SIGNIFICANT && self.before.gap_n <= MAX_NONE_RATIO * self.floor_n
+    }
+}
+
+/// What the base refitted without an effect scores, and every candidate.
+struct Fitted {
+    refit: Params,
+    /// The refit's held-out gap (N).
+    refit_gap_n: f64,
+    /// The refit's held-out units' gap² (N²).
+    refit_units: Vec<f64>,
+    /// Every candidate's result, in the order of the candidates.
+    results: Vec<CandidateResult>,
+}
+
+/// The base laws refitted without an effect on `split`'s calibration runs, and every one
+/// of `candidates` fitted from them ([`evaluate_all`]); the refit's held-out score falls
+/// back to the base's where the refit is invalid.
+fn refit_and_candidates(base: &Params, b: &Baseline, split: &Split, candidates: &[Candidate], sigma: f64, aligned: &OnceLock<Aligned>) -> Fitted {
+    let refit = candidates::refit_base(base, &split.calib, &b.weights);
+    let refit_scored = Model::new(refit.clone()).ok().map(|m| score(&m, &split.held, &b.weights));
+    let (refit_gap_n, refit_units) = match refit_scored {
+        Some(s) => (s.gap_n, s.units_sq),
+        None => (b.before.gap_n, b.before.units_sq.clone()),
     };
+    let scoring = scoring_of(&refit, &refit_units, b, split, sigma, aligned);
+    let results = evaluate_all(candidates, &scoring);
+    Fitted { refit, refit_gap_n, refit_units, results }
+}
+
+/// The scoring context of the candidates and pairs.
+fn scoring_of<'a>(refit: &'a Params, refit_units: &'a [f64], b: &'a Baseline, split: &'a Split, sigma: f64, aligned: &'a OnceLock<Aligned>) -> Scoring<'a> {
+    Scoring {
+        refit,
+        calib: &split.calib,
+        held: &split.held,
+        weights: &b.weights,
+        sigma,
+        peak: b.peak,
+        floor_n: b.floor_n,
+        before: &b.before,
+        refit_units,
+        aligned,
+    }
+}
+
+/// The two-effects stage on `results` (sorted best first; the first may be replaced by
+/// [`with_first_from_pair`]): the best pair, the lag as its second effect giving way to
+/// the delay ([`delay_for_second_lag`]); and whether it passes the pair rules. No pair is
+/// tried when the base gap is within the floor and the best candidate does not explain it
+/// (`best_explains`).
+fn two_effects(results: &mut [CandidateResult], best_explains: bool, b: &Baseline, s: &Scoring, progress: &mut dyn FnMut(&str, usize, usize), total: usize) -> (Option<PairResult>, bool) {
+    if b.within_floor() && !best_explains {
+        return (None, false);
+    }
+    progress("two effects", total, total);
+    let pair = pair_result(results, s);
+    let pair = with_first_from_pair(results, pair, s);
     let pair_passes = |p: &PairResult| p.t_over_first >= T_SIGNIFICANT && p.shrink >= EXPLAINED_SHRINK && p.shrink >= results[0].shrink + PAIR_GAIN;
-    // The delay before the lag as the second effect (the lag standing for a skew).
     let pair = match pair {
-        Some(p) if pair_passes(&p) => Some(delay_for_second_lag(&p, &results, &scoring, verdict_floor_n).filter(|q| pair_passes(q)).unwrap_or(p)),
+        Some(p) if pair_passes(&p) => Some(delay_for_second_lag(&p, results, s, b.verdict_floor_n).filter(|q| pair_passes(q)).unwrap_or(p)),
         other => other,
     };
-    let pair_explains = pair.as_ref().is_some_and(pair_passes);
-    // A pair with the recording's channel delay names the tyre's effect.
-    let aligned_pair = pair.as_ref().is_some_and(|p| p.effects.contains(&Candidate::ChannelDelay));
-    // Within the noise floor alone nothing is named; within the model-form allowance only
-    // what a library effect explains significantly.
-    let within_noise = t_against(floor_n) < T_SIGNIFICANT && before.gap_n <= MAX_NONE_RATIO * floor_n;
-    let verdict = if within_noise || (within_floor && !best_explains) {
+    let passes = pair.as_ref().is_some_and(pair_passes);
+    (pair, passes)
+}
+
+/// The verdict rules (module documentation) before the delay-before-the-lag rule: `none`
+/// within the noise floor, or within the verdict floor when the best candidate (as ranked
+/// before the pairs) does not explain the gap (`best_explains`); the tyre effect of a
+/// passing pair with the channel delay; the `best` candidate (as ranked after the pairs)
+/// when it or a passing pair explains the gap; else `unexplained`.
+fn verdict_of(within_noise: bool, within_floor: bool, best: Option<Candidate>, best_explains: bool, pair: Option<&PairResult>, pair_explains: bool) -> String {
+    let aligned_pair = pair.is_some_and(|p| p.effects.contains(&Candidate::ChannelDelay));
+    if within_noise || (within_floor && !best_explains) {
         "none".to_string()
     } else if pair_explains && aligned_pair {
-        pair.as_ref().map_or("unexplained", |p| p.effects[0].name()).to_string()
+        pair.map_or("unexplained", |p| p.effects[0].name()).to_string()
     } else if best_explains || pair_explains {
-        results[0].effect.name().to_string()
+        best.map_or("unexplained", Candidate::name).to_string()
     } else {
         "unexplained".to_string()
-    };
-    let delay_first = delay_explains_first(&verdict, &results, pair.as_ref().filter(|_| pair_explains), &scoring, verdict_floor_n);
-    let (verdict, pair_explains) = if delay_first { (Candidate::ChannelDelay.name().to_string(), false) } else { (verdict, pair_explains) };
-    if verdict != "none" && verdict != "unexplained" && verdict == results[0].effect.name() {
-        mark_indistinguishable(&mut results, pair.as_ref().filter(|_| pair_explains).map(|p| p.effects[1]), before.gap_n, verdict_floor_n);
     }
-    if let (true, Some(p)) = (pair_explains && aligned_pair && verdict != "none", &pair) {
+}
+
+/// The notes the verdict brings: the channel delay found (with the tyre effect fitted on
+/// the aligned channels, or as the verdict itself) and, where sliding velocity was tried
+/// and not named, [`sliding_region_note`] of `runs`.
+fn verdict_notes(verdict: &str, results: &[CandidateResult], named_pair: Option<&PairResult>, candidates: &[Candidate], runs: &[&Run]) -> Vec<String> {
+    let mut notes = Vec::new();
+    let aligned_pair = named_pair.filter(|p| p.effects.contains(&Candidate::ChannelDelay));
+    if let (Some(p), true) = (aligned_pair, verdict != "none") {
         let d = p.params.get("channel_delay.delay_s").copied().unwrap_or(0.0);
         notes.push(format!(
             "channel_delay: the force channel runs {:.1} ms behind the slip channel in this recording (negative: ahead); {} was fitted on the channels aligned by that delay, and so is the augmented file — align the channels of the data it is compared with",
@@ -975,47 +1033,112 @@ pub fn diagnose(
         ));
     }
     if candidates.contains(&Candidate::SlidingVelocity) && verdict != Candidate::SlidingVelocity.name() {
-        notes.extend(sliding_region_note(&all_runs));
+        notes.extend(sliding_region_note(runs));
     }
+    notes
+}
+
+/// Diagnoses `campaign`. `progress(stage, done, total)` is called as work proceeds.
+///
+/// Stages: the measurement noise of every run (offsets undone); hold-out and
+/// calibration ([`Split`]); the base fit; the metric's weights, the floors and the base's
+/// held-out score ([`Baseline`]); WHERE beside the base refitted without an effect and
+/// every candidate ([`refit_and_candidates`]); the best pair ([`two_effects`]); the verdict
+/// ([`verdict_of`], then the delay before the lag); the indistinguishable candidates; the
+/// verdict's notes ([`verdict_notes`]).
+pub fn diagnose(
+    campaign: &Campaign,
+    options: &Options,
+    progress: &mut dyn FnMut(&str, usize, usize),
+) -> Result<Diagnosis, String> {
+    let mut notes = Vec::new();
+    let recorded: Vec<&Run> = campaign.runs.iter().collect();
+    let noise = measurement_noise(&recorded, &campaign.source, &mut notes)?;
+    // The base fit estimates the noise itself, so it is given the runs as recorded: on the
+    // corrected runs, whose free-rolling slip is pinned to 0, it would find no slip noise
+    // and fit with the ordinary fit's errors-in-variables bias.
+    let as_recorded = campaign;
+    let corrected = Campaign { runs: campaign.runs.iter().map(|r| noise.corrected(r)).collect(), ..campaign.clone() };
+    let campaign = &corrected;
+    let split = Split::of(campaign, options.holdout.as_deref())?;
+    let candidates: Vec<Candidate> = if options.candidates.is_empty() { Candidate::ALL.to_vec() } else { options.candidates.clone() };
+    let total = candidates.len() + 4;
+
+    progress("base fit", 0, total);
+    let base = base_params(as_recorded, options, &split.holdout, &mut notes)?;
+    let base_model = Model::new(base.clone()).map_err(|e| e.to_string())?;
+
+    progress("noise floor", 1, total);
+    let all_runs: Vec<&Run> = campaign.runs.iter().collect();
+    let sigma = noise.median_sigma_n;
+    let b = Baseline::of(base_model, &all_runs, &split.held, &noise, &mut notes);
+
+    // WHERE (the base's residual map, for the report) beside the refit and the
+    // candidates, which do not need it.
+    progress("where, refit without an effect and candidates (in parallel)", 2, total);
+    let aligned = OnceLock::new();
+    let ((map, where_), mut fitted) = rayon::join(
+        || {
+            let map = residual_map(&b.model, &all_runs, &b.weights);
+            let where_ = locate(&b.model, &all_runs, &map, sigma);
+            (map, where_)
+        },
+        || refit_and_candidates(&base, &b, &split, &candidates, sigma, &aligned),
+    );
+    let Fitted { refit, refit_gap_n, refit_units, results } = &mut fitted;
+    let scoring = scoring_of(refit, refit_units, &b, &split, sigma, &aligned);
+
+    progress("verdict", total, total);
+    rank(results);
+    let best_explains = results.first().is_some_and(|r| explains(r, b.before.gap_n, b.verdict_floor_n));
+    let (pair, pair_explains) = two_effects(results, best_explains, &b, &scoring, progress, total);
+    let best = results.first().map(|r| r.effect);
+    let verdict = verdict_of(b.within_noise(), b.within_floor(), best, best_explains, pair.as_ref(), pair_explains);
+    let delay_first = delay_explains_first(&verdict, results, pair.as_ref().filter(|_| pair_explains), &scoring, b.verdict_floor_n);
+    let (verdict, pair_explains) = if delay_first { (Candidate::ChannelDelay.name().to_string(), false) } else { (verdict, pair_explains) };
+    let named_pair = pair.as_ref().filter(|_| pair_explains);
+    if verdict != "none" && verdict != "unexplained" && verdict == results[0].effect.name() {
+        mark_indistinguishable(results, named_pair.map(|p| p.effects[1]), b.before.gap_n, b.verdict_floor_n);
+    }
+    notes.extend(verdict_notes(&verdict, results, named_pair, &candidates, &all_runs));
     let chosen = results.iter().find(|r| r.effect.name() == verdict);
-    let (gap_after_n, rmse_after_n, shrink, effects) = match (chosen, &pair) {
-        (Some(_), Some(p)) if pair_explains => {
-            (p.gap_after_n, p.rmse_after_n, p.shrink, p.effects.iter().map(|c| c.name().to_string()).collect())
-        }
+    let (gap_after_n, rmse_after_n, shrink, effects) = match (chosen, named_pair) {
+        (Some(_), Some(p)) => (p.gap_after_n, p.rmse_after_n, p.shrink, p.effects.iter().map(|c| c.name().to_string()).collect()),
         (Some(c), _) => (c.gap_after_n, c.rmse_after_n, c.shrink, vec![c.effect.name().to_string()]),
-        (None, _) => (before.gap_n, before.rmse_n, 0.0, Vec::new()),
+        (None, _) => (b.before.gap_n, b.before.rmse_n, 0.0, Vec::new()),
     };
     let slip_offset_max = all_runs.iter().map(|r| noise.slip_offset(r).abs()).fold(0.0, f64::max);
+    let peak = b.peak;
     Ok(Diagnosis {
         verdict,
         where_,
-        gap_before: before.gap_n / peak,
+        gap_before: b.before.gap_n / peak,
         gap_after: gap_after_n / peak,
-        noise_floor: floor_n / peak,
-        gap_ratio,
+        noise_floor: b.floor_n / peak,
+        gap_ratio: b.gap_ratio(),
         shrink,
         effects,
         pair,
-        holdout,
-        gap_refit_base: refit_gap_n / peak,
-        candidates: results,
-        gap_before_n: before.gap_n,
+        holdout: split.holdout,
+        gap_refit_base: *refit_gap_n / peak,
+        candidates: std::mem::take(results),
+        gap_before_n: b.before.gap_n,
         gap_after_n,
-        noise_floor_n: floor_n,
-        rmse_before_n: before.rmse_n,
+        noise_floor_n: b.floor_n,
+        rmse_before_n: b.before.rmse_n,
         rmse_after_n,
         noise_sigma_n: sigma,
         noise_sigma_range_n: noise.sigma_range_n,
         slip_noise_sigma: noise.median_slip_sigma,
         slip_offset_max,
         peak_force_n: peak,
-        gap_t_statistic: gap_t,
-        calibration,
-        holdout_units: before.units_sq.len(),
+        gap_t_statistic: b.gap_t,
+        calibration: split.calibration,
+        holdout_units: b.before.units_sq.len(),
         residual_map: map,
         notes,
         base: Some(base),
-        weights,
+        weights: b.weights,
     })
 }
 
@@ -1157,6 +1280,77 @@ mod tests {
             result(Candidate::ChannelDelay, cd_gap_n, units(cd_gap_n), cd_significant),
         ];
         delay_explains_first(verdict, &results, Some(&lag_with_delay(pair_units)), &s, 20.0)
+    }
+
+    /// A campaign of one run in each of the scenarios `names` (runs `<scenario>/1`).
+    fn campaign_of(names: &[&str]) -> Campaign {
+        let runs = names
+            .iter()
+            .map(|n| {
+                let mut r = Run::new(&format!("{n}/1"), n);
+                r.push(qualityrail_campaign::Sample { time_s: 0.0, slip: 0.0, load_n: 20_000.0, speed_mps: 2.0, wetness: 0.0, force_n: 0.0 });
+                r
+            })
+            .collect();
+        Campaign { source: "c.csv".into(), runs, scenario_column: true, skipped: Default::default() }
+    }
+
+    #[test]
+    fn the_split_keeps_the_hold_outs_order_and_the_campaigns_for_calibration() {
+        let c = campaign_of(&["a", "b", "c", "d"]);
+        let held = ["d".to_string(), "b".to_string()];
+        let s = Split::of(&c, Some(&held)).unwrap();
+        let names = |runs: &[&Run]| runs.iter().map(|r| r.scenario.clone()).collect::<Vec<_>>();
+        assert_eq!(names(&s.held), ["d", "b"]);
+        assert_eq!(names(&s.calib), ["a", "c"]);
+        assert_eq!(s.calibration, ["a", "c"]);
+        assert_eq!(s.holdout, held);
+        let e = |holdout: &[&str]| Split::of(&c, Some(&holdout.iter().map(|h| h.to_string()).collect::<Vec<_>>())).err().unwrap();
+        assert!(e(&[]).starts_with("c.csv: no held-out scenarios"), "{}", e(&[]));
+        assert!(e(&["a", "b", "c", "d"]).contains("nothing is left to calibrate on"));
+        assert!(e(&["z"]).contains('z'), "{}", e(&["z"]));
+    }
+
+    #[test]
+    fn a_gap_above_twice_the_floor_is_never_within_it() {
+        let b = |gap_n: f64, gap_t: f64, noise_t: f64| Baseline {
+            model: Model::new(Params::default_tyre()).unwrap(),
+            weights: HashMap::new(),
+            floor_n: 10.0,
+            peak: 1000.0,
+            before: Scored { units_sq: units(gap_n), gap_n, rmse_n: gap_n },
+            verdict_floor_n: 20.0,
+            gap_t,
+            noise_t,
+        };
+        assert!(b(30.0, 1.0, 1.0).within_floor() && b(20.0, 1.0, 1.0).within_noise());
+        // Not significantly above: still never within past MAX_NONE_RATIO × the floor.
+        assert!(!b(41.0, 1.0, 1.0).within_floor() && !b(21.0, 1.0, 1.0).within_noise());
+        // Significantly above, however small.
+        assert!(!b(25.0, 3.0, 1.0).within_floor() && !b(15.0, 1.0, 3.0).within_noise());
+        assert_eq!(b(30.0, 1.0, 1.0).gap_ratio(), 1.5);
+    }
+
+    #[test]
+    fn the_verdict_rules_in_order() {
+        let lag = Some(Candidate::RelaxationLag);
+        let pair = lag_with_delay(units(12.0));
+        let mut tyre_pair = lag_with_delay(units(12.0));
+        tyre_pair.effects = [Candidate::Thermal, Candidate::RelaxationLag];
+        let v = |within_noise, within_floor, best, best_explains, pair: Option<&PairResult>, pair_explains| verdict_of(within_noise, within_floor, best, best_explains, pair, pair_explains);
+        // Within the noise floor nothing is named, whatever explains.
+        assert_eq!(v(true, false, lag, true, Some(&pair), true), "none");
+        // Within the verdict floor only what explains is named.
+        assert_eq!(v(false, true, lag, false, Some(&pair), true), "none");
+        assert_eq!(v(false, true, lag, true, None, false), "relaxation_lag");
+        // A passing pair with the delay names its tyre effect, even where the best does not explain.
+        assert_eq!(v(false, false, Some(Candidate::Thermal), false, Some(&pair), true), "relaxation_lag");
+        // A passing pair of tyre effects names the best (its first), as does the best alone.
+        assert_eq!(v(false, false, Some(Candidate::Thermal), false, Some(&tyre_pair), true), "thermal");
+        assert_eq!(v(false, false, lag, true, Some(&pair), false), "relaxation_lag");
+        // Nothing explains a gap above the floor.
+        assert_eq!(v(false, false, lag, false, Some(&pair), false), "unexplained");
+        assert_eq!(v(false, false, None, false, None, false), "unexplained");
     }
 
     #[test]
