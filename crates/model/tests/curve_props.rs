@@ -85,16 +85,20 @@ proptest! {
         prop_assert!(close(slope, fd, 1e-6), "slope {slope} vs fd {fd}");
         let fd2 = (p.mu_and_slope(s + h).1 - p.mu_and_slope(s - h).1) / (2.0 * h);
         prop_assert!((sens.slope_ds - fd2).abs() <= 1e-5 * (1.0 + fd2.abs()), "d2 {} vs {fd2}", sens.slope_ds);
+        // Near R = 0 the tangent point x0 = 1 − √R bends sharply with the points, so their
+        // step shrinks with R: with h alone a point set at R = 3·10⁻⁴ moved R by 5 % and
+        // the central difference of x0 was off by 2·10⁻⁴ (a regression case).
+        let hp = h * (100.0 * c.discriminant).min(1.0);
         for i in 0..3 {
             let shift = |d: f64| {
                 let mut q = p;
                 match i { 0 => q.x1 += d, 1 => q.y1 += d, _ => q.y2 += d }
                 Curve::new(q)
             };
-            let (cp, cm) = (shift(h), shift(-h));
-            let fd_mu = (cp.mu_and_slope(s).0 - cm.mu_and_slope(s).0) / (2.0 * h);
-            let fd_slope = (cp.mu_and_slope(s).1 - cm.mu_and_slope(s).1) / (2.0 * h);
-            let fd_x0 = (cp.x0 - cm.x0) / (2.0 * h);
+            let (cp, cm) = (shift(hp), shift(-hp));
+            let fd_mu = (cp.mu_and_slope(s).0 - cm.mu_and_slope(s).0) / (2.0 * hp);
+            let fd_slope = (cp.mu_and_slope(s).1 - cm.mu_and_slope(s).1) / (2.0 * hp);
+            let fd_x0 = (cp.x0 - cm.x0) / (2.0 * hp);
             let scale = 1.0 + (p.y1 + p.y2) / p.x1;
             prop_assert!((sens.mu[i] - fd_mu).abs() <= 1e-5 * scale, "dmu[{i}] {} vs {fd_mu}", sens.mu[i]);
             prop_assert!((sens.slope[i] - fd_slope).abs() <= 1e-4 * scale * scale, "dslope[{i}] {} vs {fd_slope}", sens.slope[i]);
