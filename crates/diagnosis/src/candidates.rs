@@ -38,7 +38,7 @@ pub enum Candidate {
     /// `[effects.judder]`: amplitude, frequency_hz, onset_slip.
     Judder,
     /// `[effects.thermal]`: sensitivity_per_mj (either sign: glazing or cleaning),
-    /// cooling_time_s.
+    /// cooling_time_s, saturation (a change that drifts, or settles within a braking).
     Thermal,
     /// `[effects.sliding_velocity]`: drop_dry, drop_wet, velocity_mps.
     SlidingVelocity,
@@ -91,7 +91,7 @@ impl Candidate {
                 "effects.judder.frequency_hz",
                 "effects.judder.onset_slip",
             ],
-            Candidate::Thermal => &["effects.thermal.sensitivity_per_mj", "effects.thermal.cooling_time_s"],
+            Candidate::Thermal => &["effects.thermal.sensitivity_per_mj", "effects.thermal.cooling_time_s", "effects.thermal.saturation"],
             Candidate::SlidingVelocity => &[
                 "effects.sliding_velocity.drop_dry",
                 "effects.sliding_velocity.drop_wet",
@@ -196,7 +196,7 @@ impl EffectVariables for Candidate {
             Candidate::RollingResistance => vec![0.004, 0.0],
             Candidate::RelaxationLag => vec![(0.05f64).ln(), (0.02f64).ln()],
             Candidate::Judder => vec![],
-            Candidate::Thermal => vec![0.2, (30.0f64).ln()],
+            Candidate::Thermal => vec![0.2, (30.0f64).ln(), 0.0],
             Candidate::SlidingVelocity => vec![0.05, 0.05, 0.0],
             Candidate::Asymmetry => vec![0.0, 0.0, 0.0],
             Candidate::ChannelDelay => vec![],
@@ -210,6 +210,10 @@ impl EffectVariables for Candidate {
     fn other_starts(&self) -> Vec<Vec<f64>> {
         match self {
             Candidate::RelaxationLag => vec![vec![(0.005f64).ln(), (0.1f64).ln()]],
+            // Thermal also starts as a change that settles within a braking, of either sign
+            // (20 % at most, 5 per MJ at first: a 30 kJ slide takes it most of the way):
+            // from the drifting start the saturation hardly moves where k·W is small.
+            Candidate::Thermal => vec![vec![5.0, (30.0f64).ln(), 0.8], vec![-5.0, (30.0f64).ln(), 0.8]],
             _ => Vec::new(),
         }
     }
@@ -230,6 +234,8 @@ impl EffectVariables for Candidate {
             Candidate::Thermal => {
                 e.thermal.sensitivity_per_mj = x[0];
                 e.thermal.cooling_time_s = x[1].exp();
+                // 1 at the start (the drifting law 1/(1 + k·W)); below 0 (S > 1) invalid.
+                e.thermal.saturation = 1.0 - x[2];
             }
             Candidate::SlidingVelocity => {
                 e.sliding_velocity.drop_dry = x[0];

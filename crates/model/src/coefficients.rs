@@ -108,14 +108,14 @@ const WET_X1: [Coefficient; 5] = point_coefs!(wet, x1, "peak slip x1", Some(1.0)
 const WET_Y1: [Coefficient; 5] = point_coefs!(wet, y1, "peak friction coefficient y1", None);
 const WET_Y2: [Coefficient; 5] = point_coefs!(wet, y2, "locked-wheel friction coefficient y2", None);
 
-const EFFECTS: [Coefficient; 14] = [
+const EFFECTS: [Coefficient; 15] = [
     coef!("effects.rolling_resistance.coefficient", "1", false, [Some(0.0), None], "rolling resistance: drag per unit load c0 (0 = off)", effects.rolling_resistance.coefficient),
     coef!("effects.rolling_resistance.speed_coefficient_spm", "s/m", false, [Some(0.0), None], "rolling resistance: extra drag per unit load and m/s c1 (s/m)", effects.rolling_resistance.speed_coefficient_spm),
     coef!("effects.relaxation_lag.length_m", "m", false, [Some(0.0), None], "relaxation lag of the slip seen by the curve: relaxation length (0 = off)", effects.relaxation_lag.length_m),
     coef!("effects.judder.amplitude", "1", false, [Some(0.0), None], "judder: force oscillation amplitude per unit load past the peak on a dry rail (0 = off)", effects.judder.amplitude),
     coef!("effects.judder.frequency_hz", "Hz", false, [Some(0.0), None], "judder: oscillation frequency (Hz)", effects.judder.frequency_hz),
     coef!("effects.judder.onset_slip", "1", false, [Some(0.0), Some(1.0)], "judder: slip past the peak over which the amplitude grows to full", effects.judder.onset_slip),
-    coef!("effects.thermal.sensitivity_per_mj", "1/MJ", false, "thermal: friction x 1/(1 + k W) for k >= 0, x (2 - 1/(1 + |k| W)) for k < 0 (friction rising), k per MJ of stored sliding work W (0 = off)", effects.thermal.sensitivity_per_mj),
+    coef!("effects.thermal.sensitivity_per_mj", "1/MJ", false, "thermal: friction x (1 - S x/(S + x)) with x = k W for k >= 0, x (1 + S x/(S + x)) with x = |k| W for k < 0 (friction rising); k per MJ of stored sliding work W (0 = off), S the saturation (1: 1/(1 + k W))", effects.thermal.sensitivity_per_mj),
     coef!("effects.thermal.cooling_time_s", "s", false, [Some(0.0), None], "thermal: cooling time constant of the stored sliding work (s)", effects.thermal.cooling_time_s),
     coef!("effects.sliding_velocity.drop_dry", "1", false, [Some(0.0), Some(1.0)], "sliding velocity: largest relative friction drop past the peak, dry rail (0 = off)", effects.sliding_velocity.drop_dry),
     coef!("effects.sliding_velocity.drop_wet", "1", false, [Some(0.0), Some(1.0)], "sliding velocity: largest relative friction drop past the peak, wet rail (0 = off)", effects.sliding_velocity.drop_wet),
@@ -123,6 +123,8 @@ const EFFECTS: [Coefficient; 14] = [
     coef!("effects.asymmetry.peak_slip", "1", false, [Some(-1.0), None], "asymmetry: relative change of the driving peak slip x1 (0 = symmetric)", effects.asymmetry.peak_slip),
     coef!("effects.asymmetry.peak_friction", "1", false, [Some(-1.0), None], "asymmetry: relative change of the driving peak friction y1 (0 = symmetric)", effects.asymmetry.peak_friction),
     coef!("effects.asymmetry.locked_friction", "1", false, [Some(-1.0), None], "asymmetry: relative change of the driving locked friction y2 (0 = symmetric)", effects.asymmetry.locked_friction),
+    // Appended after the others, so that the value references before it stay as they were.
+    coef!("effects.thermal.saturation", "1", false, [Some(0.0), Some(1.0)], "thermal: largest relative change of the friction, in (0, 1] (1 = friction × 1/(1 + k·W))", effects.thermal.saturation),
 ];
 
 /// Every scalar of [`Params`] once, in a fixed order: reference, validity, dynamics,
@@ -139,7 +141,7 @@ pub static COEFFICIENTS: &[Coefficient] = &[
     WET_Y1[0], WET_Y1[1], WET_Y1[2], WET_Y1[3], WET_Y1[4],
     WET_Y2[0], WET_Y2[1], WET_Y2[2], WET_Y2[3], WET_Y2[4],
     EFFECTS[0], EFFECTS[1], EFFECTS[2], EFFECTS[3], EFFECTS[4], EFFECTS[5], EFFECTS[6],
-    EFFECTS[7], EFFECTS[8], EFFECTS[9], EFFECTS[10], EFFECTS[11], EFFECTS[12], EFFECTS[13],
+    EFFECTS[7], EFFECTS[8], EFFECTS[9], EFFECTS[10], EFFECTS[11], EFFECTS[12], EFFECTS[13], EFFECTS[14],
 ];
 
 /// The coefficient with dotted name `name`, if any.

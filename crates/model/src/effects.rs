@@ -102,8 +102,12 @@ impl Default for Judder {
     }
 }
 
-/// Thermal drift: friction × 1/(1 + k·W) with the sliding work W (MJ) for k ≥ 0, its
-/// mirror 2 − 1/(1 + |k|·W) for k < 0 (friction rising with sliding).
+/// Thermal drift: friction × (1 − S·x/(S + x)), x = k·W, with the stored sliding work W
+/// (MJ) for k ≥ 0, its mirror × (1 + S·x/(S + x)), x = |k|·W, for k < 0 (friction rising
+/// with sliding). The initial slope is −k per MJ; the change saturates at S, the
+/// saturation (1): with S = 1 (the default) 1/(1 + k·W) and 2 − 1/(1 + |k|·W); a small S
+/// with a large |k| settles within one braking (a rail cleaned or glazed by the first
+/// slide).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Thermal {
@@ -114,10 +118,16 @@ pub struct Thermal {
     /// Cooling time constant τ (s) of the stored sliding work.
     #[serde(default = "cooling_time")]
     pub cooling_time_s: f64,
+    /// Saturation S (1), in (0, 1]: the largest relative change of the friction.
+    #[serde(default = "thermal_saturation")]
+    pub saturation: f64,
 }
 
 fn cooling_time() -> f64 {
     60.0
+}
+fn thermal_saturation() -> f64 {
+    1.0
 }
 
 impl Default for Thermal {
@@ -125,6 +135,7 @@ impl Default for Thermal {
         Thermal {
             sensitivity_per_mj: 0.0,
             cooling_time_s: cooling_time(),
+            saturation: thermal_saturation(),
         }
     }
 }
@@ -225,10 +236,11 @@ impl Thermal {
     pub fn is_off(&self) -> bool {
         self.sensitivity_per_mj == 0.0
     }
-    /// The friction factor (1) for the stored sliding work `work_j` (J): 1/(1 + k·W) for
-    /// k ≥ 0 (sliding glazes the rail or heats the tread: friction falls), its mirror
-    /// 2 − 1/(1 + |k|·W) for k < 0 (sliding cleans the rail: friction rises, at most
-    /// twofold); both 1 − k·W to first order.
+    /// The friction factor (1) for the stored sliding work `work_j` (J), x = |k|·W (W in
+    /// MJ): 1 − S·x/(S + x) for k ≥ 0 (sliding glazes the rail or heats the tread:
+    /// friction falls), its mirror 1 + S·x/(S + x) for k < 0 (sliding cleans the rail:
+    /// friction rises); both 1 − k·W to first order, the change at most S. With S = 1,
+    /// 1/(1 + k·W) and 2 − 1/(1 + |k|·W), computed as those.
     #[inline]
     pub fn factor(&self, work_j: f64) -> f64 {
         let k = self.sensitivity_per_mj;
@@ -236,11 +248,17 @@ impl Thermal {
             // Off: 1/(1 + 0·W) is exactly 1 (for W = +∞ it is NaN), without the division.
             return 1.0;
         }
-        let drop = 1.0 / (1.0 + k.abs() * work_j.max(0.0) * 1e-6);
+        let x = k.abs() * work_j.max(0.0) * 1e-6;
+        let sat = self.saturation;
+        if sat == 1.0 {
+            let drop = 1.0 / (1.0 + x);
+            return if k >= 0.0 { drop } else { 2.0 - drop };
+        }
+        let change = sat * x / (sat + x);
         if k >= 0.0 {
-            drop
+            1.0 - change
         } else {
-            2.0 - drop
+            1.0 + change
         }
     }
 }
@@ -341,6 +359,7 @@ pub fn validate(p: &Params) -> Result<(), ParamError> {
     let t = &e.thermal;
     check((-100.0..=100.0).contains(&t.sensitivity_per_mj), "effects.thermal.sensitivity_per_mj", t.sensitivity_per_mj, "must be in [-100, 100] per MJ")?;
     check(t.cooling_time_s > 0.0 && t.cooling_time_s <= 1e5, "effects.thermal.cooling_time_s", t.cooling_time_s, "must be in (0, 1e5] s")?;
+    check(t.saturation > 0.0 && t.saturation <= 1.0, "effects.thermal.saturation", t.saturation, "must be in (0, 1]")?;
     let s = &e.sliding_velocity;
     check((0.0..0.9).contains(&s.drop_dry), "effects.sliding_velocity.drop_dry", s.drop_dry, "must be in [0, 0.9)")?;
     check((0.0..0.9).contains(&s.drop_wet), "effects.sliding_velocity.drop_wet", s.drop_wet, "must be in [0, 0.9)")?;

@@ -196,7 +196,7 @@ fn off_shortcuts_equal_the_formulas_bit_for_bit() {
     let extremes = [0.0, -0.0, 1e-320, -1e-320, 0.3, -0.3, 1.0, -1.0, 2.5, 1e3, -1e3, 1e308, f64::INFINITY, f64::NEG_INFINITY, f64::NAN];
     let same = |a: f64, b: f64, what: &str| assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()), "{what}: {a} vs the formula's {b}");
     for k in [0.0, -0.0] {
-        let t = Thermal { sensitivity_per_mj: k, cooling_time_s: 30.0 };
+        let t = Thermal { sensitivity_per_mj: k, cooling_time_s: 30.0, saturation: 1.0 };
         for w in extremes {
             let drop = 1.0 / (1.0 + k.abs() * w.max(0.0) * 1e-6);
             same(t.factor(w), if k >= 0.0 { drop } else { 2.0 - drop }, &format!("thermal k {k} work {w}"));
@@ -227,4 +227,39 @@ fn off_shortcuts_equal_the_formulas_bit_for_bit() {
             }
         }
     }
+}
+
+/// The thermal saturation S: 1 keeps the law 1/(1 + k·W) (and its mirror) bit for bit; a
+/// smaller S keeps the initial slope −k and changes the friction by at most S.
+#[test]
+fn thermal_saturation_bounds_the_change_and_keeps_the_initial_slope() {
+    use qualityrail_model::effects::Thermal;
+    for k in [0.8, -0.8, 40.0, -40.0] {
+        let full = Thermal { sensitivity_per_mj: k, cooling_time_s: 30.0, saturation: 1.0 };
+        for w in [0.0, 1e3, 5e4, 1e6, 1e8] {
+            let x = k.abs() * w * 1e-6;
+            let law = if k >= 0.0 { 1.0 / (1.0 + x) } else { 2.0 - 1.0 / (1.0 + x) };
+            assert_eq!(full.factor(w).to_bits(), law.to_bits(), "k {k} W {w}");
+        }
+        for sat in [0.05, 0.2, 0.999] {
+            let t = Thermal { saturation: sat, ..full.clone() };
+            // Initial slope −k per MJ.
+            let slope = (t.factor(0.01) - 1.0) / 1e-8;
+            assert!((slope + k).abs() < 1e-4 * k.abs(), "k {k} S {sat}: slope {slope}");
+            // Saturated: the change tends to S, never beyond, monotone.
+            let far = t.factor(1e12);
+            assert!((far - (1.0 - k.signum() * sat)).abs() < 1e-4, "k {k} S {sat}: {far}");
+            let mut last = 1.0;
+            for w in [1e3, 1e4, 1e5, 1e6, 1e7, 1e9] {
+                let f = t.factor(w);
+                assert!((f - 1.0).abs() <= sat && (f - 1.0).abs() >= (last - 1.0f64).abs(), "k {k} S {sat} W {w}: {f}");
+                last = f;
+            }
+        }
+    }
+    // Out of (0, 1] is an error naming the field.
+    let mut p = qualityrail_model::Params::default_tyre();
+    p.effects.thermal.saturation = 0.0;
+    let e = p.validate().unwrap_err().to_string();
+    assert!(e.contains("effects.thermal.saturation"), "{e}");
 }
