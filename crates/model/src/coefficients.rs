@@ -124,7 +124,7 @@ const EFFECTS: [Coefficient; 15] = [
     coef!("effects.asymmetry.peak_friction", "1", false, [Some(-1.0), None], "asymmetry: relative change of the driving peak friction y1 (0 = symmetric)", effects.asymmetry.peak_friction),
     coef!("effects.asymmetry.locked_friction", "1", false, [Some(-1.0), None], "asymmetry: relative change of the driving locked friction y2 (0 = symmetric)", effects.asymmetry.locked_friction),
     // Appended after the others, so that the value references before it stay as they were.
-    coef!("effects.thermal.saturation", "1", false, [Some(0.0), Some(1.0)], "thermal: largest relative change of the friction, in (0, 1] (1 = friction × 1/(1 + k·W))", effects.thermal.saturation),
+    coef!("effects.thermal.saturation", "1", false, [Some(0.0), Some(1.0)], "thermal: saturation S, the largest relative change of the friction, in (0, 1] (1 = friction x 1/(1 + k W))", effects.thermal.saturation),
 ];
 
 /// Every scalar of [`Params`] once, in a fixed order: reference, validity, dynamics,
