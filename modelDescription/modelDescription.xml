@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{4a612729-b9c5-fe1d-32d3-2787b2d3b22c}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{13a4ffe3-c1e0-5bde-5673-4f554ea0b50d}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="QualityRail" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -219,7 +219,7 @@
     <ScalarVariable name="effects.judder.onset_slip" valueReference="145" description="judder: slip past the peak over which the amplitude grows to full" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.1" min="0" max="1"/>
     </ScalarVariable>
-    <ScalarVariable name="effects.thermal.sensitivity_per_mj" valueReference="146" description="thermal: friction x 1/(1 + k W) for k &gt;= 0, x (2 - 1/(1 + |k| W)) for k &lt; 0 (friction rising), k per MJ of stored sliding work W (0 = off)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="effects.thermal.sensitivity_per_mj" valueReference="146" description="thermal: friction x (1 - S x/(S + x)) with x = k W for k &gt;= 0, x (1 + S x/(S + x)) with x = |k| W for k &lt; 0 (friction rising); k per MJ of stored sliding work W (0 = off), S the saturation (1: 1/(1 + k W))" causality="parameter" variability="fixed" initial="exact">
       <Real start="0"/>
     </ScalarVariable>
     <ScalarVariable name="effects.thermal.cooling_time_s" valueReference="147" description="thermal: cooling time constant of the stored sliding work (s)" causality="parameter" variability="fixed" initial="exact">
@@ -242,6 +242,9 @@
     </ScalarVariable>
     <ScalarVariable name="effects.asymmetry.locked_friction" valueReference="153" description="asymmetry: relative change of the driving locked friction y2 (0 = symmetric)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0" min="-1"/>
+    </ScalarVariable>
+    <ScalarVariable name="effects.thermal.saturation" valueReference="154" description="thermal: saturation S, the largest relative change of the friction, in (0, 1] (1 = friction x 1/(1 + k W))" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1" min="0" max="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
