@@ -234,8 +234,7 @@ impl EffectVariables for Candidate {
             Candidate::Thermal => {
                 e.thermal.sensitivity_per_mj = x[0];
                 e.thermal.cooling_time_s = x[1].exp();
-                // 1 at the start (the drifting law 1/(1 + k·W)); below 0 (S > 1) invalid.
-                e.thermal.saturation = 1.0 - x[2];
+                e.thermal.saturation = thermal_saturation(x[2]);
             }
             Candidate::SlidingVelocity => {
                 e.sliding_velocity.drop_dry = x[0];
@@ -253,6 +252,23 @@ impl EffectVariables for Candidate {
 
     fn has_state(&self) -> bool {
         matches!(self, Candidate::RelaxationLag | Candidate::Thermal | Candidate::Judder)
+    }
+}
+
+/// Half-width of the dead zone around 0 of the thermal saturation's variable (1).
+pub const SATURATION_DEAD_ZONE: f64 = 1e-3;
+
+/// The thermal saturation S (1) of the candidate's third variable `x`: 1 − x, and exactly 1
+/// within ±[`SATURATION_DEAD_ZONE`] of 0. From the drifting start (x = 0) the fit's
+/// finite-difference step stays in the zone, so S keeps no gradient and the fit is the
+/// two-variable fit of the law 1/(1 + k·W) step for step (a boundary at S = 1 there would
+/// reject every step towards S > 1: the exp-like glazing of our rig wants one); only the
+/// settling starts (S = 0.2) fit S. x < 0 (S > 1) and x ≥ 1 are invalid sets.
+pub fn thermal_saturation(x: f64) -> f64 {
+    if x.abs() < SATURATION_DEAD_ZONE {
+        1.0
+    } else {
+        1.0 - x
     }
 }
 

@@ -204,3 +204,29 @@ fn a_pair_is_not_credited_with_a_better_minimum_of_its_first_effect() {
     assert_eq!(r.effects, ["relaxation_lag"], "{:?}", r.candidates);
     assert!(r.shrink > 0.85, "shrink {}", r.shrink);
 }
+
+/// A thermal change that settles within one braking: the rig's saturating thermal with its
+/// energy scale pinned at 30 kJ (a lock-up slides about that much), friction 15 % lower
+/// once settled, on the `realistic` recorder. The candidate's drifting law 1/(1 + k·W) left
+/// such campaigns `unexplained` or `none` (the independent generator's thermal, E0 15–50
+/// kJ: shrinks 0.19–0.32); with the saturation fitted from a settling start it is named.
+#[test]
+fn a_thermal_change_that_settles_within_a_braking_is_named() {
+    use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
+    use qualityrail_campaign::{Effects, Form, RigEffect};
+    use qualityrail_diagnosis::{diagnose, Options};
+    use qualityrail_model::Params;
+    let mut effects = Effects::default();
+    effects.set(RigEffect::Thermal, 1.0);
+    effects.set_form(RigEffect::Thermal, Form::from_name(RigEffect::Thermal, "saturating").unwrap()).unwrap();
+    effects.set_parameter(RigEffect::Thermal, "k", -0.15).unwrap();
+    effects.set_parameter(RigEffect::Thermal, "energy0", 3e4).unwrap();
+    let config = RigConfig { seed: 2, effects, ..Profile::realistic().apply(RigConfig::default()) };
+    let c = simulate(&Params::default_tyre(), &config, &test_matrix()).unwrap();
+    let d = diagnose(&c, &Options::default(), &mut |_, _, _| {}).unwrap();
+    assert_eq!(d.verdict, "thermal", "{:?}", d.candidates.iter().map(|c| (c.effect, c.shrink)).collect::<Vec<_>>());
+    assert!(d.shrink >= 0.6, "shrink {}", d.shrink);
+    let thermal = d.candidates.iter().find(|c| c.effect.name() == "thermal").unwrap();
+    let saturation = thermal.params["effects.thermal.saturation"];
+    assert!(saturation < 0.5, "saturation {saturation}: the drifting law was kept");
+}
