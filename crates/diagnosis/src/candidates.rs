@@ -33,7 +33,8 @@ pub enum Candidate {
     /// `[effects.rolling_resistance]`: c0 and the speed term c1 (≥ 0).
     RollingResistance,
     /// Relaxation lag: the force lag `dynamics.relaxation_length_m` and the slip lag
-    /// `[effects.relaxation_lag]` length_m together (either form of the same physics).
+    /// `[effects.relaxation_lag]` length_m together (either form of the same physics), and
+    /// the slip lag's tread damping.
     RelaxationLag,
     /// `[effects.judder]`: amplitude, frequency_hz, onset_slip.
     Judder,
@@ -85,7 +86,7 @@ impl Candidate {
     pub fn coefficients(self) -> &'static [&'static str] {
         match self {
             Candidate::RollingResistance => &["effects.rolling_resistance.coefficient", "effects.rolling_resistance.speed_coefficient_spm"],
-            Candidate::RelaxationLag => &["dynamics.relaxation_length_m", "effects.relaxation_lag.length_m"],
+            Candidate::RelaxationLag => &["dynamics.relaxation_length_m", "effects.relaxation_lag.length_m", "effects.relaxation_lag.damping"],
             Candidate::Judder => &[
                 "effects.judder.amplitude",
                 "effects.judder.frequency_hz",
@@ -194,7 +195,7 @@ impl EffectVariables for Candidate {
     fn start(&self) -> Vec<f64> {
         match self {
             Candidate::RollingResistance => vec![0.004, 0.0],
-            Candidate::RelaxationLag => vec![(0.05f64).ln(), (0.02f64).ln()],
+            Candidate::RelaxationLag => vec![(0.05f64).ln(), (0.02f64).ln(), 0.0],
             Candidate::Judder => vec![],
             Candidate::Thermal => vec![0.2, (30.0f64).ln(), 0.0],
             Candidate::SlidingVelocity => vec![0.05, 0.05, 0.0],
@@ -209,7 +210,9 @@ impl EffectVariables for Candidate {
     /// the second start in every pair cost more time than the diagnosis has.)
     fn other_starts(&self) -> Vec<Vec<f64>> {
         match self {
-            Candidate::RelaxationLag => vec![vec![(0.005f64).ln(), (0.1f64).ln()]],
+            // A third start: a slip lag with tread damping (0.05 of the slip stiffness), whose
+            // force spikes at lock-up neither plain form follows.
+            Candidate::RelaxationLag => vec![vec![(0.005f64).ln(), (0.1f64).ln(), 0.0], vec![(0.005f64).ln(), (0.12f64).ln(), 0.05]],
             // Thermal also starts as a change that settles within a braking, of either sign
             // (20 % at most, 5 per MJ at first: a 30 kJ slide takes it most of the way):
             // from the drifting start the saturation hardly moves where k·W is small.
@@ -228,13 +231,14 @@ impl EffectVariables for Candidate {
             }
             Candidate::RelaxationLag => {
                 e.relaxation_lag.length_m = x[1].exp();
+                e.relaxation_lag.damping = dead_zoned(x[2]);
                 p.dynamics.relaxation_length_m = x[0].exp();
             }
             Candidate::Judder => {}
             Candidate::Thermal => {
                 e.thermal.sensitivity_per_mj = x[0];
                 e.thermal.cooling_time_s = x[1].exp();
-                e.thermal.saturation = thermal_saturation(x[2]);
+                e.thermal.saturation = 1.0 - dead_zoned(x[2]);
             }
             Candidate::SlidingVelocity => {
                 e.sliding_velocity.drop_dry = x[0];
@@ -255,20 +259,20 @@ impl EffectVariables for Candidate {
     }
 }
 
-/// Half-width of the dead zone around 0 of the thermal saturation's variable (1).
-pub const SATURATION_DEAD_ZONE: f64 = 1e-3;
+/// Half-width of the dead zone around 0 of an effect variable that extends a form (1).
+pub const DEAD_ZONE: f64 = 1e-3;
 
-/// The thermal saturation S (1) of the candidate's third variable `x`: 1 − x, and exactly 1
-/// within ±[`SATURATION_DEAD_ZONE`] of 0. From the drifting start (x = 0) the fit's
-/// finite-difference step stays in the zone, so S keeps no gradient and the fit is the
-/// two-variable fit of the law 1/(1 + k·W) step for step (a boundary at S = 1 there would
-/// reject every step towards S > 1: the exp-like glazing of our rig wants one); only the
-/// settling starts (S = 0.2) fit S. x < 0 (S > 1) and x ≥ 1 are invalid sets.
-pub fn thermal_saturation(x: f64) -> f64 {
-    if x.abs() < SATURATION_DEAD_ZONE {
-        1.0
+/// `x`, and exactly 0 within ±[`DEAD_ZONE`] of 0: the variable of an extension of a form —
+/// the thermal saturation S = 1 − x, the lag's tread damping c = x. From a start of the
+/// plain form (x = 0) the fit's finite-difference step stays in the zone, so the extension
+/// has no gradient there and the fit is the plain form's step for step (a bound at x = 0
+/// would reject every step beyond it: the exp-like glazing of our rig wants S > 1); only
+/// the starts of the extended form (S 0.2, c 0.05) fit it. x < 0 is an invalid set.
+pub fn dead_zoned(x: f64) -> f64 {
+    if x.abs() < DEAD_ZONE {
+        0.0
     } else {
-        1.0 - x
+        x
     }
 }
 

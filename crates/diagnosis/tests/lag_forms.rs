@@ -42,3 +42,43 @@ fn a_force_lag_is_still_fitted_as_a_force_lag() {
     assert!((force / sigma - 1.0).abs() < 0.08, "force lag {force} m for the rig's {sigma} m (slip lag {slip} m)");
     assert!(slip < 0.01, "slip lag {slip} m (force lag {force} m)");
 }
+
+/// A slip lag with tread damping (force c·(2·y1/x1)·Fz·(s − s′) beside the curve at the
+/// lagged slip s′): spikes at every lock-up that neither plain form follows. The campaign's
+/// forces are the model's own with σ 0.14 m and c 0.06 along the exact rig's slips, plus
+/// 50 N of white noise (the independent generator's lag, where the plain forms left
+/// `unexplained` with shrinks 0.25–0.34). The diagnosis names the lag with the damping
+/// fitted from its third start.
+#[test]
+fn a_slip_lag_with_tread_damping_is_named_with_its_damping() {
+    use qualityrail_diagnosis::series::predict;
+    use qualityrail_diagnosis::{diagnose, Options};
+    use qualityrail_model::Model;
+    let truth = Params::default_tyre();
+    let mut c = simulate(&truth, &RigConfig { seed: 4, ..RigConfig::default() }, &test_matrix()).unwrap();
+    let mut damped = truth.clone();
+    damped.effects.relaxation_lag.length_m = 0.14;
+    damped.effects.relaxation_lag.damping = 0.06;
+    let model = Model::new(damped).unwrap();
+    let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut normal = || {
+        // Sum of 12 uniforms less 6: unit variance, near enough to normal.
+        (0..12)
+            .map(|_| {
+                x = x.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+                (x >> 11) as f64 / (1u64 << 53) as f64
+            })
+            .sum::<f64>()
+            - 6.0
+    };
+    for run in c.runs.iter_mut() {
+        let pred = predict(&model, run);
+        run.force_n = pred.smooth_n.iter().map(|f| f + 50.0 * normal()).collect();
+    }
+    let d = diagnose(&c, &Options::default(), &mut |_, _, _| {}).unwrap();
+    assert_eq!(d.verdict, "relaxation_lag", "{:?}", d.candidates.iter().map(|c| (c.effect, c.shrink)).collect::<Vec<_>>());
+    assert!(d.shrink >= 0.8, "shrink {}", d.shrink);
+    let lag = &d.candidates[0];
+    let c = lag.params["effects.relaxation_lag.damping"];
+    assert!((0.03..0.09).contains(&c), "damping {c} for 0.06");
+}

@@ -61,13 +61,19 @@ pub struct RollingResistance {
     pub speed_coefficient_spm: f64,
 }
 
-/// Relaxation lag of the slip seen by the curve, relaxation length L (m).
+/// Relaxation lag of the slip seen by the curve, relaxation length L (m), with an optional
+/// tread damping: a force c·(2·y1/x1)·Fz·(s − s′) beside the curve's at the lagged slip s′
+/// (c a fraction of the initial slip stiffness), which leads the lag while the slip moves
+/// (spikes at lock-up) and vanishes when it holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct RelaxationLag {
     /// Relaxation length L (m); time constant L/|V|.
     #[serde(default)]
     pub length_m: f64,
+    /// Tread damping c (1), a fraction of the initial slip stiffness 2·y1/x1·Fz; 0 = none.
+    #[serde(default)]
+    pub damping: f64,
 }
 
 /// Judder: a force oscillation past the peak towards lock on a dry rail.
@@ -352,6 +358,8 @@ pub fn validate(p: &Params) -> Result<(), ParamError> {
     check((0.0..=0.1).contains(&rr.speed_coefficient_spm), "effects.rolling_resistance.speed_coefficient_spm", rr.speed_coefficient_spm, "must be in [0, 0.1] s/m")?;
     let l = e.relaxation_lag.length_m;
     check((0.0..=10.0).contains(&l), "effects.relaxation_lag.length_m", l, "must be in [0, 10] m")?;
+    let c = e.relaxation_lag.damping;
+    check((0.0..=1.0).contains(&c), "effects.relaxation_lag.damping", c, "must be in [0, 1]")?;
     let j = &e.judder;
     check((0.0..=1.0).contains(&j.amplitude), "effects.judder.amplitude", j.amplitude, "must be in [0, 1]")?;
     check(j.frequency_hz > 0.0 && j.frequency_hz <= 1000.0, "effects.judder.frequency_hz", j.frequency_hz, "must be in (0, 1000] Hz")?;
@@ -474,9 +482,15 @@ impl Decays {
 /// The force (N) with the effects that do not lag (rolling resistance, judder) added to
 /// the curve force `curve_n` (N).
 #[inline]
-fn extras(model: &Model, state: &TyreState, op: &Operating, slip: f64, x1: f64) -> f64 {
+fn extras(model: &Model, state: &TyreState, op: &Operating, slip: f64, p: &DefiningPoints) -> f64 {
     let e = &model.params().effects;
+    let x1 = p.x1;
     let mut f = e.rolling_resistance.force_n(op.load_n, op.speed_mps);
+    let lag = &e.relaxation_lag;
+    if lag.damping != 0.0 && !lag.is_off() {
+        // The initial slip stiffness of the points the curve used, times the lag.
+        f += lag.damping * 2.0 * p.y1 / x1 * op.load_n * (op.slip - slip);
+    }
     if !e.judder.is_off() && op.load_n > 0.0 {
         f += e.judder.amplitude
             * op.load_n
@@ -518,7 +532,7 @@ fn outputs_of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f6
     } else {
         curve_n
     };
-    let force_n = if lifted { 0.0 } else { curve_n + extras(model, state, op, slip, p.x1) };
+    let force_n = if lifted { 0.0 } else { curve_n + extras(model, state, op, slip, &p) };
     Outputs {
         force_n,
         mu: if lifted { 0.0 } else { force_n / op.load_n },
@@ -595,7 +609,7 @@ pub fn steady_force(model: &Model, op: &Operating) -> f64 {
     if op.load_n <= 0.0 {
         0.0
     } else {
-        curve_n + extras(model, &state, op, slip, p.x1)
+        curve_n + extras(model, &state, op, slip, &p)
     }
 }
 

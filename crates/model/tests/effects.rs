@@ -73,6 +73,38 @@ fn relaxation_lag_delays_the_force() {
     assert!((b[1999] - a[1999]).abs() < 1e-3 * a[1999].abs());
 }
 
+/// The tread damping leads the lagged force while the slip moves, by c·(2·y1/x1)·Fz·(s − s′),
+/// and leaves the steady curve and a held slip alone; 0 is the plain slip lag bit for bit.
+#[test]
+fn tread_damping_leads_the_lag_while_the_slip_moves() {
+    let lag = with(|p| p.effects.relaxation_lag.length_m = 0.2);
+    let damped = with(|p| {
+        p.effects.relaxation_lag.length_m = 0.2;
+        p.effects.relaxation_lag.damping = 0.06;
+    });
+    let zero = with(|p| {
+        p.effects.relaxation_lag.length_m = 0.2;
+        p.effects.relaxation_lag.damping = 0.0;
+    });
+    let ops = ramp(2.0, 0.0);
+    let (a, b, z) = (sweep(&lag, &ops), sweep(&damped, &ops), sweep(&zero, &ops));
+    assert!(a.iter().zip(&z).all(|(x, y)| x.to_bits() == y.to_bits()));
+    // Braking: while the slip runs ahead of the lagged slip the damped force is larger in
+    // magnitude, by the damping term of the lagged state.
+    let mut s = damped.initial_state(&ops[0]);
+    for w in ops.windows(2).take(100) {
+        damped.advance(&mut s, &w[0], 1e-3);
+    }
+    let o = &ops[100];
+    let pts = damped.points(o.load_n, o.speed_mps, o.wetness);
+    let want = 0.06 * 2.0 * pts.y1 / pts.x1 * o.load_n * (o.slip - s.slip_lag);
+    assert!(want < -10.0, "the slip leads: {want}");
+    assert!((b[100] - a[100] - want).abs() < 1e-6 * want.abs(), "{} vs {want}", b[100] - a[100]);
+    // Held at lock for five time constants, the lagged slip has nearly caught up.
+    assert!((b[1999] - a[1999]).abs() < 1e-3 * a[1999].abs(), "{} vs {}", b[1999], a[1999]);
+    assert_eq!(damped.steady(&op(-0.3, 2.0, 0.0)), lag.steady(&op(-0.3, 2.0, 0.0)));
+}
+
 #[test]
 fn judder_oscillates_past_the_peak_on_dry_rail_only() {
     let m = with(|p| {
