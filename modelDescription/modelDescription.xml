@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{13a4ffe3-c1e0-5bde-5673-4f554ea0b50d}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{b491384e-84e2-3f9a-e008-caeba0a253b9}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="QualityRail" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -245,6 +245,9 @@
     </ScalarVariable>
     <ScalarVariable name="effects.thermal.saturation" valueReference="154" description="thermal: saturation S, the largest relative change of the friction, in (0, 1] (1 = friction x 1/(1 + k W))" causality="parameter" variability="fixed" initial="exact">
       <Real start="1" min="0" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="effects.relaxation_lag.damping" valueReference="155" description="relaxation lag: tread damping c, force c (2 y1/x1) Fz (s - s_lagged) beside the curve at the lagged slip, c a fraction of the initial slip stiffness (0 = none)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0" min="0" max="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
