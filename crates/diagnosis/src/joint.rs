@@ -276,7 +276,14 @@ impl Problem for Joint<'_> {
             if a < k {
                 let mut xa = x.to_vec();
                 xa[a] += h;
-                Model::new(self.params(&xa)).ok()
+                let pa = self.params(&xa);
+                // A step inside an extension's dead zone (candidates::dead_zoned) leaves the
+                // set as it is: its column is exactly zero, as for no model, without
+                // integrating the same model again.
+                if pa == p {
+                    return None;
+                }
+                Model::new(pa).ok()
             } else {
                 let mut pq = p.clone();
                 for c in Condition::BOTH {
