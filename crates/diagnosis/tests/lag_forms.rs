@@ -45,8 +45,8 @@ fn a_force_lag_is_still_fitted_as_a_force_lag() {
 
 /// A slip lag with tread damping (force c·(2·y1/x1)·Fz·(s − s′) beside the curve at the
 /// lagged slip s′): spikes at every lock-up that neither plain form follows. The campaign's
-/// forces are the model's own with σ 0.14 m and c 0.06 along the exact rig's slips, plus
-/// 50 N of white noise (the independent generator's lag, where the plain forms left
+/// forces are the model's own with σ 0.14 m and c 0.06 along the exact rig's slips, plus the
+/// rig's 50 N of force noise (the independent generator's lag, where the plain forms left
 /// `unexplained` with shrinks 0.25–0.34). The diagnosis names the lag with the damping
 /// fitted from its third start.
 #[test]
@@ -55,25 +55,19 @@ fn a_slip_lag_with_tread_damping_is_named_with_its_damping() {
     use qualityrail_diagnosis::{diagnose, Options};
     use qualityrail_model::Model;
     let truth = Params::default_tyre();
-    let mut c = simulate(&truth, &RigConfig { seed: 4, ..RigConfig::default() }, &test_matrix()).unwrap();
+    let config = RigConfig { seed: 4, ..RigConfig::default() };
+    let mut c = simulate(&truth, &config, &test_matrix()).unwrap();
+    // The rig's own force noise: the recorded force less that of the same campaign recorded
+    // without it (the same slips: the noise is drawn at the recorder).
+    let quiet = simulate(&truth, &RigConfig { force_noise_n: 0.0, ..config }, &test_matrix()).unwrap();
     let mut damped = truth.clone();
     damped.effects.relaxation_lag.length_m = 0.14;
     damped.effects.relaxation_lag.damping = 0.06;
     let model = Model::new(damped).unwrap();
-    let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
-    let mut normal = || {
-        // Sum of 12 uniforms less 6: unit variance, near enough to normal.
-        (0..12)
-            .map(|_| {
-                x = x.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
-                (x >> 11) as f64 / (1u64 << 53) as f64
-            })
-            .sum::<f64>()
-            - 6.0
-    };
-    for run in c.runs.iter_mut() {
+    for (run, still) in c.runs.iter_mut().zip(&quiet.runs) {
+        assert_eq!(run.slip, still.slip);
         let pred = predict(&model, run);
-        run.force_n = pred.smooth_n.iter().map(|f| f + 50.0 * normal()).collect();
+        run.force_n = pred.smooth_n.iter().zip(run.force_n.iter().zip(&still.force_n)).map(|(f, (a, b))| f + (a - b)).collect();
     }
     let d = diagnose(&c, &Options::default(), &mut |_, _, _| {}).unwrap();
     assert_eq!(d.verdict, "relaxation_lag", "{:?}", d.candidates.iter().map(|c| (c.effect, c.shrink)).collect::<Vec<_>>());
