@@ -212,11 +212,11 @@ impl EffectVariables for Candidate {
         match self {
             // A third start: a slip lag with tread damping (0.05 of the slip stiffness), whose
             // force spikes at lock-up neither plain form follows.
-            Candidate::RelaxationLag => vec![vec![(0.005f64).ln(), (0.1f64).ln(), 0.0], vec![(0.005f64).ln(), (0.12f64).ln(), 0.05]],
+            Candidate::RelaxationLag => vec![vec![(0.005f64).ln(), (0.1f64).ln(), 0.0], vec![(0.005f64).ln(), (0.12f64).ln(), 0.05 + DEAD_ZONE]],
             // Thermal also starts as a change that settles within a braking, of either sign
             // (20 % at most, 5 per MJ at first: a 30 kJ slide takes it most of the way):
             // from the drifting start the saturation hardly moves where k·W is small.
-            Candidate::Thermal => vec![vec![5.0, (30.0f64).ln(), 0.8], vec![-5.0, (30.0f64).ln(), 0.8]],
+            Candidate::Thermal => vec![vec![5.0, (30.0f64).ln(), 0.8 + DEAD_ZONE], vec![-5.0, (30.0f64).ln(), 0.8 + DEAD_ZONE]],
             _ => Vec::new(),
         }
     }
@@ -262,17 +262,18 @@ impl EffectVariables for Candidate {
 /// Half-width of the dead zone around 0 of an effect variable that extends a form (1).
 pub const DEAD_ZONE: f64 = 1e-3;
 
-/// `x`, and exactly 0 within ±[`DEAD_ZONE`] of 0: the variable of an extension of a form —
-/// the thermal saturation S = 1 − x, the lag's tread damping c = x. From a start of the
-/// plain form (x = 0) the fit's finite-difference step stays in the zone, so the extension
-/// has no gradient there and the fit is the plain form's step for step (a bound at x = 0
-/// would reject every step beyond it: the exp-like glazing of our rig wants S > 1); only
-/// the starts of the extended form (S 0.2, c 0.05) fit it. x < 0 is an invalid set.
+/// 0 within ±[`DEAD_ZONE`] of 0, and `x` less the zone outside it (continuous): the value
+/// of an extension of a form from its variable — the thermal saturation S = 1 − that, the
+/// lag's tread damping c = that. From a start of the plain form (x = 0) the fit's
+/// finite-difference step stays in the zone, so the extension has no gradient there and the
+/// fit is the plain form's step for step (a bound at x = 0 would reject every step beyond
+/// it: the exp-like glazing of our rig wants S > 1); only the starts of the extended form fit
+/// it. Values below 0 are invalid sets.
 pub fn dead_zoned(x: f64) -> f64 {
     if x.abs() < DEAD_ZONE {
         0.0
     } else {
-        x
+        x - DEAD_ZONE.copysign(x)
     }
 }
 

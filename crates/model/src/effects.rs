@@ -260,7 +260,8 @@ impl Thermal {
             let drop = 1.0 / (1.0 + x);
             return if k >= 0.0 { drop } else { 2.0 - drop };
         }
-        let change = sat * x / (sat + x);
+        // x = +∞ (no cooling and endless sliding): the limit S, not ∞/∞.
+        let change = if x == f64::INFINITY { sat } else { sat * x / (sat + x) };
         if k >= 0.0 {
             1.0 - change
         } else {
@@ -488,8 +489,11 @@ fn extras(model: &Model, state: &TyreState, op: &Operating, slip: f64, p: &Defin
     let mut f = e.rolling_resistance.force_n(op.load_n, op.speed_mps);
     let lag = &e.relaxation_lag;
     if lag.damping != 0.0 && !lag.is_off() {
-        // The initial slip stiffness of the points the curve used, times the lag.
-        f += lag.damping * 2.0 * p.y1 / x1 * op.load_n * (op.slip - slip);
+        // The initial slip stiffness of the points the curve used, times the lag of the
+        // slips within ±1, the range the curve sees (min/max: a NaN slip gives the limit).
+        #[allow(clippy::manual_clamp)]
+        let within = |s: f64| s.min(1.0).max(-1.0);
+        f += lag.damping * 2.0 * p.y1 / x1 * op.load_n * (within(op.slip) - within(slip));
     }
     if !e.judder.is_off() && op.load_n > 0.0 {
         f += e.judder.amplitude

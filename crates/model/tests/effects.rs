@@ -289,6 +289,11 @@ fn thermal_saturation_bounds_the_change_and_keeps_the_initial_slope() {
             }
         }
     }
+    // Endless work: the limit, not NaN.
+    let t = Thermal { sensitivity_per_mj: 2.0, cooling_time_s: 30.0, saturation: 0.3 };
+    assert_eq!(t.factor(f64::INFINITY), 0.7);
+    let t = Thermal { sensitivity_per_mj: -2.0, ..t };
+    assert_eq!(t.factor(f64::INFINITY), 1.3);
     // Out of (0, 1] is an error naming the field.
     let mut p = qualityrail_model::Params::default_tyre();
     p.effects.thermal.saturation = 0.0;
