@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{b491384e-84e2-3f9a-e008-caeba0a253b9}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{ce4b9ddc-a3c6-3e02-8c8f-7a178e3acd55}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="QualityRail" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="N">
