@@ -108,7 +108,7 @@ const WET_X1: [Coefficient; 5] = point_coefs!(wet, x1, "peak slip x1", Some(1.0)
 const WET_Y1: [Coefficient; 5] = point_coefs!(wet, y1, "peak friction coefficient y1", None);
 const WET_Y2: [Coefficient; 5] = point_coefs!(wet, y2, "locked-wheel friction coefficient y2", None);
 
-const EFFECTS: [Coefficient; 16] = [
+const EFFECTS: [Coefficient; 17] = [
     coef!("effects.rolling_resistance.coefficient", "1", false, [Some(0.0), None], "rolling resistance: drag per unit load c0 (0 = off)", effects.rolling_resistance.coefficient),
     coef!("effects.rolling_resistance.speed_coefficient_spm", "s/m", false, [Some(0.0), None], "rolling resistance: extra drag per unit load and m/s c1 (s/m)", effects.rolling_resistance.speed_coefficient_spm),
     coef!("effects.relaxation_lag.length_m", "m", false, [Some(0.0), None], "relaxation lag of the slip seen by the curve: relaxation length (0 = off)", effects.relaxation_lag.length_m),
@@ -126,6 +126,7 @@ const EFFECTS: [Coefficient; 16] = [
     // Appended after the others, so that the value references before them stay as they were.
     coef!("effects.thermal.saturation", "1", false, [Some(0.0), Some(1.0)], "thermal: saturation S, the largest relative change of the friction, in (0, 1] (1 = friction x 1/(1 + k W))", effects.thermal.saturation),
     coef!("effects.relaxation_lag.damping", "1", false, [Some(0.0), Some(1.0)], "relaxation lag: tread damping c, force c (2 y1/x1) Fz (s - s_lagged) beside the curve at the lagged slip, c a fraction of the initial slip stiffness (0 = none)", effects.relaxation_lag.damping),
+    coef!("effects.judder.wet_factor", "1", false, [Some(0.0), Some(4.0)], "judder: amplitude on a wet rail as a multiple of the dry one, in [0, 4] (0 = dry rail only)", effects.judder.wet_factor),
 ];
 
 /// Every scalar of [`Params`] once, in a fixed order: reference, validity, dynamics,
@@ -142,7 +143,7 @@ pub static COEFFICIENTS: &[Coefficient] = &[
     WET_Y1[0], WET_Y1[1], WET_Y1[2], WET_Y1[3], WET_Y1[4],
     WET_Y2[0], WET_Y2[1], WET_Y2[2], WET_Y2[3], WET_Y2[4],
     EFFECTS[0], EFFECTS[1], EFFECTS[2], EFFECTS[3], EFFECTS[4], EFFECTS[5], EFFECTS[6],
-    EFFECTS[7], EFFECTS[8], EFFECTS[9], EFFECTS[10], EFFECTS[11], EFFECTS[12], EFFECTS[13], EFFECTS[14], EFFECTS[15],
+    EFFECTS[7], EFFECTS[8], EFFECTS[9], EFFECTS[10], EFFECTS[11], EFFECTS[12], EFFECTS[13], EFFECTS[14], EFFECTS[15], EFFECTS[16],
 ];
 
 /// The coefficient with dotted name `name`, if any.

@@ -5,9 +5,9 @@
 //! | table                          | formulation (Fz load N, V speed m/s, s slip, w wetness)                          |
 //! |--------------------------------|-----------------------------------------------------------------------------------|
 //! | `[effects.rolling_resistance]` | extra force `−Fz·(c0 + c1·|V|)·tanh(V / 0.05 m/s)` at every slip, also at s = 0    |
-//! | `[effects.relaxation_lag]`     | the curve sees a lagged slip: `ds'/dt = (s − s')·|V|/L` (contact-patch slip lag) |
-//! | `[effects.judder]`             | `a·Fz·(1 − w)·clamp((|s| − x1)/Δs, 0, 1)·sin φ`, `dφ/dt = 2π·f` (past the peak)     |
-//! | `[effects.thermal]`            | friction × `1/(1 + k·W)` (k ≥ 0) or `2 − 1/(1 + |k|·W)` (k < 0), `dW/dt = |F|·|s|·|V| − W/τ` (sliding work W, reset per run) |
+//! | `[effects.relaxation_lag]`     | the curve sees a lagged slip: `ds'/dt = (s − s')·|V|/L` (contact-patch slip lag), plus the tread damping `c·(2y1/x1)·Fz·(s − s')` |
+//! | `[effects.judder]`             | `a·Fz·(1 − w + k·w)·clamp((|s| − x1)/Δs, 0, 1)·sin φ`, `dφ/dt = 2π·f` (past the peak) |
+//! | `[effects.thermal]`            | friction × `1 ∓ S·x/(S + x)`, x = |k|·W (− for k ≥ 0; S = 1: `1/(1 + k·W)` or `2 − 1/(1 + |k|·W)`), `dW/dt = |F|·|s|·|V| − W/τ` (sliding work W, reset per run) |
 //! | `[effects.sliding_velocity]`   | past the peak friction × `1 − d(w)·(1 − exp(−(|s| − x1)·|V|/v0))`, `d = (1−w)·d_dry + w·d_wet` |
 //! | `[effects.asymmetry]`          | driving curve (s > 0): x1 × (1 + a_x), y1 × (1 + a_y1), y2 × (1 + a_y2)           |
 //!
@@ -76,7 +76,8 @@ pub struct RelaxationLag {
     pub damping: f64,
 }
 
-/// Judder: a force oscillation past the peak towards lock on a dry rail.
+/// Judder: a force oscillation past the peak towards lock, on a dry rail and, by the
+/// wet factor, on a wet one.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Judder {
@@ -89,6 +90,10 @@ pub struct Judder {
     /// Slip Δs past the peak over which the amplitude grows linearly to full (1).
     #[serde(default = "judder_onset")]
     pub onset_slip: f64,
+    /// Wet factor k (1), in [0, 4]: the amplitude on a wet rail as a multiple of the dry
+    /// one (0, the default: judder on a dry rail only).
+    #[serde(default)]
+    pub wet_factor: f64,
 }
 
 fn judder_frequency() -> f64 {
@@ -104,6 +109,7 @@ impl Default for Judder {
             amplitude: 0.0,
             frequency_hz: judder_frequency(),
             onset_slip: judder_onset(),
+            wet_factor: 0.0,
         }
     }
 }
@@ -222,7 +228,8 @@ impl Judder {
     pub fn is_off(&self) -> bool {
         self.amplitude == 0.0
     }
-    /// The onset weight (1) at slip `slip` (1) with peak slip `x1` (1) and wetness (1).
+    /// The weight (1) at slip `slip` (1) with peak slip `x1` (1) and wetness w (1): the
+    /// onset ramp × ((1 − w) + k·w), k the wet factor.
     #[inline]
     pub fn weight(&self, slip: f64, x1: f64, wetness: f64) -> f64 {
         let past = slip.abs().min(1.0) - x1;
@@ -233,7 +240,12 @@ impl Judder {
         } else {
             0.0
         };
-        ramp * (1.0 - wetness.clamp(0.0, 1.0))
+        let w = wetness.clamp(0.0, 1.0);
+        if self.wet_factor == 0.0 {
+            ramp * (1.0 - w)
+        } else {
+            ramp * ((1.0 - w) + self.wet_factor * w)
+        }
     }
 }
 
@@ -365,6 +377,7 @@ pub fn validate(p: &Params) -> Result<(), ParamError> {
     check((0.0..=1.0).contains(&j.amplitude), "effects.judder.amplitude", j.amplitude, "must be in [0, 1]")?;
     check(j.frequency_hz > 0.0 && j.frequency_hz <= 1000.0, "effects.judder.frequency_hz", j.frequency_hz, "must be in (0, 1000] Hz")?;
     check((0.0..=1.0).contains(&j.onset_slip), "effects.judder.onset_slip", j.onset_slip, "must be in [0, 1]")?;
+    check((0.0..=4.0).contains(&j.wet_factor), "effects.judder.wet_factor", j.wet_factor, "must be in [0, 4]")?;
     let t = &e.thermal;
     check((-100.0..=100.0).contains(&t.sensitivity_per_mj), "effects.thermal.sensitivity_per_mj", t.sensitivity_per_mj, "must be in [-100, 100] per MJ")?;
     check(t.cooling_time_s > 0.0 && t.cooling_time_s <= 1e5, "effects.thermal.cooling_time_s", t.cooling_time_s, "must be in (0, 1e5] s")?;

@@ -120,7 +120,7 @@ fn toml_round_trip() {
 
 #[test]
 fn coefficients_cover_every_scalar_once() {
-    assert_eq!(COEFFICIENTS.len(), 56);
+    assert_eq!(COEFFICIENTS.len(), 57);
     let mut names: Vec<_> = COEFFICIENTS.iter().map(|c| c.name).collect();
     names.sort();
     names.dedup();

@@ -106,7 +106,7 @@ fn tread_damping_leads_the_lag_while_the_slip_moves() {
 }
 
 #[test]
-fn judder_oscillates_past_the_peak_on_dry_rail_only() {
+fn judder_oscillates_past_the_peak_on_dry_rail_only_by_default() {
     let m = with(|p| {
         p.effects.judder.amplitude = 0.04;
         p.effects.judder.frequency_hz = 18.0;
@@ -299,4 +299,43 @@ fn thermal_saturation_bounds_the_change_and_keeps_the_initial_slope() {
     p.effects.thermal.saturation = 0.0;
     let e = p.validate().unwrap_err().to_string();
     assert!(e.contains("effects.thermal.saturation"), "{e}");
+}
+
+/// The judder's wet factor k: 0 keeps the dry-only weight bit for bit; k > 0 puts k times
+/// the dry amplitude on a wet rail (blended linearly with the wetness); out of [0, 4] is
+/// an error naming the field.
+#[test]
+fn judder_wet_factor_scales_the_wet_rail_amplitude() {
+    use qualityrail_model::effects::Judder;
+    let dry_only = Judder { amplitude: 0.04, frequency_hz: 18.0, onset_slip: 0.1, wet_factor: 0.0 };
+    for (slip, w) in [(-0.5, 0.0), (-0.5, 0.3), (-0.5, 1.0), (-0.16, 0.0), (-0.05, 0.0), (-0.5, 2.0)] {
+        let x1 = 0.15;
+        let past = (f64::abs(slip).min(1.0) - x1) / 0.1;
+        let old = past.clamp(0.0, 1.0) * (1.0 - f64::clamp(w, 0.0, 1.0));
+        assert_eq!(dry_only.weight(slip, x1, w).to_bits(), old.to_bits(), "s {slip} w {w}");
+    }
+    let amplitude_on = |k: f64, wet: f64| {
+        let m = with(|p| {
+            p.effects.judder.amplitude = 0.04;
+            p.effects.judder.frequency_hz = 18.0;
+            p.effects.judder.wet_factor = k;
+        });
+        let base = Model::new(Params::default_tyre()).unwrap();
+        let ops: Vec<Operating> = (0..1000).map(|_| op(-1.0, 2.0, wet)).collect();
+        sweep(&m, &ops).iter().zip(sweep(&base, &ops)).map(|(a, b)| (a - b).abs()).fold(0.0f64, f64::max)
+    };
+    let dry = amplitude_on(0.0, 0.0);
+    assert!((dry - 0.04 * 25_000.0).abs() < 5.0, "{dry}");
+    assert_eq!(amplitude_on(0.0, 1.0), 0.0);
+    assert_eq!(amplitude_on(1.5, 0.0).to_bits(), dry.to_bits());
+    let wet = amplitude_on(1.5, 1.0);
+    assert!((wet / dry - 1.5).abs() < 0.01, "{wet} vs {dry}");
+    let half = amplitude_on(1.5, 0.5);
+    assert!((half / dry - 1.25).abs() < 0.01, "{half} vs {dry}");
+    for bad in [-0.1, 4.5, f64::NAN] {
+        let mut p = Params::default_tyre();
+        p.effects.judder.wet_factor = bad;
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.contains("effects.judder.wet_factor"), "{bad}: {e}");
+    }
 }
