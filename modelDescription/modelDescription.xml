@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{ce4b9ddc-a3c6-3e02-8c8f-7a178e3acd55}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="QualityRail" guid="{f4c3bab3-f3ab-c0bf-b9a4-e423b5aece63}" description="QUALITYRAIL (quadratic-to-linear) longitudinal force model of a pneumatic road tyre on a steel rail, for road-rail vehicles" version="0.1.0" generationTool="fmu-build 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="QualityRail" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="N">
@@ -248,6 +248,9 @@
     </ScalarVariable>
     <ScalarVariable name="effects.relaxation_lag.damping" valueReference="155" description="relaxation lag: tread damping c, force c (2 y1/x1) Fz (s - s_lagged) beside the curve at the lagged slip, c a fraction of the initial slip stiffness (0 = none)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0" min="0" max="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="effects.judder.wet_factor" valueReference="156" description="judder: amplitude on a wet rail as a multiple of the dry one, in [0, 4] (0 = dry rail only)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0" min="0" max="4"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
