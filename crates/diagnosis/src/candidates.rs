@@ -5,9 +5,10 @@
 //! coefficient of the base laws by the joint time-domain least squares of
 //! [`crate::joint`] on the calibration runs. Judder, whose phase no model can predict, is
 //! fitted on band power: its frequency is the peak (at or above [`JUDDER_MIN_HZ`]) of the
-//! high-band residual spectrum past the peak slip on dry runs, its amplitude and onset the
-//! least-squares match of the model's own windowed oscillation power to the measured one
-//! (the quantity the gap metric scores), over a grid of onsets.
+//! high-band residual spectrum past the peak slip, its amplitude on dry and on wet runs
+//! (`amplitude`, `wet_factor`) and onset the least-squares match of the model's own
+//! windowed oscillation power to the measured one (the quantity the gap metric scores),
+//! over a grid of onsets.
 
 use std::collections::HashMap;
 
@@ -36,7 +37,7 @@ pub enum Candidate {
     /// `[effects.relaxation_lag]` length_m together (either form of the same physics), and
     /// the slip lag's tread damping.
     RelaxationLag,
-    /// `[effects.judder]`: amplitude, frequency_hz, onset_slip.
+    /// `[effects.judder]`: amplitude, frequency_hz, onset_slip, wet_factor.
     Judder,
     /// `[effects.thermal]`: sensitivity_per_mj (either sign: glazing or cleaning),
     /// cooling_time_s, saturation (a change that drifts, or settles within a braking).
@@ -91,6 +92,7 @@ impl Candidate {
                 "effects.judder.amplitude",
                 "effects.judder.frequency_hz",
                 "effects.judder.onset_slip",
+                "effects.judder.wet_factor",
             ],
             Candidate::Thermal => &["effects.thermal.sensitivity_per_mj", "effects.thermal.cooling_time_s", "effects.thermal.saturation"],
             Candidate::SlidingVelocity => &[
@@ -503,23 +505,23 @@ impl<'a> DelayProbe<'a> {
 /// The judder fit (see the module documentation).
 fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, String> {
     let model = Model::new(base.clone()).map_err(|e| e.to_string())?;
-    let dry: Vec<&Run> = runs.iter().copied().filter(|r| r.nominal().is_some_and(|n| n.2 < 0.5)).collect();
     let past_peak = |run: &Run, i: usize| {
         let x1 = model.points(run.load_n[i], run.speed_mps[i], run.wetness[i]).x1;
         run.slip[i].abs() > x1 + 0.02
     };
-    let (freqs, power) = spectrum::high_band(&model, &dry, &past_peak);
+    let (freqs, power) = spectrum::high_band(&model, runs, &past_peak);
     let (k, _) = power
         .iter()
         .enumerate()
         .filter(|(k, _)| freqs[*k] >= JUDDER_MIN_HZ)
         .fold((usize::MAX, 0.0), |a, (k, p)| if *p > a.1 { (k, *p) } else { a });
     let Some(&frequency) = freqs.get(k) else {
-        return Err("no dry samples past the peak in segments of at least 0.2 s: judder cannot be tested".into());
+        return Err("no samples past the peak in segments of at least 0.2 s: judder cannot be tested".into());
     };
-    // Measured high-band window powers less the noise's, per dry run.
+    let wet: Vec<bool> = runs.iter().map(|r| r.nominal().is_some_and(|n| n.2 >= 0.5)).collect();
+    // Measured high-band window powers less the noise's, per run.
     let noise = sigma_n * sigma_n;
-    let measured: Vec<Vec<f64>> = dry
+    let measured: Vec<Vec<f64>> = runs
         .iter()
         .map(|run| {
             let b = bands(run, &predict(&model, run));
@@ -527,18 +529,20 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, Stri
         })
         .collect();
     // For each onset on a grid: the model's own oscillation power per window at a unit
-    // amplitude (q), the amplitude² by least squares, scored by the metric's Σ|P − a²·q|.
+    // amplitude on either rail (q), the amplitude² on dry and on wet runs by least
+    // squares, scored by the metric's Σ|P − a²·q|.
     const UNIT: f64 = 0.1;
-    let mut best = (f64::INFINITY, 0.0, 0.1);
+    let mut best = (f64::INFINITY, 0.0, 0.0, 0.1);
     for onset in [0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5] {
         let mut trial = base.clone();
         trial.effects.judder = qualityrail_model::effects::Judder {
             amplitude: UNIT,
             frequency_hz: frequency,
             onset_slip: onset,
+            wet_factor: 1.0,
         };
         let Ok(m) = Model::new(trial) else { continue };
-        let q: Vec<Vec<f64>> = dry
+        let q: Vec<Vec<f64>> = runs
             .iter()
             .map(|run| {
                 let pred = predict(&m, run);
@@ -546,24 +550,39 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, Stri
                 window_powers(&b.high, b.window).into_iter().map(|(_, p)| p / (UNIT * UNIT)).collect()
             })
             .collect();
-        let pairs = || measured.iter().zip(&q).flat_map(|(p, q)| p.iter().zip(q));
-        let sq: f64 = pairs().map(|(_, q)| q * q).sum();
-        if sq <= 0.0 {
+        let pairs = |rail: bool| {
+            measured.iter().zip(&q).zip(&wet).filter(move |(_, w)| **w == rail).flat_map(|((p, q), _)| p.iter().zip(q))
+        };
+        let amplitude_sq = |rail: bool| {
+            let sq: f64 = pairs(rail).map(|(_, q)| q * q).sum();
+            if sq > 0.0 { (pairs(rail).map(|(p, q)| p * q).sum::<f64>() / sq).max(0.0) } else { 0.0 }
+        };
+        let (dry_a2, wet_a2) = (amplitude_sq(false), amplitude_sq(true));
+        if dry_a2 == 0.0 && wet_a2 == 0.0 {
             continue;
         }
-        let a2 = (pairs().map(|(p, q)| p * q).sum::<f64>() / sq).max(0.0);
-        let cost: f64 = pairs().map(|(p, q)| (p - a2 * q).abs()).sum();
+        let cost: f64 = pairs(false).map(|(p, q)| (p - dry_a2 * q).abs()).sum::<f64>()
+            + pairs(true).map(|(p, q)| (p - wet_a2 * q).abs()).sum::<f64>();
         if cost < best.0 {
-            best = (cost, a2.sqrt().min(0.5), onset);
+            best = (cost, dry_a2.sqrt(), wet_a2.sqrt(), onset);
         }
     }
+    let (_, dry_a, wet_a, onset) = best;
+    // The model's amplitude is the dry one, the wet one its multiple k ≤ 4.
+    let amplitude = dry_a.max(wet_a / WET_FACTOR_MAX).min(0.5);
+    let wet_factor = if amplitude > 0.0 { (wet_a / amplitude).min(WET_FACTOR_MAX) } else { 0.0 };
     let mut p = base.clone();
-    p.effects.judder.amplitude = best.1;
+    p.effects.judder.amplitude = amplitude;
     p.effects.judder.frequency_hz = frequency;
-    p.effects.judder.onset_slip = best.2;
+    p.effects.judder.onset_slip = onset;
+    p.effects.judder.wet_factor = wet_factor;
     p.validate().map_err(|e| format!("the fitted judder is invalid: {e}"))?;
     Ok(p)
 }
+
+/// Largest wet factor of the judder fit (1): the model's bound on
+/// `effects.judder.wet_factor`.
+const WET_FACTOR_MAX: f64 = 4.0;
 
 #[cfg(test)]
 mod tests {

@@ -61,7 +61,7 @@ use serde::Serialize;
 use crate::candidates::{self, Candidate};
 use crate::joint;
 use crate::locate::{locate, residual_map, Bin, Where};
-use crate::metric::{noise_floor, noise_sigma, paired_t, pooled_gap_sq, units, Unit};
+use crate::metric::{noise_floor, noise_sigma, paired_t, pool, pooled_gap_sq, units, Unit};
 use crate::noise::{NoiseModel, RunWeights};
 use crate::series::predict;
 
@@ -327,6 +327,7 @@ fn score(model: &Model, runs: &[&Run], weights: &HashMap<String, RunWeights>) ->
         }
         all.extend(units(run, &pred, &weights[&run.name]));
     }
+    let all = pool(all);
     Scored {
         units_sq: all.iter().map(|u| u.gap_sq()).collect(),
         gap_n: pooled_gap_sq(&all).sqrt(),

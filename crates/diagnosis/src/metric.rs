@@ -10,15 +10,24 @@
 //! N_h = σ²·(1 − 2k₀ + Σk²) (k the low-band kernel, [`crate::series::noise_shares`]):
 //!
 //! ```text
-//! gap² = mean over samples (r̄²)  +  mean over windows |P − P_o − N_h|      (N²)
+//! gap² = mean over samples (r̄²)  +  Σ over cells |Σ (P − P_o − N_h)| / windows      (N²)
 //! ```
 //!
 //! The first term is phase-sensitive (systematic, slow errors); the second depends only
 //! on band power, not on the phase of an oscillation (the Hann weights keep the power of
-//! a tone within a window independent of its phase to ≈ 0.1 %). The gap (N) is the root;
+//! a tone within a window independent of its phase to ≈ 0.1 %). Its excess is summed with
+//! its sign within cells ([`Cell`]: a scenario's windows of one direction and one bin of
+//! slip, over every repeat and braking) before the magnitude is taken: it compares the mean
+//! band power at a scenario's slip, which a model can predict, not each window's, whose
+//! scatter for a random oscillation (narrow-band judder) is half its mean and no
+//! deterministic model removes. Each braking unit's share of a cell is in proportion to its
+//! windows there ([`pool`]), so the units' gap² (for the paired tests) add up to the
+//! pooled one. The gap (N) is the root;
 //! the relative gap divides it by the peak force of the scored scenarios. The noise floor
 //! is the gap an exact model would show: the same metric on white noise of the measured σ
 //! with the same run lengths.
+
+use std::collections::BTreeMap;
 
 use qualityrail_campaign::Run;
 
@@ -29,17 +38,50 @@ use crate::series::{low_band_samples, noise_shares, sample_step, split, Predicti
 /// Length of the Hann windows of the high-band power (s); they overlap by half.
 pub const POWER_WINDOW_S: f64 = 0.4;
 
+/// Width of the slip bins of the high band's cells (1).
+pub const CELL_SLIP_BIN: f64 = 0.25;
+
+/// A cell of the high-band term: windows of one scenario (`scenario`, a hash of its
+/// name), one direction (`direction`: −1 braking, 1 driving, 0 free rolling) and one bin
+/// of |slip| at the window's centre (`slip_bin`, [`CELL_SLIP_BIN`] wide).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Cell {
+    /// FNV-1a hash of the run's scenario name.
+    pub scenario: u64,
+    /// −1 braking, 1 driving, 0 free rolling.
+    pub direction: i8,
+    /// ⌊|s| / [`CELL_SLIP_BIN`]⌋ (at most 20).
+    pub slip_bin: u8,
+}
+
+impl Cell {
+    /// The cell of a window centred at slip `slip` (1) of a run of `scenario`.
+    pub fn of(scenario: &str, slip: f64) -> Cell {
+        let scenario = scenario.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3));
+        let direction = if slip.abs() < crate::phases::FREE_SLIP {
+            0
+        } else if slip < 0.0 {
+            -1
+        } else {
+            1
+        };
+        Cell { scenario, direction, slip_bin: (slip.abs() / CELL_SLIP_BIN).floor().min(20.0) as u8 }
+    }
+}
+
 /// The metric's sums over one braking unit (one braking of one run).
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Debug, PartialEq, Default)]
 pub struct Unit {
     /// Σ r̄² (N²).
     pub low_sq: f64,
     /// Samples.
     pub samples: usize,
-    /// Σ |P − P_o − N_h| over windows (N²).
+    /// The unit's share of Σ over cells |Σ (P − P_o − N_h)| (N²), set by [`pool`].
     pub power_excess: f64,
     /// Windows.
     pub windows: usize,
+    /// Each window's cell and signed excess P − P_o − N_h (N²).
+    pub window_excess: Vec<(Cell, f64)>,
 }
 
 impl Unit {
@@ -51,7 +93,31 @@ impl Unit {
     }
 }
 
-/// Pooled gap² (N²) over `units`.
+/// `units` (of every run scored together) with their high-band term set: each cell's
+/// |Σ (P − P_o − N_h)| shared among the units in proportion to their windows in it.
+pub fn pool(mut units: Vec<Unit>) -> Vec<Unit> {
+    let mut cells: BTreeMap<Cell, (f64, usize)> = BTreeMap::new();
+    for u in &units {
+        for (cell, e) in &u.window_excess {
+            let c = cells.entry(*cell).or_insert((0.0, 0));
+            c.0 += e;
+            c.1 += 1;
+        }
+    }
+    for u in &mut units {
+        u.power_excess = u
+            .window_excess
+            .iter()
+            .map(|(cell, _)| {
+                let (sum, n) = cells[cell];
+                sum.abs() / n as f64
+            })
+            .sum();
+    }
+    units
+}
+
+/// Pooled gap² (N²) over `units` (after [`pool`]).
 pub fn pooled_gap_sq(units: &[Unit]) -> f64 {
     let (mut l, mut n, mut p, mut w) = (0.0, 0usize, 0.0, 0usize);
     for u in units {
@@ -134,7 +200,8 @@ pub fn window_powers(x: &[f64], win: usize) -> Vec<(usize, f64)> {
 }
 
 /// The metric's units of one run (one per braking), on the residual whitened by
-/// `weights` ([`crate::noise`]).
+/// `weights` ([`crate::noise`]); their high-band term is set by [`pool`] over every run
+/// scored together.
 pub fn units(run: &Run, pred: &Prediction, weights: &RunWeights) -> Vec<Unit> {
     let sigma_n = weights.sigma_n;
     let b = whitened_bands(run, pred, weights);
@@ -159,7 +226,7 @@ pub fn units(run: &Run, pred: &Prediction, weights: &RunWeights) -> Vec<Unit> {
     for (k, (centre, p)) in window_powers(&b.high, b.window).into_iter().enumerate() {
         let po = osc.get(k).map_or(0.0, |o| o.1);
         let u = &mut out[unit_of(centre)];
-        u.power_excess += (p - po - noise_high).abs();
+        u.window_excess.push((Cell::of(&run.scenario, run.slip[centre]), p - po - noise_high));
         u.windows += 1;
     }
     out
@@ -227,7 +294,7 @@ pub fn noise_floor(runs: &[&Run], weights: &[RunWeights]) -> f64 {
             // The realisation is already whitened: score it with unit gains.
             all.extend(units(&noisy, &pred, &RunWeights { gain: vec![1.0; run.len()], ..w.clone() }));
         }
-        total += pooled_gap_sq(&all);
+        total += pooled_gap_sq(&pool(all));
     }
     (total / FLOOR_REALISATIONS as f64).sqrt()
 }

@@ -1,5 +1,6 @@
 //! The gap metric's pieces: the noise shares of the two bands, the phase independence of
-//! the Hann-window power, the paired t statistic and the braking phases.
+//! the Hann-window power, the high band pooled in cells, the paired t statistic and the
+//! braking phases.
 
 use qualityrail_diagnosis::metric::{paired_t, window_powers, Normal};
 use qualityrail_diagnosis::phases::{classify, Phase};
@@ -95,4 +96,85 @@ fn a_spectral_line_is_found_and_a_smooth_decay_is_not() {
     // A transient's smooth 1/f² decay is not a line, though its maximum is 10⁴ × its median.
     let decay: Vec<f64> = freqs.iter().zip(&noise).map(|(f, n)| 1e4 / (f * f) * n).collect();
     assert_eq!(line(&freqs, &decay), None);
+}
+
+/// A braking run at 125 Hz: 1 s free rolling, a ramp to lock over 1 s, 2 s locked, back
+/// within 0.2 s and 0.5 s free; force = white noise σ + a narrow-band random oscillation
+/// (a complex AR(1) resonator at 15 Hz, 2 Hz wide: its envelope is Rayleigh, not constant)
+/// of unit variance times `amplitude` past |s| = 0.2.
+fn random_judder_run(k: usize, amplitude: f64, sigma: f64, rng: &mut Normal) -> qualityrail_campaign::Run {
+    use std::f64::consts::PI;
+    let dt = 0.008;
+    let mut run = qualityrail_campaign::Run::new(&format!("r{k}"), if k % 2 == 0 { "a" } else { "b" });
+    let (beta, f) = (PI * 2.0, 15.0);
+    let (rot_re, rot_im) = ((-beta * dt).exp() * (2.0 * PI * f * dt).cos(), (-beta * dt).exp() * (2.0 * PI * f * dt).sin());
+    let q = (1.0 - (-2.0 * beta * dt).exp()).sqrt();
+    let (mut zr, mut zi) = (rng.sample() / 2f64.sqrt(), rng.sample() / 2f64.sqrt());
+    for i in 0..588 {
+        let t = i as f64 * dt;
+        let s = if t < 1.0 { 0.0 } else if t < 2.0 { -(t - 1.0) } else if t < 4.0 { -1.0 } else if t < 4.2 { -(4.2 - t) / 0.2 } else { 0.0 };
+        let (r, im) = (zr * rot_re - zi * rot_im, zr * rot_im + zi * rot_re);
+        zr = r + q * rng.sample() / 2f64.sqrt();
+        zi = im + q * rng.sample() / 2f64.sqrt();
+        let env = if s.abs() > 0.2 { 1.0 } else { 0.0 };
+        run.time_s.push(t);
+        run.slip.push(s);
+        run.load_n.push(25_000.0);
+        run.speed_mps.push(2.0);
+        run.wetness.push(0.0);
+        run.force_n.push(sigma * rng.sample() + amplitude * env * 2f64.sqrt() * zr);
+    }
+    run
+}
+
+/// The high band's cells: a random-envelope oscillation scored against a tone of its mean
+/// power leaves little of its power (per window it would leave about half), a tone of half
+/// the power leaves about half, none leaves all; the units' shares add up to the pool.
+#[test]
+fn pooled_cells_score_the_mean_power_of_a_random_oscillation() {
+    use qualityrail_diagnosis::metric::{pool, pooled_gap_sq, units};
+    use qualityrail_diagnosis::noise::RunWeights;
+    use qualityrail_diagnosis::series::Prediction;
+    let (amplitude, sigma) = (500.0, 50.0);
+    let mut rng = Normal::new(11);
+    let runs: Vec<_> = (0..12).map(|k| random_judder_run(k, amplitude, sigma, &mut rng)).collect();
+    // Tone power a²/2 = amplitude² (the oscillation's variance) where it is on.
+    let score = |tone_power: f64| {
+        let mut all = Vec::new();
+        for run in &runs {
+            let oscillation_n = run
+                .time_s
+                .iter()
+                .zip(&run.slip)
+                .map(|(t, s)| if s.abs() > 0.2 { (2.0 * tone_power).sqrt() * (2.0 * std::f64::consts::PI * 15.0 * t).sin() } else { 0.0 })
+                .collect();
+            let pred = Prediction { smooth_n: vec![0.0; run.len()], oscillation_n };
+            all.extend(units(run, &pred, &RunWeights::white(sigma, run.len())));
+        }
+        let per_window = all.iter().flat_map(|u| u.window_excess.iter().map(|(_, e)| e.abs())).sum::<f64>()
+            / all.iter().map(|u| u.windows).sum::<usize>() as f64;
+        let pooled = pool(all);
+        let cells: std::collections::BTreeMap<_, (f64, usize)> = pooled.iter().flat_map(|u| u.window_excess.iter()).fold(Default::default(), |mut m, (c, e)| {
+            let v = m.entry(*c).or_insert((0.0, 0));
+            v.0 += e;
+            v.1 += 1;
+            m
+        });
+        let by_cells: f64 = cells.values().map(|(s, _)| s.abs()).sum();
+        let by_units: f64 = pooled.iter().map(|u| u.power_excess).sum();
+        assert!((by_cells - by_units).abs() < 1e-9 * by_cells.max(1.0), "{by_cells} vs {by_units}");
+        let windows = pooled.iter().map(|u| u.windows).sum::<usize>() as f64;
+        // The high band's part of the gap², as a share of the oscillation's power over
+        // every window (on in about 2.7 s of each 4.7 s run).
+        let high = pooled_gap_sq(&pooled) - pooled.iter().map(|u| u.low_sq).sum::<f64>() / pooled.iter().map(|u| u.samples).sum::<usize>() as f64;
+        assert!((high - by_units / windows).abs() < 1e-6 * high.abs().max(1.0));
+        (high / (amplitude * amplitude), per_window / (amplitude * amplitude))
+    };
+    let (matched, matched_per_window) = score(amplitude * amplitude);
+    let (half, _) = score(0.5 * amplitude * amplitude);
+    let (missing, _) = score(0.0);
+    assert!(matched_per_window > 0.2, "per window the random envelope leaves {matched_per_window}");
+    assert!(matched < 0.1 && matched < 0.3 * matched_per_window, "pooled: {matched} (per window {matched_per_window})");
+    assert!((0.2..0.4).contains(&half), "half the power: {half}");
+    assert!((0.45..0.7).contains(&missing), "no model: {missing}");
 }
