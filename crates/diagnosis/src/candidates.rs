@@ -16,7 +16,6 @@ use rayon::prelude::*;
 
 use crate::noise::RunWeights;
 use qualityrail_campaign::Run;
-use qualityrail_fit::data::Condition;
 use qualityrail_model::{Model, Params};
 use serde::Serialize;
 
@@ -134,11 +133,6 @@ impl Candidate {
     }
 }
 
-/// Whether `runs` include a dry-rail run (nominal wetness 0).
-fn has_dry_runs(runs: &[&Run]) -> bool {
-    runs.iter().any(|r| r.nominal().is_some_and(|n| Condition::of_wetness(n.2) == Some(Condition::Dry)))
-}
-
 /// |slip| beyond which a sample is well past any peak (1), for telling driving data.
 pub const DRIVING_SLIP: f64 = 0.3;
 
@@ -167,8 +161,7 @@ pub fn has_driving_tests(runs: &[&Run]) -> bool {
 /// band's moving average has its first null at 1 / [`crate::series::LOW_BAND_WINDOW_S`]).
 pub const JUDDER_MIN_HZ: f64 = 1.0 / crate::series::LOW_BAND_WINDOW_S;
 
-/// Whether the candidate can be tested on `runs` (asymmetry needs driving runs, judder
-/// dry ones).
+/// Whether the candidate can be tested on `runs` (asymmetry needs driving runs).
 pub fn testable(c: Candidate, runs: &[&Run]) -> Result<(), String> {
     match c {
         Candidate::Asymmetry => {
@@ -179,13 +172,6 @@ pub fn testable(c: Candidate, runs: &[&Run]) -> Result<(), String> {
                     "no driving tests (fewer than {:.0} % of the samples past |s| = {DRIVING_SLIP} at positive slip): asymmetry cannot be tested",
                     100.0 * DRIVING_FRACTION
                 ))
-            }
-        }
-        Candidate::Judder => {
-            if has_dry_runs(runs) {
-                Ok(())
-            } else {
-                Err("no dry runs: judder (dry rail) cannot be tested".into())
             }
         }
         _ => Ok(()),
@@ -568,8 +554,10 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, Stri
         }
     }
     let (_, dry_a, wet_a, onset) = best;
-    // The model's amplitude is the dry one, the wet one its multiple k ≤ 4.
-    let amplitude = dry_a.max(wet_a / WET_FACTOR_MAX).min(0.5);
+    // The model's amplitude is the dry one, the wet one its multiple k ≤ 4; without dry
+    // runs the dry amplitude is unknown and taken as the wet one (k = 1).
+    let has_dry = wet.iter().any(|w| !w);
+    let amplitude = if has_dry { dry_a.max(wet_a / WET_FACTOR_MAX) } else { wet_a }.min(0.5);
     let wet_factor = if amplitude > 0.0 { (wet_a / amplitude).min(WET_FACTOR_MAX) } else { 0.0 };
     let mut p = base.clone();
     p.effects.judder.amplitude = amplitude;
