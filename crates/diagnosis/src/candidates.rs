@@ -16,6 +16,7 @@ use rayon::prelude::*;
 
 use crate::noise::RunWeights;
 use qualityrail_campaign::Run;
+use qualityrail_fit::data::Condition;
 use qualityrail_model::{Model, Params};
 use serde::Serialize;
 
@@ -122,7 +123,7 @@ impl Candidate {
         } else if pair(RelaxationLag, SlidingVelocity) || pair(RelaxationLag, RollingResistance) {
             "vary the ramp rate at a fixed speed: a lag changes with the slip rate, a steady effect does not"
         } else if self == Judder || other == Judder {
-            "hold at lock longer on a dry rail and record at ≥ 200 Hz: judder is a narrow spectral line"
+            "hold at lock longer and record at ≥ 200 Hz: judder is a narrow spectral line"
         } else if pair(Thermal, SlidingVelocity) {
             "repeat brakings at one speed with long cooling pauses (thermal drifts from braking to braking), and vary the speed at fixed load (sliding velocity)"
         } else if pair(RollingResistance, SlidingVelocity) || pair(RollingResistance, Thermal) {
@@ -504,7 +505,12 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, Stri
     let Some(&frequency) = freqs.get(k) else {
         return Err("no samples past the peak in segments of at least 0.2 s: judder cannot be tested".into());
     };
-    let wet: Vec<bool> = runs.iter().map(|r| r.nominal().is_some_and(|n| n.2 >= 0.5)).collect();
+    // The rail of each run: the amplitudes are fitted on dry (wetness 0) and wet (1) runs;
+    // a run in between blends the two and is left out of them.
+    let rail: Vec<Option<bool>> = runs
+        .iter()
+        .map(|r| r.nominal().and_then(|n| Condition::of_wetness(n.2)).map(|c| c == Condition::Wet))
+        .collect();
     // Measured high-band window powers less the noise's, per run.
     let noise = sigma_n * sigma_n;
     let measured: Vec<Vec<f64>> = runs
@@ -516,9 +522,9 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, Stri
         .collect();
     // For each onset on a grid: the model's own oscillation power per window at a unit
     // amplitude on either rail (q), the amplitude² on dry and on wet runs by least
-    // squares, scored by the metric's Σ|P − a²·q|.
+    // squares, scored by Σ|P − a²·q| over the windows.
     const UNIT: f64 = 0.1;
-    let mut best = (f64::INFINITY, 0.0, 0.0, 0.1);
+    let mut best = (f64::INFINITY, 0.0, 0.0, 0.1, false);
     for onset in [0.0, 0.02, 0.05, 0.1, 0.15, 0.2, 0.3, 0.5] {
         let mut trial = base.clone();
         trial.effects.judder = qualityrail_model::effects::Judder {
@@ -536,27 +542,27 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, Stri
                 window_powers(&b.high, b.window).into_iter().map(|(_, p)| p / (UNIT * UNIT)).collect()
             })
             .collect();
-        let pairs = |rail: bool| {
-            measured.iter().zip(&q).zip(&wet).filter(move |(_, w)| **w == rail).flat_map(|((p, q), _)| p.iter().zip(q))
+        let pairs = |wet: bool| {
+            measured.iter().zip(&q).zip(&rail).filter(move |(_, r)| **r == Some(wet)).flat_map(|((p, q), _)| p.iter().zip(q))
         };
-        let amplitude_sq = |rail: bool| {
-            let sq: f64 = pairs(rail).map(|(_, q)| q * q).sum();
-            if sq > 0.0 { (pairs(rail).map(|(p, q)| p * q).sum::<f64>() / sq).max(0.0) } else { 0.0 }
+        // (amplitude², whether the rail's runs reach the onset at all)
+        let amplitude_sq = |wet: bool| {
+            let sq: f64 = pairs(wet).map(|(_, q)| q * q).sum();
+            if sq > 0.0 { ((pairs(wet).map(|(p, q)| p * q).sum::<f64>() / sq).max(0.0), true) } else { (0.0, false) }
         };
-        let (dry_a2, wet_a2) = (amplitude_sq(false), amplitude_sq(true));
+        let ((dry_a2, has_dry), (wet_a2, _)) = (amplitude_sq(false), amplitude_sq(true));
         if dry_a2 == 0.0 && wet_a2 == 0.0 {
             continue;
         }
         let cost: f64 = pairs(false).map(|(p, q)| (p - dry_a2 * q).abs()).sum::<f64>()
             + pairs(true).map(|(p, q)| (p - wet_a2 * q).abs()).sum::<f64>();
         if cost < best.0 {
-            best = (cost, dry_a2.sqrt(), wet_a2.sqrt(), onset);
+            best = (cost, dry_a2.sqrt(), wet_a2.sqrt(), onset, has_dry);
         }
     }
-    let (_, dry_a, wet_a, onset) = best;
+    let (_, dry_a, wet_a, onset, has_dry) = best;
     // The model's amplitude is the dry one, the wet one its multiple k ≤ 4; without dry
-    // runs the dry amplitude is unknown and taken as the wet one (k = 1).
-    let has_dry = wet.iter().any(|w| !w);
+    // runs past the onset the dry amplitude is unknown and taken as the wet one (k = 1).
     let amplitude = if has_dry { dry_a.max(wet_a / WET_FACTOR_MAX) } else { wet_a }.min(0.5);
     let wet_factor = if amplitude > 0.0 { (wet_a / amplitude).min(WET_FACTOR_MAX) } else { 0.0 };
     let mut p = base.clone();

@@ -76,7 +76,8 @@ pub struct Unit {
     pub low_sq: f64,
     /// Samples.
     pub samples: usize,
-    /// The unit's share of Σ over cells |Σ (P − P_o − N_h)| (N²), set by [`pool`].
+    /// The unit's share of Σ over cells |Σ (P − P_o − N_h)| (N²), set by [`pool`] (0
+    /// until then).
     pub power_excess: f64,
     /// Windows.
     pub windows: usize,
@@ -93,17 +94,24 @@ impl Unit {
     }
 }
 
-/// `units` (of every run scored together) with their high-band term set: each cell's
-/// |Σ (P − P_o − N_h)| shared among the units in proportion to their windows in it.
-pub fn pool(mut units: Vec<Unit>) -> Vec<Unit> {
+/// Each cell's signed sum Σ (P − P_o − N_h) (N²) and window count over `units`.
+fn cell_sums(units: &[Unit]) -> BTreeMap<Cell, (f64, usize)> {
     let mut cells: BTreeMap<Cell, (f64, usize)> = BTreeMap::new();
-    for u in &units {
+    for u in units {
         for (cell, e) in &u.window_excess {
             let c = cells.entry(*cell).or_insert((0.0, 0));
             c.0 += e;
             c.1 += 1;
         }
     }
+    cells
+}
+
+/// `units` (of every run scored together) with their high-band term set: each cell's
+/// |Σ (P − P_o − N_h)| shared among the units in proportion to their windows in it, so
+/// that each unit's [`Unit::gap_sq`] is its share of [`pooled_gap_sq`].
+pub fn pool(mut units: Vec<Unit>) -> Vec<Unit> {
+    let cells = cell_sums(&units);
     for u in &mut units {
         u.power_excess = u
             .window_excess
@@ -117,15 +125,17 @@ pub fn pool(mut units: Vec<Unit>) -> Vec<Unit> {
     units
 }
 
-/// Pooled gap² (N²) over `units` (after [`pool`]).
+/// Pooled gap² (N²) over `units` (of every run scored together): the low band's mean
+/// square plus Σ over cells |Σ (P − P_o − N_h)| / windows, from the units' windows
+/// (whether or not [`pool`] has set their shares).
 pub fn pooled_gap_sq(units: &[Unit]) -> f64 {
-    let (mut l, mut n, mut p, mut w) = (0.0, 0usize, 0.0, 0usize);
+    let (mut l, mut n, mut w) = (0.0, 0usize, 0usize);
     for u in units {
         l += u.low_sq;
         n += u.samples;
-        p += u.power_excess;
         w += u.windows;
     }
+    let p: f64 = cell_sums(units).values().map(|(sum, _)| sum.abs()).sum();
     let low = if n > 0 { l / n as f64 } else { 0.0 };
     let high = if w > 0 { p / w as f64 } else { 0.0 };
     low + high
