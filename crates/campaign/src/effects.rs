@@ -43,6 +43,7 @@
 //! | `judder@narrow_18hz` (d) | L·A·Fz·(1 − w)·g(|s| − x1)·sin φ, φ at f with bandwidth b | A = 0.04, f = 18 Hz, b = 1 Hz, onset width 0.1 |
 //! | `judder@random_frequency` | as the default | A 0.03–0.05 \[0.04\]; per run f 8–25 Hz \[18\], b 1–3 Hz \[2\] |
 //! | `judder@late_onset` | g(|s| − x1 − δ): onset anywhere past the peak | A 0.03–0.05 \[0.04\], f = 18 Hz, b = 1 Hz; per run δ 0–0.3 \[0.15\] |
+//! | `judder@gaussian` | L·A·Fz·(1 − w + q·w)·g(|s| − x1)·√2·Re z: z a complex AR(1) resonator driven by white noise (unit variance, centre f, −3 dB width b), so the envelope wanders (Rayleigh), on both rails | A (standard deviation) 0.02–0.04 \[0.03\], b 1.5–3 Hz \[2\], wet share q 0.5–1 \[0.8\]; per run f 10–18 Hz \[14\] |
 //! | `judder@speed_tuned` (h) | f = f0·(1 + |V|/5 m/s) | A 0.03–0.05 \[0.04\], f0 8–14 Hz \[11\], b = 1 Hz |
 //! | `thermal@exp_glazing` (d) | × exp(−L·E/E1), dE/dt = |F·s·V| − E/τ | E1 = 2 MJ, τ = 30 s |
 //! | `thermal@saturating` | × max(0.1, 1 + L·k·E/(E + E0)), E as the default: glazing (k < 0) or cleaning (k > 0) | k ± 0.05–0.25 \[−0.15\], E0 0.1–0.5 MJ \[0.3 MJ\], τ = 30 s |
@@ -668,7 +669,8 @@ impl Effects {
     }
 
     /// The judder force (N) at slip `slip` (1), the truth's peak slip `x1` (1), vertical
-    /// load (N), wetness (1) and oscillator phase (rad).
+    /// load (N), wetness (1) and oscillator phase (rad); 0 for `judder@gaussian`, whose
+    /// force is [`Effects::judder_gaussian_n`].
     pub fn judder_n(&self, slip: f64, x1: f64, load_n: f64, wetness: f64, phase_rad: f64) -> f64 {
         let level = self.level(Effect::Judder);
         if level == 0.0 {
@@ -676,6 +678,9 @@ impl Effects {
         }
         let e = RigEffect::Judder;
         let form = self.form(e);
+        if form == Form::JudderGaussian {
+            return 0.0;
+        }
         if form == Form::JudderNarrow {
             let u = ((slip.abs() - x1) / JUDDER_ONSET_SLIP).clamp(0.0, 1.0);
             let onset = u * u * (3.0 - 2.0 * u); // smoothstep
@@ -689,6 +694,33 @@ impl Effects {
         let u = ((slip.abs() - start) / JUDDER_ONSET_SLIP).clamp(0.0, 1.0);
         let onset = u * u * (3.0 - 2.0 * u);
         level * self.p(e, 0) * load_n * (1.0 - wetness) * onset * phase_rad.sin()
+    }
+
+    /// The `judder@gaussian` force (N) at slip `slip` (1), the truth's peak slip `x1` (1),
+    /// vertical load (N) and wetness (1) for the resonator's state `z` ([`Effects::judder_gaussian_step`]);
+    /// 0 for the other forms.
+    pub fn judder_gaussian_n(&self, slip: f64, x1: f64, load_n: f64, wetness: f64, z: [f64; 2]) -> f64 {
+        let e = RigEffect::Judder;
+        let level = self.level(e);
+        if level == 0.0 || self.form(e) != Form::JudderGaussian {
+            return 0.0;
+        }
+        let u = ((slip.abs() - x1) / JUDDER_ONSET_SLIP).clamp(0.0, 1.0);
+        let onset = u * u * (3.0 - 2.0 * u);
+        let w = wetness.clamp(0.0, 1.0);
+        let rail = 1.0 - w + self.p(e, 3) * w;
+        level * self.p(e, 0) * load_n * rail * onset * std::f64::consts::SQRT_2 * z[0]
+    }
+
+    /// Advances the `judder@gaussian` resonator z (complex, unit variance: E|z|² = 1) over
+    /// `h_s` (s): z ← z·e^((−π·b + 2πi·f)·h) + √(1 − e^(−2π·b·h))·(n₁ + i·n₂)/√2, with the
+    /// form's frequency f and width b and standard-normal draws `n1`, `n2`.
+    pub fn judder_gaussian_step(&self, z: [f64; 2], h_s: f64, n1: f64, n2: f64) -> [f64; 2] {
+        let decay = (-PI * self.judder_bandwidth_hz() * h_s).exp();
+        let turn = 2.0 * PI * self.judder_frequency_hz(0.0) * h_s;
+        let (c, s) = (decay * turn.cos(), decay * turn.sin());
+        let q = (1.0 - decay * decay).sqrt() / std::f64::consts::SQRT_2;
+        [z[0] * c - z[1] * s + q * n1, z[0] * s + z[1] * c + q * n2]
     }
 
     /// The judder's centre frequency (Hz) at speed `speed_mps` (m/s).

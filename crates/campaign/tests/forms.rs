@@ -776,7 +776,7 @@ fn parsing_forms() {
     assert_eq!(
         err,
         "effect 'judder=1@wobbly': unknown form 'wobbly' of judder (valid: narrow_18hz, \
-         random_frequency, late_onset, speed_tuned (held out))"
+         random_frequency, late_onset, gaussian, speed_tuned (held out))"
     );
     let err = Effects::parse(&["squeal@x".into()]).unwrap_err();
     assert!(
@@ -791,4 +791,56 @@ fn parsing_forms() {
         err,
         "judder@narrow_18hz has no parameter 'f' (valid: amplitude, frequency, bandwidth)"
     );
+}
+
+/// `judder@gaussian`: narrow-band Gaussian noise — its 0.4 s block RMS wanders (a tone's
+/// stays put), its level is A·Fz on a dry rail and A·q·Fz on a wet one, its zero crossings
+/// near the centre frequency; the resonator keeps unit variance.
+#[test]
+fn judder_gaussian_has_a_random_envelope_on_both_rails() {
+    let e = with_form(Effect::Judder, Form::JudderGaussian, &[("frequency", 14.0), ("bandwidth", 2.0), ("wet_share", 0.5)]);
+    // The resonator alone: E|z|² = 1 over a long stretch (4000 s: the estimate's scatter
+    // is ≈ 1 %).
+    let mut z = [std::f64::consts::FRAC_1_SQRT_2, 0.0];
+    use rand::SeedableRng;
+    use rand_distr::Distribution;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let mut sq = 0.0;
+    let steps = 2_000_000;
+    for _ in 0..steps {
+        let (a, b): (f64, f64) = (rand_distr::StandardNormal.sample(&mut rng), rand_distr::StandardNormal.sample(&mut rng));
+        z = e.judder_gaussian_step(z, 2e-3, a, b);
+        sq += z[0] * z[0] + z[1] * z[1];
+    }
+    assert!((sq / steps as f64 - 1.0).abs() < 0.05, "E|z|² = {}", sq / steps as f64);
+    // Nothing from the phase forms' force, nothing before the peak.
+    assert_eq!(e.judder_n(-0.8, 0.15, 25_000.0, 0.0, 1.0), 0.0);
+    assert_eq!(e.judder_gaussian_n(-0.1, 0.15, 25_000.0, 0.0, [1.0, 0.0]), 0.0);
+    let mut rms = Vec::new();
+    for wetness in [0.0, 1.0] {
+        let spec = ScenarioSpec::new(25_500.0, 8.4, wetness, false);
+        let runs = one(e.clone(), &spec, false);
+        let lock = lock_force(&runs[0]);
+        let mean = lock.iter().sum::<f64>() / lock.len() as f64;
+        let d: Vec<f64> = lock.iter().map(|v| v - mean).collect();
+        // The periodogram's peak over 5–30 Hz (zero crossings would count the Lorentzian
+        // tails of the resonator's spectrum).
+        let power = |f: f64| {
+            let w = 2.0 * std::f64::consts::PI * f / 500.0;
+            let (c, s) = d.iter().enumerate().fold((0.0, 0.0), |(c, s), (i, v)| (c + v * (w * i as f64).cos(), s + v * (w * i as f64).sin()));
+            c * c + s * s
+        };
+        let f = (0..=100).map(|k| 5.0 + 0.25 * k as f64).max_by(|a, b| power(*a).total_cmp(&power(*b))).unwrap();
+        assert!((10.0..=18.0).contains(&f), "wetness {wetness}: peak at {f} Hz");
+        let block = 200; // 0.4 s at 500 Hz
+        let blocks: Vec<f64> = d.chunks_exact(block).map(|c| (c.iter().map(|v| v * v).sum::<f64>() / block as f64).sqrt()).collect();
+        assert!(blocks.len() >= 3, "{} blocks", blocks.len());
+        let m = blocks.iter().sum::<f64>() / blocks.len() as f64;
+        let spread = blocks.iter().map(|b| (b - m).abs()).sum::<f64>() / blocks.len() as f64 / m;
+        assert!(spread > 0.08, "wetness {wetness}: block RMS {blocks:?}");
+        rms.push((d.iter().map(|v| v * v).sum::<f64>() / d.len() as f64).sqrt());
+    }
+    let dry_want = 0.03 * 25_500.0;
+    assert!((rms[0] / dry_want - 1.0).abs() < 0.4, "dry RMS {} vs {dry_want}", rms[0]);
+    assert!((rms[1] / rms[0] - 0.5).abs() < 0.3, "wet/dry {} (share 0.5)", rms[1] / rms[0]);
 }

@@ -174,7 +174,7 @@ pub fn is_correct(truth: &[(&str, bool)], verdict: &str, effects: &[String]) -> 
 
 /// Whether `d`'s WHERE overlaps the region `effect` in `form` acts in. As [`localised`]
 /// for the default forms, except: a judder form whose frequency is not fixed at 18 Hz
-/// (`random_frequency`, `speed_tuned`) is localised by any frequency in 8–30 Hz; a
+/// (`random_frequency`, `gaussian`, `speed_tuned`) is localised by any frequency in 8–30 Hz; a
 /// `load_oscillation` form other than the 2.5 Hz bounce by a frequency in 1–6 Hz;
 /// `channel_delay` like the relaxation lag (ramp or release transients).
 pub fn localised_form(effect: RigEffect, form: Form, d: &Diagnosis) -> bool {
@@ -183,7 +183,7 @@ pub fn localised_form(effect: RigEffect, form: Form, d: &Diagnosis) -> bool {
         (RigEffect::ChannelDelay, _) => {
             w.any && (w.phases.contains(&Phase::Ramp) || w.phases.contains(&Phase::Release))
         }
-        (RigEffect::Judder, Form::JudderRandomFrequency | Form::JudderSpeedTuned) => {
+        (RigEffect::Judder, Form::JudderRandomFrequency | Form::JudderGaussian | Form::JudderSpeedTuned) => {
             w.any
                 && w.condition != "wet"
                 && w.slip_max > 0.3

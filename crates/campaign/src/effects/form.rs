@@ -121,6 +121,8 @@ pub enum Form {
     JudderRandomFrequency,
     /// `judder@late_onset`: onset slip past the peak drawn per run.
     JudderLateOnset,
+    /// `judder@gaussian`: narrow-band Gaussian noise (a random envelope), on both rails.
+    JudderGaussian,
     /// `judder@speed_tuned` (held out): frequency rising with speed.
     JudderSpeedTuned,
     /// `thermal@exp_glazing` (default): × exp(−E / 2 MJ).
@@ -157,7 +159,7 @@ pub enum Form {
 
 impl Form {
     /// Every form, grouped by effect in the order of [`RigEffect::ALL`], the default first.
-    pub const ALL: [Form; 25] = [
+    pub const ALL: [Form; 26] = [
         Form::RollingConstant,
         Form::RollingSpeedLinear,
         Form::RollingLoadPower,
@@ -167,6 +169,7 @@ impl Form {
         Form::JudderNarrow,
         Form::JudderRandomFrequency,
         Form::JudderLateOnset,
+        Form::JudderGaussian,
         Form::JudderSpeedTuned,
         Form::ThermalExp,
         Form::ThermalSaturating,
@@ -191,7 +194,7 @@ impl Form {
         match self {
             RollingConstant | RollingSpeedLinear | RollingLoadPower => RigEffect::RollingResistance,
             LagForce | LagSlip | LagLoadLength => RigEffect::RelaxationLag,
-            JudderNarrow | JudderRandomFrequency | JudderLateOnset | JudderSpeedTuned => {
+            JudderNarrow | JudderRandomFrequency | JudderLateOnset | JudderGaussian | JudderSpeedTuned => {
                 RigEffect::Judder
             }
             ThermalExp | ThermalSaturating | ThermalDistance => RigEffect::Thermal,
@@ -264,6 +267,7 @@ impl Form {
             JudderNarrow => "narrow_18hz",
             JudderRandomFrequency => "random_frequency",
             JudderLateOnset => "late_onset",
+            JudderGaussian => "gaussian",
             JudderSpeedTuned => "speed_tuned",
             ThermalExp => "exp_glazing",
             ThermalSaturating => "saturating",
@@ -356,6 +360,16 @@ impl Form {
                         fixed("frequency", "Hz", 18.0),
                         fixed("bandwidth", "Hz", 1.0),
                         per_run("onset_offset", "1", 0.0, 0.3, 0.15),
+                    ]
+                }
+            }
+            JudderGaussian => {
+                const {
+                    &[
+                        campaign("amplitude", "1", 0.02, 0.04, 0.03),
+                        per_run("frequency", "Hz", 10.0, 18.0, 14.0),
+                        campaign("bandwidth", "Hz", 1.5, 3.0, 2.0),
+                        campaign("wet_share", "1", 0.5, 1.0, 0.8),
                     ]
                 }
             }

@@ -60,7 +60,7 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::effects::Effects;
+use crate::effects::{Effects, Form};
 use crate::format::{Campaign, Run, Sample};
 use crate::raw::{RawCampaign, RawRun};
 use crate::scenario::{scenario_name, VALIDATION_PREFIX};
@@ -279,6 +279,8 @@ struct RunState {
     thermal_j: f64,
     /// Judder oscillator phase (rad).
     judder_rad: f64,
+    /// The `judder@gaussian` resonator's state (complex, unit variance).
+    judder_z: [f64; 2],
 }
 
 /// Linear interpolation in `fine` at the fractional index `x`, clamped to its ends; an
@@ -430,7 +432,14 @@ fn simulate_recorded(
         lagged_slip: wheel.slip(wheel.omega(0.0, v), v),
         thermal_j: 0.0,
         judder_rad: 2.0 * std::f64::consts::PI * rng.random::<f64>(),
+        judder_z: [0.0; 2],
     };
+    let gaussian_judder = effects.level(crate::Effect::Judder) > 0.0 && effects.form(crate::Effect::Judder) == Form::JudderGaussian;
+    if gaussian_judder {
+        // The resonator's stationary distribution (the other forms draw nothing here).
+        let (a, b): (f64, f64) = (StandardNormal.sample(&mut rng), StandardNormal.sample(&mut rng));
+        state.judder_z = [a / std::f64::consts::SQRT_2, b / std::f64::consts::SQRT_2];
+    }
     // The truth's curve with the form deviation.
     let curve = |slip: f64, load: f64, thermal_j: f64| {
         let mut c = truth.curve(slip, load, v, w, thermal_j);
@@ -454,7 +463,7 @@ fn simulate_recorded(
         } else {
             c.force_n
         };
-        let judder = effects.judder_n(slip, c.x1, load, w, state.judder_rad);
+        let judder = effects.judder_n(slip, c.x1, load, w, state.judder_rad) + effects.judder_gaussian_n(slip, c.x1, load, w, state.judder_z);
         (
             curve + judder,
             if sigma > 0.0 || sigma_slip > 0.0 {
@@ -508,7 +517,10 @@ fn simulate_recorded(
                 state.lagged_n += (steady - state.lagged_n) * approach;
             }
             state.thermal_j = effects.thermal_advance(state.thermal_j, force, slip, v, h);
-            if effects.level(crate::Effect::Judder) > 0.0 {
+            if gaussian_judder {
+                let (n1, n2): (f64, f64) = (StandardNormal.sample(&mut rng), StandardNormal.sample(&mut rng));
+                state.judder_z = effects.judder_gaussian_step(state.judder_z, h, n1, n2);
+            } else if effects.level(crate::Effect::Judder) > 0.0 {
                 let normal: f64 = StandardNormal.sample(&mut rng);
                 state.judder_rad = effects.judder_step(state.judder_rad, h, v, normal);
             }

@@ -77,7 +77,8 @@ from --seed and the effect, some per run; (h) = held out, never to be used for t
   rolling_resistance  constant, speed_linear (c0 + c1 V), load_power (c Fz^0.9-like) (h)
   relaxation_lag      force_lag, slip_lag (the curve sees a lagged slip), load_length (sigma ~ Fz) (h)
   judder              narrow_18hz, random_frequency (8-25 Hz, 1-3 Hz wide, per run),
-                      late_onset (x1 + 0-0.3, per run), speed_tuned (f0 (1 + V / 5 m/s)) (h)
+                      late_onset (x1 + 0-0.3, per run), gaussian (random envelope, both rails),
+                      speed_tuned (f0 (1 + V / 5 m/s)) (h)
   thermal             exp_glazing, saturating (1 + k E/(E + E0), k of either sign),
                       distance_drift (linear in the sliding distance, either sign) (h)
   sliding_velocity    hyperbolic_wet, exponential (1 - exp(-v/v0), partly dry too),
@@ -642,7 +643,7 @@ mod tests {
         assert_eq!(
             e,
             "--effect: effect 'judder@wobbly': unknown form 'wobbly' of judder (valid: \
-             narrow_18hz, random_frequency, late_onset, speed_tuned (held out))"
+             narrow_18hz, random_frequency, late_onset, gaussian, speed_tuned (held out))"
         );
         // Random forms: explicit forms kept, the rest drawn, never held out.
         for seed in ["1", "2", "3", "4"] {
