@@ -445,9 +445,14 @@ if __name__ == "__main__":
     ap.add_argument("--out", default=os.path.join(os.path.dirname(os.path.abspath(__file__)), "out"))
     ap.add_argument("--only", nargs="*", help="campaign names, e.g. A_clean_1")
     ap.add_argument("--shard", type=int, default=0); ap.add_argument("--nshard", type=int, default=1)
+    ap.add_argument("--seeds", type=int, nargs=2, metavar=("FIRST", "LAST"),
+                    help="instead of the default set: clean and every effect at seeds FIRST..LAST, both profiles")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     todo = all_campaigns()
+    if a.seeds:
+        seeds = range(a.seeds[0], a.seeds[1] + 1)
+        todo = [(p, e, s) for p in ("A", "B") for e in ["clean"] + EFFECTS for s in seeds]
     if a.only:
         todo = [c for c in todo if f"{c[0]}_{c[1]}_{c[2]}" in a.only]
     for i, (p, e, s) in enumerate(todo):
