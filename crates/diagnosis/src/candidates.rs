@@ -4,7 +4,7 @@
 //! with 1–3 free parameters. Except for judder, it is fitted together with every
 //! coefficient of the base laws by the joint time-domain least squares of
 //! [`crate::joint`] on the calibration runs. Judder, whose phase no model can predict, is
-//! fitted on band power: its frequency is the peak (at or above [`JUDDER_MIN_HZ`]) of the
+//! fitted on band power: its frequency is the peak (a line at or above [`JUDDER_MIN_HZ`]) of the
 //! high-band residual spectrum past the peak slip, its amplitude on dry and on wet runs
 //! (`amplitude`, `wet_factor`) and onset the least-squares match of the model's own
 //! windowed oscillation power to the measured one (the quantity the gap metric scores),
@@ -158,9 +158,18 @@ pub fn has_driving_tests(runs: &[&Run]) -> bool {
     past > 0 && pos as f64 >= DRIVING_FRACTION * past as f64
 }
 
-/// Lowest judder frequency searched (Hz): where the high band passes fully (the low
-/// band's moving average has its first null at 1 / [`crate::series::LOW_BAND_WINDOW_S`]).
-pub const JUDDER_MIN_HZ: f64 = 1.0 / crate::series::LOW_BAND_WINDOW_S;
+/// Lowest judder frequency (Hz), the low end of the family's 8–25 Hz: the high band passes
+/// 99 % of its amplitude there (the low band's moving average has its first null at
+/// 1 / [`crate::series::LOW_BAND_WINDOW_S`] = 10 Hz).
+pub const JUDDER_MIN_HZ: f64 = 8.0;
+
+/// Where the judder fit's search for the high band's strongest frequency past the peak
+/// starts (Hz), below [`JUDDER_MIN_HZ`]: the high band still passes 87 % of a 6 Hz
+/// oscillation's amplitude (an unmeasured load oscillation of a few Hz), whose power a
+/// judder above 8 Hz would otherwise take for its own. The strongest frequency must be a
+/// local maximum at or above [`JUDDER_MIN_HZ`] (a line, not the falling tail of a lower
+/// one).
+pub const JUDDER_SEARCH_FROM_HZ: f64 = 6.0;
 
 /// Whether the candidate can be tested on `runs` (asymmetry needs driving runs).
 pub fn testable(c: Candidate, runs: &[&Run]) -> Result<(), String> {
@@ -500,11 +509,17 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, Stri
     let (k, _) = power
         .iter()
         .enumerate()
-        .filter(|(k, _)| freqs[*k] >= JUDDER_MIN_HZ)
+        .filter(|(k, _)| freqs[*k] >= JUDDER_SEARCH_FROM_HZ)
         .fold((usize::MAX, 0.0), |a, (k, p)| if *p > a.1 { (k, *p) } else { a });
     let Some(&frequency) = freqs.get(k) else {
         return Err("no samples past the peak in segments of at least 0.2 s: judder cannot be tested".into());
     };
+    let line = k > 0 && k + 1 < power.len() && power[k] > power[k - 1] && power[k] >= power[k + 1];
+    if frequency < JUDDER_MIN_HZ || !line {
+        return Err(format!(
+            "the high band's strongest frequency past the peak, {frequency:.1} Hz, is not a line at or above judder's {JUDDER_MIN_HZ} Hz (the tail of a slower oscillation?): not fitted as judder"
+        ));
+    }
     // The rail of each run: the amplitudes are fitted on dry (wetness 0) and wet (1) runs;
     // a run in between blends the two and is left out of them.
     let rail: Vec<Option<bool>> = runs

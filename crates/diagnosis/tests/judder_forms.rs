@@ -49,3 +49,22 @@ fn a_random_envelope_judder_on_both_rails_is_named_with_its_wet_share() {
     let a = j.params["effects.judder.amplitude"];
     assert!((a / (2f64.sqrt() * dry_std) - 1.0).abs() < 0.2, "amplitude {a} for {}", 2f64.sqrt() * dry_std);
 }
+
+/// An unmeasured load oscillation of a few Hz (`load_oscillation@single`, outside the
+/// library) puts most of its force into the high band (87 % of a 6 Hz amplitude passes):
+/// its power is no judder's. With judder fitted on both rails, a judder above 8 Hz took it
+/// for its own (realistic, seeds 4, 5 and 9 of 10: `judder`, shrinks 0.56–0.68). The
+/// strongest high-band frequency past the peak must be a line at or above 8 Hz, not the tail
+/// of a slower oscillation; seed 9 (shrink 0.68 then) names no library effect.
+#[test]
+fn a_load_oscillation_of_a_few_hz_is_not_taken_for_judder() {
+    use qualityrail_campaign::rig::Profile;
+    use qualityrail_campaign::{Form, RigEffect};
+    use qualityrail_diagnosis::bench::{run_truth, RigVariant};
+    let realistic = RigVariant { profile: Some(Profile::realistic()), ..RigVariant::default() };
+    let form = Form::from_name(RigEffect::LoadOscillation, "single").unwrap();
+    let r = run_truth(&[(RigEffect::LoadOscillation, form)], 1.0, 9, &realistic).unwrap();
+    assert!(r.verdict == "unexplained" || r.verdict == "none", "verdict {} ({:?})", r.verdict, r.candidates);
+    let judder = r.candidates.iter().find(|c| c.0 == "judder").expect("judder tried");
+    assert!(judder.1 < 0.2, "judder's shrink {}", judder.1);
+}
