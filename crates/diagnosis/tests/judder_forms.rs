@@ -64,7 +64,10 @@ fn a_load_oscillation_of_a_few_hz_is_not_taken_for_judder() {
     let realistic = RigVariant { profile: Some(Profile::realistic()), ..RigVariant::default() };
     let form = Form::from_name(RigEffect::LoadOscillation, "single").unwrap();
     let r = run_truth(&[(RigEffect::LoadOscillation, form)], 1.0, 9, &realistic).unwrap();
-    assert!(r.verdict == "unexplained" || r.verdict == "none", "verdict {} ({:?})", r.verdict, r.candidates);
+    // The gap is far above the floor (ratio ≈ 10): `unexplained`, not `none`.
+    assert_eq!(r.verdict, "unexplained", "{:?}", r.candidates);
+    // Judder is not fitted at all (an unscored candidate keeps the base's figures: shrink
+    // exactly 0); it had 0.68 before.
     let judder = r.candidates.iter().find(|c| c.0 == "judder").expect("judder tried");
-    assert!(judder.1 < 0.2, "judder's shrink {}", judder.1);
+    assert!(judder.1 == 0.0 && !judder.3, "judder {judder:?}");
 }
