@@ -86,6 +86,13 @@ pub const JUDDER_FREQUENCY_HZ: f64 = 18.0;
 pub const JUDDER_BANDWIDTH_HZ: f64 = 1.0;
 /// Slip past the peak over which judder grows from nothing to full amplitude (1).
 pub const JUDDER_ONSET_SLIP: f64 = 0.1;
+
+/// The judder forms' onset weight (1) at slip `slip` (1) for an onset starting at |s| =
+/// `start` (1): smoothstep from 0 there to 1 at `start` + [`JUDDER_ONSET_SLIP`].
+fn judder_onset(slip: f64, start: f64) -> f64 {
+    let u = ((slip.abs() - start) / JUDDER_ONSET_SLIP).clamp(0.0, 1.0);
+    u * u * (3.0 - 2.0 * u)
+}
 /// Sliding work that lowers friction by the factor 1/e at LEVEL 1 (J).
 pub const THERMAL_ENERGY_J: f64 = 2e6;
 /// Cooling time constant of the accumulated sliding work (s).
@@ -682,18 +689,14 @@ impl Effects {
             return 0.0;
         }
         if form == Form::JudderNarrow {
-            let u = ((slip.abs() - x1) / JUDDER_ONSET_SLIP).clamp(0.0, 1.0);
-            let onset = u * u * (3.0 - 2.0 * u); // smoothstep
-            return level * JUDDER_AMPLITUDE * load_n * (1.0 - wetness) * onset * phase_rad.sin();
+            return level * JUDDER_AMPLITUDE * load_n * (1.0 - wetness) * judder_onset(slip, x1) * phase_rad.sin();
         }
         let start = if form == Form::JudderLateOnset {
             x1 + self.p(e, 3)
         } else {
             x1
         };
-        let u = ((slip.abs() - start) / JUDDER_ONSET_SLIP).clamp(0.0, 1.0);
-        let onset = u * u * (3.0 - 2.0 * u);
-        level * self.p(e, 0) * load_n * (1.0 - wetness) * onset * phase_rad.sin()
+        level * self.p(e, 0) * load_n * (1.0 - wetness) * judder_onset(slip, start) * phase_rad.sin()
     }
 
     /// The `judder@gaussian` force (N) at slip `slip` (1), the truth's peak slip `x1` (1),
@@ -705,11 +708,9 @@ impl Effects {
         if level == 0.0 || self.form(e) != Form::JudderGaussian {
             return 0.0;
         }
-        let u = ((slip.abs() - x1) / JUDDER_ONSET_SLIP).clamp(0.0, 1.0);
-        let onset = u * u * (3.0 - 2.0 * u);
         let w = wetness.clamp(0.0, 1.0);
         let rail = 1.0 - w + self.p(e, 3) * w;
-        level * self.p(e, 0) * load_n * rail * onset * std::f64::consts::SQRT_2 * z[0]
+        level * self.p(e, 0) * load_n * rail * judder_onset(slip, x1) * std::f64::consts::SQRT_2 * z[0]
     }
 
     /// Advances the `judder@gaussian` resonator z (complex, unit variance: E|z|² = 1) over

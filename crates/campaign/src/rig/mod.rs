@@ -220,13 +220,14 @@ fn mix(mut x: u64) -> u64 {
     x ^ (x >> 31)
 }
 
-/// The seed of the run called `name`: FNV-1a of the name mixed with `seed`.
+/// FNV-1a (64 bit) of the name `name`: a stable hash of a run's or scenario's name.
+pub fn name_hash(name: &str) -> u64 {
+    name.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// The seed of the run called `name`: [`name_hash`] of the name mixed with `seed`.
 pub fn run_seed(seed: u64, name: &str) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in name.bytes() {
-        h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-    }
-    mix(seed ^ mix(h))
+    mix(seed ^ mix(name_hash(name)))
 }
 
 /// The torque programme of one run (see the module documentation).
