@@ -24,7 +24,7 @@ use serde::Serialize;
 
 use crate::candidates::Candidate;
 use crate::diagnose::{diagnose, Diagnosis, Options};
-use crate::metric::{pool, pooled_gap_sq, units};
+use crate::metric::{pooled_gap_sq, units};
 use crate::phases::Phase;
 use crate::series::Prediction;
 
@@ -248,7 +248,7 @@ pub fn run_truth(truth: &[(RigEffect, Form)], level: f64, seed: u64, variant: &R
         let pred = Prediction { smooth_n, oscillation_n: vec![0.0; data.len()] };
         all.extend(units(data, &pred, &w));
     }
-    let oracle_gap = pooled_gap_sq(&pool(all)).sqrt();
+    let oracle_gap = pooled_gap_sq(&all).sqrt();
     let floor = d.noise_floor_n;
     let ex = |g: f64| (g * g - floor * floor).max(0.0).sqrt();
     let ex_before = ex(d.gap_before_n);

@@ -46,7 +46,7 @@ pub const CELL_SLIP_BIN: f64 = 0.25;
 /// of |slip| at the window's centre (`slip_bin`, [`CELL_SLIP_BIN`] wide).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Cell {
-    /// FNV-1a hash of the run's scenario name.
+    /// [`qualityrail_campaign::rig::name_hash`] of the run's scenario name.
     pub scenario: u64,
     /// −1 braking, 1 driving, 0 free rolling.
     pub direction: i8,
@@ -57,7 +57,7 @@ pub struct Cell {
 impl Cell {
     /// The cell of a window centred at slip `slip` (1) of a run of `scenario`.
     pub fn of(scenario: &str, slip: f64) -> Cell {
-        let scenario = scenario.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3));
+        let scenario = qualityrail_campaign::rig::name_hash(scenario);
         let direction = if slip.abs() < crate::phases::FREE_SLIP {
             0
         } else if slip < 0.0 {
@@ -304,7 +304,7 @@ pub fn noise_floor(runs: &[&Run], weights: &[RunWeights]) -> f64 {
             // The realisation is already whitened: score it with unit gains.
             all.extend(units(&noisy, &pred, &RunWeights { gain: vec![1.0; run.len()], ..w.clone() }));
         }
-        total += pooled_gap_sq(&pool(all));
+        total += pooled_gap_sq(&all);
     }
     (total / FLOOR_REALISATIONS as f64).sqrt()
 }
