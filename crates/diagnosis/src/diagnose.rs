@@ -1,6 +1,11 @@
 //! The whole diagnosis: base fit on the calibration scenarios, noise floor, WHERE, every
 //! candidate fitted on calibration and scored on held-out scenarios, the verdict.
 //!
+//! Shrinks count a candidate's random-oscillation allowance as removed (judder: what an
+//! exact model of a random oscillation of its mean power would leave,
+//! [`crate::metric::random_allowance_sq`]; 0 for the other effects); the t statistics,
+//! `none` and the floors use the gaps as they are.
+//!
 //! Verdict rules (t = one-sided paired t statistic over held-out braking units):
 //! - `none` when the base model's held-out gap is within the floor, and only then: the
 //!   units' gap² does not exceed ([`NONE_RATIO`] × floor)² with t ≥ [`T_SIGNIFICANT`],
@@ -61,7 +66,7 @@ use serde::Serialize;
 use crate::candidates::{self, Candidate};
 use crate::joint;
 use crate::locate::{locate, residual_map, Bin, Where};
-use crate::metric::{noise_floor, noise_sigma, paired_t, pool, pooled_gap_sq, units, Unit};
+use crate::metric::{noise_floor_cells, noise_sigma, paired_t, pool, pooled_gap_sq, random_allowance_sq, units, Cell, Unit};
 use crate::noise::{NoiseModel, RunWeights};
 use crate::series::predict;
 
@@ -117,8 +122,14 @@ pub struct CandidateResult {
     pub gap_after_n: f64,
     /// Held-out RMSE with the effect (N), the plain time-domain error.
     pub rmse_after_n: f64,
-    /// 1 − excess_after / excess_before, excess = √(gap² − floor²) (1).
+    /// 1 − excess_after / excess_before, excess = √(gap² − floor²) (1); the gap after
+    /// less the random-oscillation allowance (`random_allowance`).
     pub shrink: f64,
+    /// The random-oscillation allowance (1, relative to the held-out peak force, as the
+    /// square root of its part of the gap²): what an exact model of a narrow-band random
+    /// oscillation of the fitted mean power would still leave in the high band
+    /// ([`crate::metric::random_allowance_sq`]); 0 without a model oscillation.
+    pub random_allowance: f64,
     /// The fitted effect parameters (coefficient name → value).
     pub params: BTreeMap<String, f64>,
     /// Candidates the data cannot tell apart from this one (for the verdict).
@@ -160,6 +171,9 @@ pub struct PairResult {
     pub rmse_after_n: f64,
     /// Held-out shrink of both together (1).
     pub shrink: f64,
+    /// The random-oscillation allowance of both together (1, as
+    /// [`CandidateResult::random_allowance`]).
+    pub random_allowance: f64,
     /// Paired t statistic of both together over the first alone (1).
     pub t_over_first: f64,
     /// The fitted effect parameters of both (coefficient name → value).
@@ -314,9 +328,21 @@ struct Scored {
     units_sq: Vec<f64>,
     gap_n: f64,
     rmse_n: f64,
+    /// The random-oscillation allowance in the gap² (N², [`random_allowance_sq`]): 0
+    /// without a model oscillation.
+    random_sq: f64,
 }
 
-fn score(model: &Model, runs: &[&Run], weights: &HashMap<String, RunWeights>) -> Scored {
+impl Scored {
+    /// The gap (N) less the random-oscillation allowance: what the shrink counts.
+    fn gap_less_random_n(&self) -> f64 {
+        (self.gap_n * self.gap_n - self.random_sq).max(0.0).sqrt()
+    }
+}
+
+/// The held-out score of `model` on `runs`, the random-oscillation allowance against the
+/// noise's spread per cell `noise_cells` ([`noise_floor_cells`]).
+fn score(model: &Model, runs: &[&Run], weights: &HashMap<String, RunWeights>, noise_cells: &BTreeMap<Cell, f64>) -> Scored {
     let mut all: Vec<Unit> = Vec::new();
     let (mut sq, mut n) = (0.0, 0usize);
     for run in runs {
@@ -332,6 +358,7 @@ fn score(model: &Model, runs: &[&Run], weights: &HashMap<String, RunWeights>) ->
         units_sq: all.iter().map(|u| u.gap_sq()).collect(),
         gap_n: pooled_gap_sq(&all).sqrt(),
         rmse_n: (sq / n.max(1) as f64).sqrt(),
+        random_sq: random_allowance_sq(&all, noise_cells),
     }
 }
 
@@ -376,6 +403,8 @@ struct Scoring<'a> {
     peak: f64,
     /// The noise floor (N).
     floor_n: f64,
+    /// The noise's spread per cell of the held-out runs (N⁴, [`noise_floor_cells`]).
+    noise_cells: &'a BTreeMap<Cell, f64>,
     /// The base model's held-out score.
     before: &'a Scored,
     /// The refitted base's held-out units' gap² (N²).
@@ -410,10 +439,16 @@ impl Scoring<'_> {
         verdict_floor(self.floor_n, self.peak)
     }
 
-    /// Shrink (1) of a held-out gap (N) against the base's: the part of the excess over
-    /// the noise floor removed.
-    fn shrink(&self, gap_n: f64) -> f64 {
-        shrink_between(self.before.gap_n, gap_n, self.floor_n)
+    /// Shrink (1) of a held-out score against the base's: the part of the excess over
+    /// the noise floor removed, the random-oscillation allowance counted as removed (an
+    /// exact model of a random oscillation leaves it).
+    fn shrink(&self, after: &Scored) -> f64 {
+        shrink_between(self.before.gap_n, after.gap_less_random_n(), self.floor_n)
+    }
+
+    /// The held-out score of `model` on the held-out runs.
+    fn score(&self, model: &Model) -> Scored {
+        score(model, self.held, self.weights, self.noise_cells)
     }
 }
 
@@ -462,7 +497,7 @@ fn evaluate_candidate(c: Candidate, s: &Scoring) -> CandidateResult {
             Err(why) => return with_note(result, why),
         }
     } else {
-        (score(&model, s.held, s.weights), fitted)
+        (s.score(&model), fitted)
     };
     scored_candidate(result, after, fitted, s)
 }
@@ -476,6 +511,7 @@ fn unscored(c: Candidate, s: &Scoring) -> CandidateResult {
         gap_after_n: before.gap_n,
         rmse_after_n: before.rmse_n,
         shrink: 0.0,
+        random_allowance: 0.0,
         params: BTreeMap::new(),
         indistinguishable_from: Vec::new(),
         separating_tests: BTreeMap::new(),
@@ -495,7 +531,8 @@ fn scored_candidate(mut result: CandidateResult, after: Scored, fitted: Params, 
     result.gap_after = after.gap_n / s.peak;
     result.gap_after_n = after.gap_n;
     result.rmse_after_n = after.rmse_n;
-    result.shrink = s.shrink(after.gap_n);
+    result.shrink = s.shrink(&after);
+    result.random_allowance = after.random_sq.sqrt() / s.peak;
     result.t_statistic = paired_t(&before.units_sq, &after.units_sq);
     result.t_over_refit = paired_t(s.refit_units, &after.units_sq);
     // Units are floored at a hundredth of the noise floor's square: no unit is better than the noise.
@@ -550,7 +587,7 @@ fn pair_result(results: &[CandidateResult], s: &Scoring) -> Option<PairResult> {
         }
         let fitted = candidates::fit_pair(a, b, s.refit, s.calib, s.sigma, s.weights).ok()?;
         let model = Model::new(fitted.clone()).ok()?;
-        Some((fitted, score(&model, s.held, s.weights)))
+        Some((fitted, s.score(&model)))
     })?;
     let first = results.iter().find(|r| r.effect == effects[0]).expect("the pair's first is a candidate");
     let mut params = coefficient_values(effects.iter().flat_map(|c| c.coefficients()), &fitted);
@@ -587,7 +624,7 @@ fn first_from_pair(first: &CandidateResult, pair: &PairResult, s: &Scoring) -> O
         return None;
     }
     let model = Model::new(alone.clone()).ok()?;
-    let after = score(&model, s.held, s.weights);
+    let after = s.score(&model);
     Some(scored_candidate(unscored(a, s), after, alone, s))
 }
 
@@ -622,7 +659,8 @@ impl PairResult {
             gap_after: scored.gap_n / s.peak,
             gap_after_n: scored.gap_n,
             rmse_after_n: scored.rmse_n,
-            shrink: s.shrink(scored.gap_n),
+            shrink: s.shrink(&scored),
+            random_allowance: scored.random_sq.sqrt() / s.peak,
             t_over_first: paired_t(&first.units_sq, &scored.units_sq),
             params,
             fitted: Some(fitted),
@@ -715,7 +753,7 @@ fn aligned_fit(tyre: &[Candidate], delay: f64, s: &Scoring) -> Result<(Params, S
         [] => "the laws refitted on the aligned channels are invalid".to_string(),
         _ => "the fitted parameter set is invalid".to_string(),
     })?;
-    Ok((fitted, score(&model, &aligned.held.iter().collect::<Vec<_>>(), s.weights)))
+    Ok((fitted, score(&model, &aligned.held.iter().collect::<Vec<_>>(), s.weights, s.noise_cells)))
 }
 
 /// The delay before the lag as a second effect: a pair `[x, relaxation_lag]` gives way to
@@ -880,6 +918,8 @@ struct Baseline {
     weights: HashMap<String, RunWeights>,
     /// The noise floor of the held-out gap (N).
     floor_n: f64,
+    /// The noise's spread per cell of the held-out runs (N⁴, [`noise_floor_cells`]).
+    noise_cells: BTreeMap<Cell, f64>,
     /// The held-out peak force (N).
     peak: f64,
     /// The base model's held-out score.
@@ -899,9 +939,9 @@ impl Baseline {
     fn of(model: Model, runs: &[&Run], held: &[&Run], noise: &NoiseModel, notes: &mut Vec<String>) -> Baseline {
         let weights: HashMap<String, RunWeights> = runs.iter().map(|r| (r.name.clone(), noise.weights(r, &model))).collect();
         let held_weights: Vec<RunWeights> = held.iter().map(|r| weights[&r.name].clone()).collect();
-        let floor_n = noise_floor(held, &held_weights);
+        let (floor_n, noise_cells) = noise_floor_cells(held, &held_weights);
         let peak = peak_force(held);
-        let before = score(&model, held, &weights);
+        let before = score(&model, held, &weights, &noise_cells);
         if before.units_sq.len() < 3 {
             notes.push(format!(
                 "only {} held-out braking unit(s): no paired t statistic can be formed (3 are needed), so no gap or improvement can be significant; hold out more scenarios",
@@ -911,7 +951,7 @@ impl Baseline {
         let verdict_floor_n = verdict_floor(floor_n, peak);
         let t_against = |floor: f64| paired_t(&before.units_sq, &vec![floor * floor; before.units_sq.len()]);
         let (gap_t, noise_t) = (t_against(NONE_RATIO * verdict_floor_n), t_against(floor_n));
-        Baseline { model, weights, floor_n, peak, before, verdict_floor_n, gap_t, noise_t }
+        Baseline { model, weights, floor_n, noise_cells, peak, before, verdict_floor_n, gap_t, noise_t }
     }
 
     /// The base gap over the verdict floor (1).
@@ -947,7 +987,7 @@ struct Fitted {
 /// back to the base's where the refit is invalid.
 fn refit_and_candidates(base: &Params, b: &Baseline, split: &Split, candidates: &[Candidate], sigma: f64, aligned: &OnceLock<Aligned>) -> Fitted {
     let refit = candidates::refit_base(base, &split.calib, &b.weights);
-    let refit_scored = Model::new(refit.clone()).ok().map(|m| score(&m, &split.held, &b.weights));
+    let refit_scored = Model::new(refit.clone()).ok().map(|m| score(&m, &split.held, &b.weights, &b.noise_cells));
     let (refit_gap_n, refit_units) = match refit_scored {
         Some(s) => (s.gap_n, s.units_sq),
         None => (b.before.gap_n, b.before.units_sq.clone()),
@@ -967,6 +1007,7 @@ fn scoring_of<'a>(refit: &'a Params, refit_units: &'a [f64], b: &'a Baseline, sp
         sigma,
         peak: b.peak,
         floor_n: b.floor_n,
+        noise_cells: &b.noise_cells,
         before: &b.before,
         refit_units,
         aligned,
@@ -1223,6 +1264,7 @@ mod tests {
             gap_after_n: gap_n,
             rmse_after_n: gap_n,
             shrink: 0.5,
+            random_allowance: 0.0,
             params: BTreeMap::from([("channel_delay.delay_s".to_string(), 0.003)]),
             indistinguishable_from: Vec::new(),
             separating_tests: BTreeMap::new(),
@@ -1245,6 +1287,7 @@ mod tests {
             gap_after_n: gap_n,
             rmse_after_n: gap_n,
             shrink: 0.6,
+            random_allowance: 0.0,
             t_over_first: 4.0,
             params: BTreeMap::new(),
             fitted: None,
@@ -1262,8 +1305,9 @@ mod tests {
     fn delay_first_with(verdict: &str, cd_gap_n: f64, cd_significant: bool, pair_units: Vec<f64>) -> bool {
         let params = Params::default_tyre();
         let weights = HashMap::new();
-        let before = Scored { units_sq: units(30.0), gap_n: 30.0, rmse_n: 30.0 };
+        let before = Scored { units_sq: units(30.0), gap_n: 30.0, rmse_n: 30.0, random_sq: 0.0 };
         let aligned = OnceLock::new();
+        let noise_cells = BTreeMap::new();
         let s = Scoring {
             refit: &params,
             calib: &[],
@@ -1272,6 +1316,7 @@ mod tests {
             sigma: 10.0,
             peak: 1000.0,
             floor_n: 10.0,
+            noise_cells: &noise_cells,
             before: &before,
             refit_units: &before.units_sq,
             aligned: &aligned,
@@ -1318,8 +1363,9 @@ mod tests {
             model: Model::new(Params::default_tyre()).unwrap(),
             weights: HashMap::new(),
             floor_n: 10.0,
+            noise_cells: BTreeMap::new(),
             peak: 1000.0,
-            before: Scored { units_sq: units(gap_n), gap_n, rmse_n: gap_n },
+            before: Scored { units_sq: units(gap_n), gap_n, rmse_n: gap_n, random_sq: 0.0 },
             verdict_floor_n: 20.0,
             gap_t,
             noise_t,

@@ -25,7 +25,9 @@
 //! pooled one. The gap (N) is the root;
 //! the relative gap divides it by the peak force of the scored scenarios. The noise floor
 //! is the gap an exact model would show: the same metric on white noise of the measured σ
-//! with the same run lengths.
+//! with the same run lengths. A model with an oscillation also gets a random-oscillation
+//! allowance ([`random_allowance_sq`]): the part of the pooled high band an exact model of a
+//! random oscillation of its mean power would still leave (the units' spread in a cell).
 
 use std::collections::BTreeMap;
 
@@ -83,6 +85,8 @@ pub struct Unit {
     pub windows: usize,
     /// Each window's cell and signed excess P − P_o − N_h (N²).
     pub window_excess: Vec<(Cell, f64)>,
+    /// Each window's model oscillation power P_o (N²), in the order of `window_excess`.
+    pub window_oscillation: Vec<f64>,
 }
 
 impl Unit {
@@ -139,6 +143,83 @@ pub fn pooled_gap_sq(units: &[Unit]) -> f64 {
     let low = if n > 0 { l / n as f64 } else { 0.0 };
     let high = if w > 0 { p / w as f64 } else { 0.0 };
     low + high
+}
+
+/// Fewest units with windows in a cell for its spread to be estimated ([`cell_scatter`]).
+pub const SCATTER_MIN_UNITS: usize = 3;
+
+/// The spread of one cell's high-band excess between the braking units that have windows
+/// in it ([`cell_scatter`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellScatter {
+    /// The cell's signed sum Σ (P − P_o − N_h) (N²).
+    pub sum: f64,
+    /// Centred between-unit variance of the cell's sum (N⁴): with S_u the sum over unit
+    /// u's m_u windows in the cell and b = Σ S_u / Σ m_u the common excess per window,
+    /// n/(n − 1) · Σ (S_u − m_u·b)² over the n units; what the units' spread about a common
+    /// mean shows, whatever that mean is.
+    pub spread: f64,
+    /// Σ over units of (Σ P_o)² (N⁴): the variance of the cell's sum if each unit's model
+    /// oscillation power there were one exponential draw of that mean, the most a
+    /// narrow-band random oscillation of the model's power can scatter.
+    pub oscillation: f64,
+}
+
+/// Each cell's [`CellScatter`] over `units` (of every run scored together), for the
+/// cells with at least [`SCATTER_MIN_UNITS`] units.
+pub fn cell_scatter(units: &[Unit]) -> BTreeMap<Cell, CellScatter> {
+    // Per cell: each unit's (S_u, m_u, Σ P_o).
+    let mut per_cell: BTreeMap<Cell, Vec<(f64, f64, f64)>> = BTreeMap::new();
+    for u in units {
+        let mut own: BTreeMap<Cell, (f64, f64, f64)> = BTreeMap::new();
+        for ((cell, e), po) in u.window_excess.iter().zip(&u.window_oscillation) {
+            let c = own.entry(*cell).or_insert((0.0, 0.0, 0.0));
+            c.0 += e;
+            c.1 += 1.0;
+            c.2 += po;
+        }
+        for (cell, v) in own {
+            per_cell.entry(cell).or_default().push(v);
+        }
+    }
+    per_cell
+        .into_iter()
+        .filter(|(_, us)| us.len() >= SCATTER_MIN_UNITS)
+        .map(|(cell, us)| {
+            let n = us.len() as f64;
+            let sum: f64 = us.iter().map(|u| u.0).sum();
+            let per_window = sum / us.iter().map(|u| u.1).sum::<f64>();
+            let spread = n / (n - 1.0) * us.iter().map(|u| (u.0 - u.1 * per_window).powi(2)).sum::<f64>();
+            let oscillation = us.iter().map(|u| u.2 * u.2).sum();
+            (cell, CellScatter { sum, spread, oscillation })
+        })
+        .collect()
+}
+
+/// The random-oscillation allowance (N², a part of [`pooled_gap_sq`]): what an exact
+/// model of a narrow-band random oscillation would still leave in the high band, where
+/// the model predicts the oscillation's mean power but not its realisation. Per cell,
+/// the spread of its sum beyond the noise's (`noise`: the noise's spread per cell,
+/// [`noise_floor_cells`]), at most the model oscillation's own [`CellScatter::oscillation`],
+/// gives the expected |sum| of a zero-mean normal sum, √(2/π)·(√(V_n + V_o) − √V_n), above
+/// the noise's own (already in the noise floor), at most the cell's |sum|; summed over the
+/// cells and divided by the windows, as in the gap. Zero for a model without an
+/// oscillation (P_o = 0), and for a cell whose units agree beyond the noise (a tone).
+pub fn random_allowance_sq(units: &[Unit], noise: &BTreeMap<Cell, f64>) -> f64 {
+    let windows: usize = units.iter().map(|u| u.windows).sum();
+    if windows == 0 {
+        return 0.0;
+    }
+    let half_normal = (2.0 / std::f64::consts::PI).sqrt();
+    let total: f64 = cell_scatter(units)
+        .into_iter()
+        .filter_map(|(cell, c)| {
+            let vn = *noise.get(&cell)?;
+            let vo = (c.spread - vn).max(0.0).min(c.oscillation);
+            Some((half_normal * ((vn + vo).sqrt() - vn.sqrt())).min(c.sum.abs()))
+        })
+        .sum();
+    total / windows as f64
 }
 
 /// The residual bands of one run.
@@ -237,6 +318,7 @@ pub fn units(run: &Run, pred: &Prediction, weights: &RunWeights) -> Vec<Unit> {
         let po = osc.get(k).map_or(0.0, |o| o.1);
         let u = &mut out[unit_of(centre)];
         u.window_excess.push((Cell::of(&run.scenario, run.slip[centre]), p - po - noise_high));
+        u.window_oscillation.push(po);
         u.windows += 1;
     }
     out
@@ -290,8 +372,16 @@ pub fn realise_noise(weights: &RunWeights, rng: &mut Normal) -> Vec<f64> {
 /// weights (`weights[k]` for `runs[k]`), pooled gap² averaged over
 /// [`FLOOR_REALISATIONS`].
 pub fn noise_floor(runs: &[&Run], weights: &[RunWeights]) -> f64 {
+    noise_floor_cells(runs, weights).0
+}
+
+/// [`noise_floor`] (N) and, from the same realisations, each cell's spread of the noise
+/// ([`CellScatter::spread`], N⁴, averaged over the realisations), for
+/// [`random_allowance_sq`].
+pub fn noise_floor_cells(runs: &[&Run], weights: &[RunWeights]) -> (f64, BTreeMap<Cell, f64>) {
     let mut rng = Normal::new(0x5EED);
     let mut total = 0.0;
+    let mut spread: BTreeMap<Cell, f64> = BTreeMap::new();
     for _ in 0..FLOOR_REALISATIONS {
         let mut all = Vec::new();
         for (run, w) in runs.iter().zip(weights) {
@@ -305,8 +395,11 @@ pub fn noise_floor(runs: &[&Run], weights: &[RunWeights]) -> f64 {
             all.extend(units(&noisy, &pred, &RunWeights { gain: vec![1.0; run.len()], ..w.clone() }));
         }
         total += pooled_gap_sq(&all);
+        for (cell, c) in cell_scatter(&all) {
+            *spread.entry(cell).or_insert(0.0) += c.spread / FLOOR_REALISATIONS as f64;
+        }
     }
-    (total / FLOOR_REALISATIONS as f64).sqrt()
+    ((total / FLOOR_REALISATIONS as f64).sqrt(), spread)
 }
 
 /// The force noise σ (N) from repeated runs: over every run, the free-rolling samples'

@@ -3,7 +3,8 @@
 //! rail. Our rig's judder forms keep a constant envelope and stay on the dry rail; the
 //! independent generator's did neither, and the diagnosis missed it (shrink 0.15). This
 //! campaign takes the exact rig's slips and force noise and adds such a judder with its
-//! frequency drawn per run; the diagnosis names judder and fits the wet rail's share.
+//! frequency drawn per run; the diagnosis names judder and fits the wet rail's share
+//! (shrink 0.75; 0.68 without the random-oscillation allowance).
 //! Synthetic data from our own rig (`exact` profile) with a hand-made oscillation.
 
 use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
@@ -41,8 +42,13 @@ fn a_random_envelope_judder_on_both_rails_is_named_with_its_wet_share() {
     let d = diagnose(&c, &Options::default(), &mut |_, _, _| {}).unwrap();
     let shrinks: Vec<_> = d.candidates.iter().map(|c| (c.effect, c.shrink)).collect();
     assert_eq!(d.verdict, "judder", "{shrinks:?}");
-    assert!(d.shrink >= 0.5, "shrink {} ({shrinks:?})", d.shrink);
+    assert!(d.shrink >= 0.7, "shrink {} ({shrinks:?})", d.shrink);
     let j = &d.candidates[0];
+    // The shrink counts the random-oscillation allowance as removed; without it (the gaps
+    // as they are) it is lower.
+    let excess = |g: f64| (g * g - d.noise_floor_n * d.noise_floor_n).max(0.0).sqrt();
+    let plain = 1.0 - excess(j.gap_after_n) / excess(d.gap_before_n);
+    assert!(j.random_allowance > 0.0 && j.shrink > plain + 0.05, "shrink {} against {plain} without the allowance {}", j.shrink, j.random_allowance);
     let k = j.params["effects.judder.wet_factor"];
     assert!((0.5..0.9).contains(&k), "wet factor {k} for 0.7");
     // The tone's amplitude a has power a²/2: √2 × the oscillation's standard deviation.

@@ -101,8 +101,9 @@ fn a_spectral_line_is_found_and_a_smooth_decay_is_not() {
 /// A braking run at 125 Hz: 1 s free rolling, a ramp to lock over 1 s, 2 s locked, back
 /// within 0.2 s and 0.5 s free; force = white noise σ + a narrow-band random oscillation
 /// (a complex AR(1) resonator at 15 Hz, 2 Hz wide: its envelope is Rayleigh, not constant)
-/// of unit variance times `amplitude` past |s| = 0.2.
-fn random_judder_run(k: usize, amplitude: f64, sigma: f64, rng: &mut Normal) -> qualityrail_campaign::Run {
+/// of unit variance times `amplitude` past |s| = 0.2; with `tone`, a 15 Hz tone of unit
+/// variance instead.
+fn judder_run(k: usize, amplitude: f64, sigma: f64, tone: bool, rng: &mut Normal) -> qualityrail_campaign::Run {
     use std::f64::consts::PI;
     let dt = 0.008;
     let mut run = qualityrail_campaign::Run::new(&format!("r{k}"), if k % 2 == 0 { "a" } else { "b" });
@@ -122,7 +123,8 @@ fn random_judder_run(k: usize, amplitude: f64, sigma: f64, rng: &mut Normal) -> 
         run.load_n.push(25_000.0);
         run.speed_mps.push(2.0);
         run.wetness.push(0.0);
-        run.force_n.push(sigma * rng.sample() + amplitude * env * 2f64.sqrt() * zr);
+        let z = if tone { (2.0 * PI * f * t).sin() } else { zr };
+        run.force_n.push(sigma * rng.sample() + amplitude * env * 2f64.sqrt() * z);
     }
     run
 }
@@ -137,7 +139,7 @@ fn pooled_cells_score_the_mean_power_of_a_random_oscillation() {
     use qualityrail_diagnosis::series::Prediction;
     let (amplitude, sigma) = (500.0, 50.0);
     let mut rng = Normal::new(11);
-    let runs: Vec<_> = (0..12).map(|k| random_judder_run(k, amplitude, sigma, &mut rng)).collect();
+    let runs: Vec<_> = (0..12).map(|k| judder_run(k, amplitude, sigma, false, &mut rng)).collect();
     // Tone power a²/2 = amplitude² (the oscillation's variance) where it is on.
     let score = |tone_power: f64| {
         let mut all = Vec::new();
@@ -177,4 +179,49 @@ fn pooled_cells_score_the_mean_power_of_a_random_oscillation() {
     assert!(matched < 0.1 && matched < 0.3 * matched_per_window, "pooled: {matched} (per window {matched_per_window})");
     assert!((0.2..0.4).contains(&half), "half the power: {half}");
     assert!((0.45..0.7).contains(&missing), "no model: {missing}");
+}
+
+/// The random-oscillation allowance: against a model of the right mean power, most of
+/// what a random-envelope oscillation leaves in the pooled high band is its own scatter,
+/// which the allowance counts (here 0.050 of the 0.079 left); a tone of the right power
+/// leaves only the scatter of the noise's cross term with the tone (0.0027), which an exact
+/// model leaves too and the allowance counts (0.0021); a model without an oscillation gets
+/// none, however much the data scatter.
+#[test]
+fn the_random_allowance_counts_a_random_oscillations_scatter_and_not_a_tones() {
+    use qualityrail_diagnosis::metric::{noise_floor_cells, pooled_gap_sq, random_allowance_sq, units};
+    use qualityrail_diagnosis::noise::RunWeights;
+    use qualityrail_diagnosis::series::Prediction;
+    let (amplitude, sigma) = (500.0, 50.0);
+    let mut rng = Normal::new(11);
+    let random: Vec<_> = (0..12).map(|k| judder_run(k, amplitude, sigma, false, &mut rng)).collect();
+    let tone: Vec<_> = (0..12).map(|k| judder_run(k, amplitude, sigma, true, &mut rng)).collect();
+    // (high band's part of the gap², allowance), both as shares of the oscillation's power.
+    let score = |runs: &[qualityrail_campaign::Run], tone_power: f64| {
+        let weights: Vec<RunWeights> = runs.iter().map(|r| RunWeights::white(sigma, r.len())).collect();
+        let (_, noise_cells) = noise_floor_cells(&runs.iter().collect::<Vec<_>>(), &weights);
+        let mut all = Vec::new();
+        for (run, w) in runs.iter().zip(&weights) {
+            let oscillation_n = run
+                .time_s
+                .iter()
+                .zip(&run.slip)
+                .map(|(t, s)| if s.abs() > 0.2 { (2.0 * tone_power).sqrt() * (2.0 * std::f64::consts::PI * 15.0 * t).sin() } else { 0.0 })
+                .collect();
+            let pred = Prediction { smooth_n: vec![0.0; run.len()], oscillation_n };
+            all.extend(units(run, &pred, w));
+        }
+        let low = all.iter().map(|u| u.low_sq).sum::<f64>() / all.iter().map(|u| u.samples).sum::<usize>() as f64;
+        let a2 = amplitude * amplitude;
+        ((pooled_gap_sq(&all) - low) / a2, random_allowance_sq(&all, &noise_cells) / a2)
+    };
+    let (high, allowance) = score(&random, amplitude * amplitude);
+    assert!(high > 0.01, "the random envelope leaves {high} of its power in the pooled high band");
+    assert!(allowance > 0.5 * high && allowance <= high, "allowance {allowance} of the {high} left");
+    let (tone_high, tone_allowance) = score(&tone, amplitude * amplitude);
+    assert!(tone_high < 0.01, "a matched tone leaves {tone_high}");
+    assert!(tone_allowance <= tone_high && tone_allowance < 0.1 * allowance, "a tone's allowance: {tone_allowance} of {tone_high}");
+    let (missing, none) = score(&random, 0.0);
+    assert!(missing > 0.4, "no model: {missing}");
+    assert_eq!(none, 0.0, "no model oscillation, no allowance");
 }
