@@ -3,8 +3,10 @@
 //!
 //! Shrinks count a candidate's random-oscillation allowance as removed (judder: what an
 //! exact model of a random oscillation of its mean power would leave,
-//! [`crate::metric::random_allowance_sq`]; 0 for the other effects); the t statistics,
-//! `none` and the floors use the gaps as they are.
+//! [`crate::metric::random_allowance_sq`]; 0 for the other effects), and so do the rules
+//! that rest on a shrink (significance's [`MIN_SHRINK`], [`explains`], the pair's gain, the
+//! best pair's choice); the t statistics, the base gap's `none` test and the floors use the
+//! gaps as they are.
 //!
 //! Verdict rules (t = one-sided paired t statistic over held-out braking units):
 //! - `none` when the base model's held-out gap is within the floor, and only then: the
@@ -1202,13 +1204,14 @@ fn best_pair(
         .take(PAIR_CANDIDATES)
         .map(|r| r.effect)
         .collect();
-    // Fitted in parallel, the smallest gap chosen in the screened order (first on a tie).
+    // Fitted in parallel, the smallest gap (less its random-oscillation allowance, as the
+    // shrink counts it) chosen in the screened order (first on a tie).
     let fitted: Vec<Option<(Params, Scored)>> = seconds.par_iter().map(|&b| fit_and_score(first.effect, b)).collect();
     seconds
         .into_iter()
         .zip(fitted)
         .filter_map(|(b, f)| f.map(|(p, s)| ([first.effect, b], p, s)))
-        .min_by(|a, b| a.2.gap_n.total_cmp(&b.2.gap_n))
+        .min_by(|a, b| a.2.gap_less_random_n().total_cmp(&b.2.gap_less_random_n()))
 }
 
 /// The measurement noise of `runs` from their free rolling ([`NoiseModel`]); runs without

@@ -171,6 +171,7 @@ pub fn cell_scatter(units: &[Unit]) -> BTreeMap<Cell, CellScatter> {
     // Per cell: each unit's (S_u, m_u, Σ P_o).
     let mut per_cell: BTreeMap<Cell, Vec<(f64, f64, f64)>> = BTreeMap::new();
     for u in units {
+        debug_assert_eq!(u.window_excess.len(), u.window_oscillation.len(), "a unit's windows and their oscillation powers");
         let mut own: BTreeMap<Cell, (f64, f64, f64)> = BTreeMap::new();
         for ((cell, e), po) in u.window_excess.iter().zip(&u.window_oscillation) {
             let c = own.entry(*cell).or_insert((0.0, 0.0, 0.0));
@@ -198,13 +199,17 @@ pub fn cell_scatter(units: &[Unit]) -> BTreeMap<Cell, CellScatter> {
 
 /// The random-oscillation allowance (N², a part of [`pooled_gap_sq`]): what an exact
 /// model of a narrow-band random oscillation would still leave in the high band, where
-/// the model predicts the oscillation's mean power but not its realisation. Per cell,
-/// the spread of its sum beyond the noise's (`noise`: the noise's spread per cell,
-/// [`noise_floor_cells`]), at most the model oscillation's own [`CellScatter::oscillation`],
-/// gives the expected |sum| of a zero-mean normal sum, √(2/π)·(√(V_n + V_o) − √V_n), above
-/// the noise's own (already in the noise floor), at most the cell's |sum|; summed over the
-/// cells and divided by the windows, as in the gap. Zero for a model without an
-/// oscillation (P_o = 0), and for a cell whose units agree beyond the noise (a tone).
+/// the model predicts the oscillation's mean power but not its realisation. Per cell with a
+/// model oscillation, the spread of its sum beyond the noise's, V = spread − V_n (`noise`:
+/// the noise's spread per cell, [`noise_floor_cells`]; cells missing there are left out),
+/// at most the model oscillation's own [`CellScatter::oscillation`] (the scatter of a
+/// Gaussian narrow-band oscillation of that power) and at least −V_n, gives the expected
+/// |sum| of a zero-mean normal sum above the noise's own (already in the noise floor),
+/// √(2/π)·(√(V_n + V) − √V_n), at most the cell's |sum|; summed over the cells (a cell
+/// whose units agree better than the noise's counts against the others, so that the
+/// estimate's scatter does not add up to a bias), divided by the windows as in the gap,
+/// and at least 0. Zero for a model without an oscillation (P_o = 0); for a tone of the
+/// right power about the scatter of the noise's cross term with the tone.
 pub fn random_allowance_sq(units: &[Unit], noise: &BTreeMap<Cell, f64>) -> f64 {
     let windows: usize = units.iter().map(|u| u.windows).sum();
     if windows == 0 {
@@ -215,11 +220,20 @@ pub fn random_allowance_sq(units: &[Unit], noise: &BTreeMap<Cell, f64>) -> f64 {
         .into_iter()
         .filter_map(|(cell, c)| {
             let vn = *noise.get(&cell)?;
-            let vo = (c.spread - vn).max(0.0).min(c.oscillation);
-            Some((half_normal * ((vn + vo).sqrt() - vn.sqrt())).min(c.sum.abs()))
+            let finite = [vn, c.spread, c.oscillation, c.sum].iter().all(|v| v.is_finite());
+            if !finite || c.oscillation <= 0.0 {
+                return None;
+            }
+            let v = (c.spread - vn).min(c.oscillation).max(-vn);
+            Some((half_normal * ((vn + v).sqrt() - vn.sqrt())).min(c.sum.abs()))
         })
         .sum();
-    total / windows as f64
+    let a = total / windows as f64;
+    if a.is_finite() {
+        a.max(0.0)
+    } else {
+        0.0
+    }
 }
 
 /// The residual bands of one run.

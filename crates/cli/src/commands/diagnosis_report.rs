@@ -297,14 +297,15 @@ fn spectrum_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held
 /// The comparison of the candidates.
 fn candidates_section(d: &Diagnosis, md: &mut String) {
     md.push_str(&format!(
-        "## Candidates\n\nEach fitted on the calibration scenarios with the base laws, scored on the held-out ones. t: paired t of the improvement over the base; t refit: over the base refitted without an effect (held-out gap {:.3} %). Significant: both t ≥ 3 and a shrink ≥ 20 %.\n\n",
+        "## Candidates\n\nEach fitted on the calibration scenarios with the base laws, scored on the held-out ones. t: paired t of the improvement over the base; t refit: over the base refitted without an effect (held-out gap {:.3} %). Random allowance: what an exact model of a random oscillation of the fitted mean power would still leave (judder only), counted as removed in the shrink. Significant: both t ≥ 3 and a shrink ≥ 20 %.\n\n",
         100.0 * d.gap_refit_base
     ));
-    let mut c = Table::new(&["effect", "gap after %", "shrink %", "t", "t refit", "significant", "indistinguishable from", "params"]);
+    let mut c = Table::new(&["effect", "gap after %", "random allowance %", "shrink %", "t", "t refit", "significant", "indistinguishable from", "params"]);
     for r in &d.candidates {
         c.row(vec![
             r.effect.name().into(),
             format!("{:.3}", 100.0 * r.gap_after),
+            format!("{:.3}", 100.0 * r.random_allowance),
             format!("{:.0}", 100.0 * r.shrink),
             format!("{:.1}", r.t_statistic),
             format!("{:.1}", r.t_over_refit),
