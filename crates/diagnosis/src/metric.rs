@@ -160,8 +160,10 @@ pub struct CellScatter {
     /// mean shows, whatever that mean is.
     pub spread: f64,
     /// Σ over units of (Σ P_o)² (N⁴): the variance of the cell's sum if each unit's model
-    /// oscillation power there were one exponential draw of that mean, the most a
-    /// narrow-band random oscillation of the model's power can scatter.
+    /// oscillation power there were one exponential draw of that mean, as for a Gaussian
+    /// narrow-band oscillation of the model's power that stays coherent over the unit's
+    /// windows in the cell (the most such an oscillation scatters; a burstier one is capped
+    /// here).
     pub oscillation: f64,
 }
 
