@@ -129,6 +129,18 @@ fn judder_run(k: usize, amplitude: f64, sigma: f64, tone: bool, rng: &mut Normal
     run
 }
 
+/// A model of [`judder_run`]: no smooth force, and a 15 Hz tone of power `tone_power` (N²)
+/// past |s| = 0.2.
+fn tone_prediction(run: &qualityrail_campaign::Run, tone_power: f64) -> qualityrail_diagnosis::series::Prediction {
+    let oscillation_n = run
+        .time_s
+        .iter()
+        .zip(&run.slip)
+        .map(|(t, s)| if s.abs() > 0.2 { (2.0 * tone_power).sqrt() * (2.0 * std::f64::consts::PI * 15.0 * t).sin() } else { 0.0 })
+        .collect();
+    qualityrail_diagnosis::series::Prediction { smooth_n: vec![0.0; run.len()], oscillation_n }
+}
+
 /// The high band's cells: a random-envelope oscillation scored against a tone of its mean
 /// power leaves little of its power (per window it would leave about half), a tone of half
 /// the power leaves about half, none leaves all; the units' shares add up to the pool.
@@ -136,7 +148,6 @@ fn judder_run(k: usize, amplitude: f64, sigma: f64, tone: bool, rng: &mut Normal
 fn pooled_cells_score_the_mean_power_of_a_random_oscillation() {
     use qualityrail_diagnosis::metric::{pool, pooled_gap_sq, units};
     use qualityrail_diagnosis::noise::RunWeights;
-    use qualityrail_diagnosis::series::Prediction;
     let (amplitude, sigma) = (500.0, 50.0);
     let mut rng = Normal::new(11);
     let runs: Vec<_> = (0..12).map(|k| judder_run(k, amplitude, sigma, false, &mut rng)).collect();
@@ -144,14 +155,7 @@ fn pooled_cells_score_the_mean_power_of_a_random_oscillation() {
     let score = |tone_power: f64| {
         let mut all = Vec::new();
         for run in &runs {
-            let oscillation_n = run
-                .time_s
-                .iter()
-                .zip(&run.slip)
-                .map(|(t, s)| if s.abs() > 0.2 { (2.0 * tone_power).sqrt() * (2.0 * std::f64::consts::PI * 15.0 * t).sin() } else { 0.0 })
-                .collect();
-            let pred = Prediction { smooth_n: vec![0.0; run.len()], oscillation_n };
-            all.extend(units(run, &pred, &RunWeights::white(sigma, run.len())));
+            all.extend(units(run, &tone_prediction(run, tone_power), &RunWeights::white(sigma, run.len())));
         }
         let per_window = all.iter().flat_map(|u| u.window_excess.iter().map(|(_, e)| e.abs())).sum::<f64>()
             / all.iter().map(|u| u.windows).sum::<usize>() as f64;
@@ -191,7 +195,6 @@ fn pooled_cells_score_the_mean_power_of_a_random_oscillation() {
 fn the_random_allowance_counts_a_random_oscillations_scatter_and_not_a_tones() {
     use qualityrail_diagnosis::metric::{noise_floor_cells, pooled_gap_sq, random_allowance_sq, units};
     use qualityrail_diagnosis::noise::RunWeights;
-    use qualityrail_diagnosis::series::Prediction;
     let (amplitude, sigma) = (500.0, 50.0);
     let mut rng = Normal::new(11);
     let random: Vec<_> = (0..12).map(|k| judder_run(k, amplitude, sigma, false, &mut rng)).collect();
@@ -202,14 +205,7 @@ fn the_random_allowance_counts_a_random_oscillations_scatter_and_not_a_tones() {
         let (_, noise_cells) = noise_floor_cells(&runs.iter().collect::<Vec<_>>(), &weights);
         let mut all = Vec::new();
         for (run, w) in runs.iter().zip(&weights) {
-            let oscillation_n = run
-                .time_s
-                .iter()
-                .zip(&run.slip)
-                .map(|(t, s)| if s.abs() > 0.2 { (2.0 * tone_power).sqrt() * (2.0 * std::f64::consts::PI * 15.0 * t).sin() } else { 0.0 })
-                .collect();
-            let pred = Prediction { smooth_n: vec![0.0; run.len()], oscillation_n };
-            all.extend(units(run, &pred, w));
+            all.extend(units(run, &tone_prediction(run, tone_power), w));
         }
         let low = all.iter().map(|u| u.low_sq).sum::<f64>() / all.iter().map(|u| u.samples).sum::<usize>() as f64;
         let a2 = amplitude * amplitude;
