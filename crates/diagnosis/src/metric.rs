@@ -214,7 +214,10 @@ pub fn cell_scatter(units: &[Unit]) -> BTreeMap<Cell, CellScatter> {
 /// right power about the scatter of the noise's cross term with the tone.
 pub fn random_allowance_sq(units: &[Unit], noise: &BTreeMap<Cell, f64>) -> f64 {
     let windows: usize = units.iter().map(|u| u.windows).sum();
-    if windows == 0 {
+    // Without a model oscillation no cell counts: the cells need not be gathered (most
+    // scores: the base, the refit and every candidate but judder).
+    let oscillates = units.iter().any(|u| u.window_oscillation.iter().any(|p| *p > 0.0));
+    if windows == 0 || !oscillates {
         return 0.0;
     }
     let half_normal = (2.0 / std::f64::consts::PI).sqrt();
