@@ -133,6 +133,13 @@ impl Run {
         ))
     }
 
+    /// The median of the positive steps between consecutive sample times (s); `None`
+    /// without one.
+    pub fn median_step(&self) -> Option<f64> {
+        let steps: Vec<f64> = self.time_s.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).collect();
+        median(&steps)
+    }
+
     /// Sorts the samples by time with a stable sort (equal times keep their order).
     pub fn sort_by_time(&mut self) {
         if self.time_s.windows(2).all(|w| w[0] <= w[1]) {

@@ -11,7 +11,7 @@
 //! [`MIN_SAMPLES`] samples are not judged.
 
 use crate::error::CampaignError;
-use crate::format::{self, Campaign, Run};
+use crate::format::{Campaign, Run};
 
 /// Samples with |slip| above this and |force| above [`SIGN_FORCE_SHARE`] of the load
 /// vote on the sign convention (1).
@@ -45,12 +45,6 @@ fn error(campaign: &Campaign, run: &Run, what: String) -> CampaignError {
     }
 }
 
-/// The median of the positive steps between consecutive times (s); `None` without one.
-fn median_step(time_s: &[f64]) -> Option<f64> {
-    let steps: Vec<f64> = time_s.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).collect();
-    format::median(&steps)
-}
-
 /// Checks every run of `campaign` against the format's units and sign convention; the
 /// first run found wrong gives the error.
 pub fn check_units(campaign: &Campaign) -> Result<(), CampaignError> {
@@ -78,7 +72,7 @@ fn check_run(campaign: &Campaign, run: &Run) -> Result<(), CampaignError> {
             ),
         ));
     }
-    if let Some(step) = median_step(&run.time_s) {
+    if let Some(step) = run.median_step() {
         if step > MAX_SAMPLE_STEP_S {
             return Err(error(
                 campaign,

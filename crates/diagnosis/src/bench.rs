@@ -26,6 +26,7 @@ use crate::candidates::Candidate;
 use crate::diagnose::{diagnose, Diagnosis, Options};
 use crate::metric::{pooled_gap_sq, units};
 use crate::phases::Phase;
+use crate::rate;
 use crate::series::Prediction;
 
 /// One bench case's outcome.
@@ -116,6 +117,9 @@ pub struct RigVariant {
     pub force_noise_n: Option<f64>,
     /// Driving runs in every campaign, not only in the asymmetry cases.
     pub drive_always: bool,
+    /// The diagnosis on every sample as recorded ([`Options::full_rate`]), not on block
+    /// means above the analysis rate.
+    pub full_rate: bool,
 }
 
 /// The oracle's rig: `config` with every noise off (constant and load-proportional force
@@ -222,13 +226,17 @@ pub fn run_truth(truth: &[(RigEffect, Form)], level: f64, seed: u64, variant: &R
     let specs = test_matrix();
     let campaign = simulate(&params, &config, &specs).map_err(|e| e.to_string())?;
     let start = Instant::now();
-    let d = match diagnose(&campaign, &Options::default(), &mut |_, _, _| {}) {
+    let options = Options { full_rate: variant.full_rate, ..Options::default() };
+    let d = match diagnose(&campaign, &options, &mut |_, _, _| {}) {
         Ok(d) => d,
         Err(e) => return Ok(failed_case(truth, level, seed, variant, &e, start.elapsed().as_secs_f64())),
     };
     let seconds = start.elapsed().as_secs_f64();
     // Oracle: the noiseless truth on the held-out runs, recorded as the data were.
     let clean = simulate(&params, &oracle_config(&config), &specs).map_err(|e| e.to_string())?;
+    // Both at the rate the diagnosis worked at, whose weights they are scored with.
+    let (campaign, _) = rate::analysed(&campaign, variant.full_rate);
+    let (clean, _) = rate::analysed(&clean, variant.full_rate);
     let groups = scenario::group(&campaign);
     let held = scenario::select(&groups, &d.holdout, "bench").map_err(|e| e.to_string())?;
     let runs: Vec<(&Run, &Run)> = held

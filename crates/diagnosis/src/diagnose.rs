@@ -70,6 +70,7 @@ use crate::joint;
 use crate::locate::{locate, residual_map, Bin, Where};
 use crate::metric::{noise_floor_cells, noise_sigma, paired_t, pool, pooled_gap_sq, random_allowance_sq, units, Cell, Unit};
 use crate::noise::{NoiseModel, RunWeights};
+use crate::rate;
 use crate::series::predict;
 
 /// The base gap counts as within the floor unless its units exceed this multiple of the
@@ -111,6 +112,9 @@ pub struct Options {
     pub template: Option<Params>,
     /// Candidates to try; empty = all.
     pub candidates: Vec<Candidate>,
+    /// Every sample as recorded: no block means for runs recorded faster than
+    /// [`rate::MAX_ANALYSIS_RATE_HZ`] ([`rate::at_analysis_rate`]).
+    pub full_rate: bool,
 }
 
 /// One candidate's result.
@@ -1096,6 +1100,9 @@ pub fn diagnose(
     progress: &mut dyn FnMut(&str, usize, usize),
 ) -> Result<Diagnosis, String> {
     let mut notes = Vec::new();
+    let (analysed, rate_note) = rate::analysed(campaign, options.full_rate);
+    notes.extend(rate_note);
+    let campaign: &Campaign = &analysed;
     let recorded: Vec<&Run> = campaign.runs.iter().collect();
     let noise = measurement_noise(&recorded, &campaign.source, &mut notes)?;
     // The base fit estimates the noise itself, so it is given the runs as recorded: on the

@@ -7,6 +7,7 @@
 //!   sample, from the campaign's time structure.
 //! - [`metric`]: the gap metric (time-domain low band + phase-independent high-band
 //!   power), per braking unit and pooled, and the noise floor.
+//! - [`rate`]: the analysis rate (runs recorded above it diagnosed on block means).
 //! - [`noise`]: every run's measurement noise (force, slip through the curve's slope)
 //!   from its free rolling, and the whitening of the residual it gives the metric.
 //! - [`spectrum`]: residual spectra and spectral lines.
@@ -29,6 +30,7 @@ pub mod locate;
 pub mod metric;
 pub mod noise;
 pub mod phases;
+pub mod rate;
 pub mod series;
 pub mod skew;
 pub mod spectrum;

@@ -9,7 +9,7 @@ use qualityrail_campaign::rig::Profile;
 use qualityrail_campaign::{effects::parse_level, scenario, RigEffect};
 use qualityrail_diagnosis::bench::{plan, run_cases, summaries, table, CaseResult, FormMode, Plan, RigVariant};
 use qualityrail_diagnosis::candidates::Candidate;
-use qualityrail_diagnosis::{diagnose, Options};
+use qualityrail_diagnosis::{diagnose, rate, Options};
 
 use crate::io::{atomic::write_atomically, campaign::load_campaign, params::load_params};
 use crate::markdown::Table;
@@ -41,6 +41,10 @@ pub struct DiagnoseArgs {
     /// Candidates to try (comma-separated effect names); default all.
     #[arg(long, value_name = "EFFECTS")]
     pub candidates: Option<String>,
+    /// Diagnoses every sample as recorded; by default runs recorded at 750 Hz or faster
+    /// are diagnosed on block means at most 500 Hz (faster, the same band).
+    #[arg(long)]
+    pub full_rate: bool,
 }
 
 /// Runs `qualityrail diagnose`.
@@ -59,6 +63,7 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
         params,
         template: None,
         candidates,
+        full_rate: args.full_rate,
     };
     let bar = progress::bar(options.candidates.len().max(6) + 3, "diagnosing");
     let d = diagnose(&campaign, &options, &mut |stage, done, total| {
@@ -78,7 +83,8 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
         write_atomically(path, |out| Ok(out.write_all(text.as_bytes())?))?;
     }
     if let Some(dir) = &args.report {
-        super::diagnosis_report::write(dir, &campaign, &d)?;
+        // The runs the diagnosis worked on, whose weights the report uses.
+        super::diagnosis_report::write(dir, &rate::analysed(&campaign, args.full_rate).0, &d)?;
     }
     println!(
         "verdict: {}  gap before {:.3} % → after {:.3} % of peak force (noise floor {:.3} %, gap/floor {:.2}), shrink {:.0} %; held out: {}",
@@ -140,6 +146,9 @@ pub struct BenchArgs {
     /// Rig variation: driving runs in every campaign, not only for asymmetry.
     #[arg(long)]
     pub drive_always: bool,
+    /// Diagnoses every sample as recorded (as `diagnose --full-rate`).
+    #[arg(long)]
+    pub full_rate: bool,
     /// Cases run at once (threads); default: every core; 1 = serial.
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
@@ -198,7 +207,7 @@ pub fn bench_plan(args: &BenchArgs) -> Result<Plan> {
         .iter()
         .map(|p| {
             let profile = p.as_deref().map(|p| Profile::resolve(p).map_err(|e| anyhow!("{what}: {e}"))).transpose()?;
-            Ok(RigVariant { profile, sample_rate_hz: args.sample_rate, force_noise_n: args.noise, drive_always: args.drive_always })
+            Ok(RigVariant { profile, sample_rate_hz: args.sample_rate, force_noise_n: args.noise, drive_always: args.drive_always, full_rate: args.full_rate })
         })
         .collect::<Result<Vec<_>>>()?;
     if args.jobs == Some(0) {
