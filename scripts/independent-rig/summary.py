@@ -1,15 +1,19 @@
 #!/usr/bin/env python3
-"""Tabulates the diagnoses of the independent generator's campaigns.
+"""Tabulates the diagnoses of the independent generators' campaigns.
 
 Usage: summary.py DIR  (DIR holds NAME.diag.json from `qualityrail diagnose` and NAME.time
-from /usr/bin/time, NAME = PROFILE_EFFECT_SEED as gen.py names its campaigns). A case is
-correct when a clean campaign gives `none`, a load-oscillation campaign no library effect
-(`none` or `unexplained`), and an effect campaign names that effect first.
+from /usr/bin/time, NAME = PROFILE_EFFECT_SEED as both generators name their campaigns). A
+case is correct when a clean campaign (`clean`, `clean_drive`) gives `none`, a campaign with
+an effect outside the library (`load_oscillation`, `wheel_ovality`, `rail_patch`) no library
+effect (`none` or `unexplained`), and an effect campaign names that effect first.
 """
 import glob
 import json
 import os
 import sys
+
+CLEAN = ("clean", "clean_drive")
+OUTSIDE_LIBRARY = ("load_oscillation", "wheel_ovality", "rail_patch")
 
 
 def main(folder):
@@ -20,9 +24,9 @@ def main(folder):
         effect, seed = rest.rsplit("_", 1)
         d = json.load(open(path))
         verdict = d["verdict"]
-        if effect == "clean":
+        if effect in CLEAN:
             ok = verdict == "none"
-        elif effect == "load_oscillation":
+        elif effect in OUTSIDE_LIBRARY:
             ok = verdict in ("none", "unexplained")
         else:
             ok = verdict == effect
