@@ -132,6 +132,19 @@ fn a_short_lag_standing_for_a_skew_gives_way_to_the_delay_as_the_second_effect()
     assert_eq!(r.effects, ["rolling_resistance", "channel_delay"], "{:?}", r.candidates);
 }
 
+/// The analysis rate: a clean campaign of `recorder-fast` at its own 1000 Hz is diagnosed
+/// on block means of 2 samples (500 Hz) and is `none` (at every sample a short lag stood
+/// for the recorder's 3 ms skew and gave way to `channel_delay`, on all 5 bench seeds); the
+/// bench's oracle is scored on the same block means as the diagnosis's weights (it indexed
+/// past them at first), so its shrink is a number.
+#[test]
+fn a_1000_hz_clean_campaign_is_diagnosed_at_500_hz() {
+    let fast = RigVariant { profile: Some(profile_file("recorder-fast")), ..RigVariant::default() };
+    let r = run_case_on(None, 0.0, 1, &fast).unwrap();
+    assert_eq!(r.verdict, "none", "gaps {:?}, candidates {:?}", r.gaps, r.candidates);
+    assert!(r.oracle_shrink.is_finite() && r.oracle_shrink > 0.5, "oracle shrink {}", r.oracle_shrink);
+}
+
 /// Bad input: without free rolling the noise cannot be measured from the data; the
 /// diagnosis says so in its notes rather than trusting a floor silently, and a constant
 /// force channel is refused with a message.
