@@ -66,7 +66,7 @@ pub fn at_analysis_rate(campaign: &Campaign) -> Option<(Campaign, String)> {
         _ => unreachable!("some run is averaged"),
     };
     let note = format!(
-        "{averaged} of {} runs were recorded faster than the diagnosis needs (above {:.0} Hz): they are diagnosed on the means of blocks of {blocks} samples, at most {MAX_ANALYSIS_RATE_HZ:.0} Hz (`--full-rate` uses every sample)",
+        "{averaged} of {} runs were recorded faster than the diagnosis needs (at {:.0} Hz or more): they are diagnosed on the means of blocks of {blocks} samples, at most {MAX_ANALYSIS_RATE_HZ:.0} Hz (`--full-rate` uses every sample)",
         campaign.runs.len(),
         1.5 * MAX_ANALYSIS_RATE_HZ,
     );
