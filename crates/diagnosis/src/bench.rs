@@ -235,8 +235,8 @@ pub fn run_truth(truth: &[(RigEffect, Form)], level: f64, seed: u64, variant: &R
     // Oracle: the noiseless truth on the held-out runs, recorded as the data were.
     let clean = simulate(&params, &oracle_config(&config), &specs).map_err(|e| e.to_string())?;
     // Both at the rate the diagnosis worked at, whose weights they are scored with.
-    let (campaign, _) = rate::analysed(&campaign, variant.full_rate);
-    let (clean, _) = rate::analysed(&clean, variant.full_rate);
+    let campaign = rate::with_block(&campaign, d.analysis_block);
+    let clean = rate::with_block(&clean, d.analysis_block);
     let groups = scenario::group(&campaign);
     let held = scenario::select(&groups, &d.holdout, "bench").map_err(|e| e.to_string())?;
     let runs: Vec<(&Run, &Run)> = held

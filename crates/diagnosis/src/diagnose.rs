@@ -112,8 +112,8 @@ pub struct Options {
     pub template: Option<Params>,
     /// Candidates to try; empty = all.
     pub candidates: Vec<Candidate>,
-    /// Every sample as recorded: no block means for runs recorded faster than
-    /// [`rate::MAX_ANALYSIS_RATE_HZ`] ([`rate::at_analysis_rate`]).
+    /// Every sample as recorded: no block means for a campaign recorded at
+    /// [`rate::AVERAGED_FROM_HZ`] or faster ([`rate::analysis_block`]).
     pub full_rate: bool,
 }
 
@@ -262,9 +262,14 @@ pub struct Diagnosis {
     /// The base parameters, not in the JSON.
     #[serde(skip)]
     pub base: Option<Params>,
-    /// The metric's weights of every run (by name), not in the JSON.
+    /// The metric's weights of every run (by name), not in the JSON: per sample of the
+    /// runs at the analysis rate, `rate::with_block(campaign, analysis_block)`.
     #[serde(skip)]
     pub weights: HashMap<String, RunWeights>,
+    /// Block length (samples) of the analysis rate ([`rate`]): every run was diagnosed on the
+    /// means of blocks of this many samples (1 = every sample as recorded), and the gaps,
+    /// RMSE and noise σ above are those of the block means.
+    pub analysis_block: usize,
 }
 
 impl Diagnosis {
@@ -294,9 +299,13 @@ impl Diagnosis {
     }
 
     /// The metric's weights of `run` (unit gains and the median σ for a run the
-    /// diagnosis did not see).
+    /// diagnosis did not see). `run` is one of the runs the diagnosis worked on, at its
+    /// analysis rate (`rate::with_block(campaign, self.analysis_block)`); a run of another
+    /// length is a caller's mistake (debug builds stop on it).
     pub fn weights_of(&self, run: &Run) -> RunWeights {
-        self.weights.get(&run.name).cloned().unwrap_or_else(|| RunWeights::white(self.noise_sigma_n, run.len()))
+        let w = self.weights.get(&run.name).cloned().unwrap_or_else(|| RunWeights::white(self.noise_sigma_n, run.len()));
+        debug_assert_eq!(w.gain.len(), run.len(), "weights of '{}' are of another sample rate (analysis block {})", run.name, self.analysis_block);
+        w
     }
 }
 
@@ -1100,12 +1109,14 @@ pub fn diagnose(
     progress: &mut dyn FnMut(&str, usize, usize),
 ) -> Result<Diagnosis, String> {
     let mut notes = Vec::new();
-    let (analysed, rate_note) = rate::analysed(campaign, options.full_rate);
+    let (analysis_block, rate_note) = rate::analysis_block(campaign, options.full_rate);
     notes.extend(rate_note);
+    let analysed = rate::with_block(campaign, analysis_block);
     let campaign: &Campaign = &analysed;
     let recorded: Vec<&Run> = campaign.runs.iter().collect();
     let noise = measurement_noise(&recorded, &campaign.source, &mut notes)?;
-    // The base fit estimates the noise itself, so it is given the runs as recorded: on the
+    // The base fit estimates the noise itself, so it is given the runs as recorded (at the
+    // analysis rate, the block means are what it sees as recorded): on the
     // corrected runs, whose free-rolling slip is pinned to 0, it would find no slip noise
     // and fit with the ordinary fit's errors-in-variables bias.
     let as_recorded = campaign;
@@ -1190,6 +1201,7 @@ pub fn diagnose(
         notes,
         base: Some(base),
         weights: b.weights,
+        analysis_block,
     })
 }
 

@@ -1,33 +1,43 @@
-//! The analysis rate: a run recorded much faster than the diagnosis needs is diagnosed on
-//! block means of its samples.
+//! The analysis rate: a campaign recorded much faster than the diagnosis needs is diagnosed
+//! on block means of its samples.
 //!
 //! Nothing the diagnosis looks for needs more than a few hundred samples per second: the
 //! judder band ends at 25 Hz, the shortest relaxation time constants (σ/V, 0.1 m at
 //! 16.3 km/h) are ≈ 20 ms, and the channel delay is aligned to a sixteenth of a sample. The
 //! cost of the joint fits grows with the samples (each one integrates the model along every
-//! calibration run), so a 1000 Hz campaign cost 5× a 200 Hz one. A run whose median sample
-//! step is shorter than 1 / [`MAX_ANALYSIS_RATE_HZ`] by a factor m ≥ 2 (rounded) is replaced
-//! by the means of consecutive blocks of m samples — every channel, the time included — so a
-//! 1000 Hz run is diagnosed at 500 Hz and a 500 Hz run as recorded. The block mean is the
-//! recorder's own kind of decimation (an averaging converter): it keeps the band up to the
-//! judder's within 2 % at 1000 Hz and lowers white noise by √m, which the noise model then
-//! measures on the block means as on any recording.
+//! calibration run), so a 1000 Hz campaign cost 5× a 200 Hz one. A campaign whose recorded
+//! rate is [`TARGET_RATE_HZ`] times m ≥ 2 (rounded) has every run replaced by the means of
+//! consecutive blocks of m samples — every channel, the time included — so a 1000 Hz
+//! campaign is diagnosed at 500 Hz, a 2000 Hz one at 500 Hz, a 500 Hz one as recorded; the
+//! rate analysed lies between 375 and 750 Hz. One m for the whole campaign, so that every run
+//! keeps the same noise per sample (the noise model pools it over the runs). The block mean
+//! is the recorder's own kind of decimation (an averaging converter): it keeps the band up to
+//! the judder's within 2 % at 1000 Hz and lowers white noise by √m, which the noise model
+//! then measures on the block means as on any recording.
 
 use std::borrow::Cow;
 
-use qualityrail_campaign::{Campaign, Run};
+use qualityrail_campaign::{format::median, Campaign, Run};
 
-/// Highest sample rate the diagnosis works at (Hz): faster runs are averaged in blocks
-/// ([`block_factor`]).
-pub const MAX_ANALYSIS_RATE_HZ: f64 = 500.0;
+/// The rate the block length aims at (Hz): m = round(recorded rate / this).
+pub const TARGET_RATE_HZ: f64 = 500.0;
 
-/// The block length m (samples, ≥ 1) for `run`: its recorded rate (1 / median sample step)
-/// over [`MAX_ANALYSIS_RATE_HZ`], rounded; 1 for a run without a positive step.
-pub fn block_factor(run: &Run) -> usize {
-    match run.median_step() {
-        Some(step) if step > 0.0 => ((1.0 / step) / MAX_ANALYSIS_RATE_HZ).round().max(1.0) as usize,
-        _ => 1,
-    }
+/// Lowest recorded rate that is averaged (Hz): m = round(rate / [`TARGET_RATE_HZ`]) ≥ 2.
+pub const AVERAGED_FROM_HZ: f64 = 1.5 * TARGET_RATE_HZ;
+
+/// The recorded rate of `run` (Hz): (samples − 1) over its time span, which quantised or
+/// jittered time stamps hardly move; `None` for fewer than 2 samples or no span.
+pub fn run_rate_hz(run: &Run) -> Option<f64> {
+    let (first, last) = (run.time_s.first()?, run.time_s.last()?);
+    let span = last - first;
+    (run.len() >= 2 && span > 0.0).then(|| (run.len() - 1) as f64 / span)
+}
+
+/// The block length m (samples, ≥ 1) for `campaign`: the median of its runs' recorded rates
+/// ([`run_rate_hz`]) over [`TARGET_RATE_HZ`], rounded; 1 without a run that has a rate.
+pub fn block_factor(campaign: &Campaign) -> usize {
+    let rates: Vec<f64> = campaign.runs.iter().filter_map(run_rate_hz).collect();
+    median(&rates).map_or(1, |rate| (rate / TARGET_RATE_HZ).round().max(1.0) as usize)
 }
 
 /// `run` with every `m` consecutive samples replaced by their mean (each channel and the
@@ -50,38 +60,35 @@ pub fn block_means(run: &Run, m: usize) -> Run {
     }
 }
 
-/// `campaign` at the analysis rate: every run with a [`block_factor`] above 1 replaced by
-/// its [`block_means`], and a note saying so; `None` when every run is kept as recorded.
-pub fn at_analysis_rate(campaign: &Campaign) -> Option<(Campaign, String)> {
-    let factors: Vec<usize> = campaign.runs.iter().map(block_factor).collect();
-    let averaged = factors.iter().filter(|&&m| m > 1).count();
-    if averaged == 0 {
-        return None;
+/// `campaign` with every run replaced by its [`block_means`] of `m` samples; `campaign`
+/// itself for `m` ≤ 1. A [`crate::Diagnosis`]'s per-sample weights belong to the runs of
+/// `with_block(campaign, d.analysis_block)`, so whoever pairs them with runs (the bench's
+/// oracle, the report) takes the runs from here.
+pub fn with_block(campaign: &Campaign, m: usize) -> Cow<'_, Campaign> {
+    if m <= 1 {
+        return Cow::Borrowed(campaign);
     }
-    let runs = campaign.runs.iter().zip(&factors).map(|(r, &m)| block_means(r, m)).collect();
-    let (lo, hi) = (factors.iter().filter(|&&m| m > 1).min(), factors.iter().max());
-    let blocks = match (lo, hi) {
-        (Some(lo), Some(hi)) if lo != hi => format!("{lo}–{hi}"),
-        (_, Some(hi)) => hi.to_string(),
-        _ => unreachable!("some run is averaged"),
-    };
-    let note = format!(
-        "{averaged} of {} runs were recorded faster than the diagnosis needs (at {:.0} Hz or more): they are diagnosed on the means of blocks of {blocks} samples, at most {MAX_ANALYSIS_RATE_HZ:.0} Hz (`--full-rate` uses every sample)",
-        campaign.runs.len(),
-        1.5 * MAX_ANALYSIS_RATE_HZ,
-    );
-    Some((Campaign { runs, ..campaign.clone() }, note))
+    Cow::Owned(Campaign {
+        source: campaign.source.clone(),
+        runs: campaign.runs.iter().map(|r| block_means(r, m)).collect(),
+        scenario_column: campaign.scenario_column,
+        skipped: campaign.skipped.clone(),
+    })
 }
 
-/// The campaign the diagnosis works on and the note for it: `campaign` itself with
-/// `full_rate` or when no run is faster than the analysis rate, else [`at_analysis_rate`].
-/// A [`crate::Diagnosis`]'s per-sample weights belong to these runs, so whoever pairs them
-/// with runs (the bench's oracle, the report) takes the runs from here.
-pub fn analysed(campaign: &Campaign, full_rate: bool) -> (Cow<'_, Campaign>, Option<String>) {
-    match (!full_rate).then(|| at_analysis_rate(campaign)).flatten() {
-        Some((c, note)) => (Cow::Owned(c), Some(note)),
-        None => (Cow::Borrowed(campaign), None),
-    }
+/// The block length the diagnosis uses for `campaign` (1 with `full_rate`, else
+/// [`block_factor`]) and the note that says so when it averages.
+pub fn analysis_block(campaign: &Campaign, full_rate: bool) -> (usize, Option<String>) {
+    let m = if full_rate { 1 } else { block_factor(campaign) };
+    let note = (m > 1).then(|| {
+        let rates: Vec<f64> = campaign.runs.iter().filter_map(run_rate_hz).collect();
+        let rate = median(&rates).unwrap_or(f64::NAN);
+        format!(
+            "the campaign was recorded at {rate:.0} Hz, faster than the diagnosis needs (it averages from {AVERAGED_FROM_HZ:.0} Hz): every run is diagnosed on the means of blocks of {m} samples ({:.0} Hz), and the gaps, RMSE and noise σ are those of the block means (`--full-rate` uses every sample)",
+            rate / m as f64
+        )
+    });
+    (m, note)
 }
 
 #[cfg(test)]
@@ -89,29 +96,45 @@ mod tests {
     use super::*;
     use qualityrail_campaign::Sample;
 
-    fn run_at(rate_hz: f64, n: usize) -> Run {
+    /// A run of `n` samples at `rate_hz` from `start_s`, its time stamps rounded to 0.1 ms
+    /// (the CSV writer's precision).
+    fn run_at(rate_hz: f64, n: usize, start_s: f64) -> Run {
         let mut r = Run::new("r", "dry_25.5kN_8.4kmh");
         for i in 0..n {
-            let t = i as f64 / rate_hz;
+            let t = ((start_s + i as f64 / rate_hz) * 1e4).round() / 1e4;
             r.push(Sample { time_s: t, slip: -0.1 * t, load_n: 25_500.0 + i as f64, speed_mps: 2.3, wetness: 0.0, force_n: -1000.0 * t });
         }
         r
     }
 
+    fn campaign(runs: Vec<Run>) -> Campaign {
+        Campaign { source: "c.csv".into(), runs, ..Campaign::default() }
+    }
+
     #[test]
-    fn the_block_is_the_rate_over_the_analysis_rate_rounded() {
-        assert_eq!(block_factor(&run_at(1000.0, 100)), 2);
-        assert_eq!(block_factor(&run_at(2000.0, 100)), 4);
-        assert_eq!(block_factor(&run_at(500.0, 100)), 1);
-        assert_eq!(block_factor(&run_at(700.0, 100)), 1);
-        assert_eq!(block_factor(&run_at(800.0, 100)), 2);
-        assert_eq!(block_factor(&run_at(200.0, 100)), 1);
-        assert_eq!(block_factor(&run_at(1000.0, 1)), 1);
+    fn the_block_is_the_rate_over_500_hz_rounded_for_quantised_stamps_too() {
+        for (rate, m) in [(1000.0, 2), (2000.0, 4), (500.0, 1), (700.0, 1), (740.0, 1), (760.0, 2), (800.0, 2), (1300.0, 3), (4000.0, 8), (8000.0, 16), (20_000.0, 40), (200.0, 1)] {
+            for start in [0.0, 0.37, 1.2345] {
+                let c = campaign(vec![run_at(rate, 3000, start)]);
+                assert_eq!(block_factor(&c), m, "{rate} Hz from {start} s");
+            }
+        }
+        assert_eq!(block_factor(&campaign(vec![run_at(1000.0, 1, 0.0)])), 1);
+        assert_eq!(block_factor(&campaign(Vec::new())), 1);
+    }
+
+    #[test]
+    fn one_block_for_the_whole_campaign_from_its_median_rate() {
+        let c = campaign(vec![run_at(1000.0, 50, 0.0), run_at(1000.0, 50, 0.0), run_at(200.0, 50, 0.0)]);
+        assert_eq!(block_factor(&c), 2);
+        let w = with_block(&c, 2);
+        assert_eq!(w.runs.iter().map(Run::len).collect::<Vec<_>>(), [25, 25, 25]);
+        assert!(matches!(with_block(&c, 1), Cow::Borrowed(_)));
     }
 
     #[test]
     fn block_means_average_every_channel_and_keep_a_short_last_block() {
-        let r = run_at(1000.0, 5);
+        let r = run_at(1000.0, 5, 0.0);
         let b = block_means(&r, 2);
         assert_eq!(b.len(), 3);
         assert_eq!((b.name.as_str(), b.scenario.as_str(), b.first_line), (r.name.as_str(), r.scenario.as_str(), r.first_line));
@@ -127,17 +150,14 @@ mod tests {
     }
 
     #[test]
-    fn a_campaign_at_or_below_the_analysis_rate_is_kept_and_a_faster_one_noted() {
-        let slow = Campaign { source: "c.csv".into(), runs: vec![run_at(500.0, 50), run_at(200.0, 50)], ..Campaign::default() };
-        assert!(at_analysis_rate(&slow).is_none());
-        let mixed = Campaign { source: "c.csv".into(), runs: vec![run_at(1000.0, 50), run_at(200.0, 50)], ..Campaign::default() };
-        let (c, note) = at_analysis_rate(&mixed).expect("one fast run");
-        assert_eq!((c.runs[0].len(), c.runs[1].len()), (25, 50));
-        assert_eq!(c.runs[1], mixed.runs[1]);
-        assert!(note.starts_with("1 of 2 runs") && note.contains("blocks of 2 samples"), "{note}");
-        assert!(matches!(analysed(&mixed, true), (Cow::Borrowed(_), None)));
-        assert!(matches!(analysed(&slow, false), (Cow::Borrowed(_), None)));
-        let (c2, note2) = analysed(&mixed, false);
-        assert_eq!((&*c2, note2.as_deref()), (&c, Some(note.as_str())));
+    fn a_campaign_below_750_hz_or_at_full_rate_is_kept_and_a_faster_one_noted() {
+        let slow = campaign(vec![run_at(500.0, 50, 0.0), run_at(700.0, 50, 0.0)]);
+        assert_eq!(analysis_block(&slow, false), (1, None));
+        let fast = campaign(vec![run_at(1000.0, 50, 0.0)]);
+        assert_eq!(analysis_block(&fast, true), (1, None));
+        let (m, note) = analysis_block(&fast, false);
+        let note = note.expect("a note");
+        assert_eq!(m, 2);
+        assert!(note.contains("recorded at 1000 Hz") && note.contains("blocks of 2 samples (500 Hz)"), "{note}");
     }
 }

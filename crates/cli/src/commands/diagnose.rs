@@ -41,8 +41,9 @@ pub struct DiagnoseArgs {
     /// Candidates to try (comma-separated effect names); default all.
     #[arg(long, value_name = "EFFECTS")]
     pub candidates: Option<String>,
-    /// Diagnoses every sample as recorded; by default runs recorded at 750 Hz or faster
-    /// are diagnosed on block means at most 500 Hz (faster, the same band).
+    /// Diagnoses every sample as recorded; by default a campaign recorded at 750 Hz or
+    /// faster is diagnosed on block means of round(rate / 500 Hz) samples (faster, the same
+    /// band).
     #[arg(long)]
     pub full_rate: bool,
 }
@@ -84,7 +85,7 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
     }
     if let Some(dir) = &args.report {
         // The runs the diagnosis worked on, whose weights the report uses.
-        super::diagnosis_report::write(dir, &rate::analysed(&campaign, args.full_rate).0, &d)?;
+        super::diagnosis_report::write(dir, &rate::with_block(&campaign, d.analysis_block), &d)?;
     }
     println!(
         "verdict: {}  gap before {:.3} % → after {:.3} % of peak force (noise floor {:.3} %, gap/floor {:.2}), shrink {:.0} %; held out: {}",
