@@ -33,11 +33,17 @@ pub fn run_rate_hz(run: &Run) -> Option<f64> {
     (run.len() >= 2 && span > 0.0).then(|| (run.len() - 1) as f64 / span)
 }
 
-/// The block length m (samples, ≥ 1) for `campaign`: the median of its runs' recorded rates
-/// ([`run_rate_hz`]) over [`TARGET_RATE_HZ`], rounded; 1 without a run that has a rate.
-pub fn block_factor(campaign: &Campaign) -> usize {
+/// The recorded rate of `campaign` (Hz): the median of its runs' [`run_rate_hz`]; `None`
+/// without a run that has one.
+pub fn campaign_rate_hz(campaign: &Campaign) -> Option<f64> {
     let rates: Vec<f64> = campaign.runs.iter().filter_map(run_rate_hz).collect();
-    median(&rates).map_or(1, |rate| (rate / TARGET_RATE_HZ).round().max(1.0) as usize)
+    median(&rates)
+}
+
+/// The block length m (samples, ≥ 1) for a campaign recorded at `rate_hz`
+/// ([`campaign_rate_hz`]): the rate over [`TARGET_RATE_HZ`], rounded; 1 without a rate.
+pub fn block_factor(rate_hz: Option<f64>) -> usize {
+    rate_hz.map_or(1, |rate| (rate / TARGET_RATE_HZ).round().max(1.0) as usize)
 }
 
 /// `run` with every `m` consecutive samples replaced by their mean (each channel and the
@@ -77,12 +83,14 @@ pub fn with_block(campaign: &Campaign, m: usize) -> Cow<'_, Campaign> {
 }
 
 /// The block length the diagnosis uses for `campaign` (1 with `full_rate`, else
-/// [`block_factor`]) and the note that says so when it averages.
+/// [`block_factor`] of its [`campaign_rate_hz`]) and the note that says so when it averages.
 pub fn analysis_block(campaign: &Campaign, full_rate: bool) -> (usize, Option<String>) {
-    let m = if full_rate { 1 } else { block_factor(campaign) };
-    let note = (m > 1).then(|| {
-        let rates: Vec<f64> = campaign.runs.iter().filter_map(run_rate_hz).collect();
-        let rate = median(&rates).unwrap_or(f64::NAN);
+    if full_rate {
+        return (1, None);
+    }
+    let rate = campaign_rate_hz(campaign);
+    let m = block_factor(rate);
+    let note = rate.filter(|_| m > 1).map(|rate| {
         format!(
             "the campaign was recorded at {rate:.0} Hz, faster than the diagnosis needs (it averages from {AVERAGED_FROM_HZ:.0} Hz): every run is diagnosed on the means of blocks of {m} samples ({:.0} Hz), and the gaps, RMSE and noise σ are those of the block means (`--full-rate` uses every sample)",
             rate / m as f64
@@ -116,17 +124,17 @@ mod tests {
         for (rate, m) in [(1000.0, 2), (2000.0, 4), (500.0, 1), (700.0, 1), (740.0, 1), (760.0, 2), (800.0, 2), (1300.0, 3), (4000.0, 8), (8000.0, 16), (20_000.0, 40), (200.0, 1)] {
             for start in [0.0, 0.37, 1.2345] {
                 let c = campaign(vec![run_at(rate, 3000, start)]);
-                assert_eq!(block_factor(&c), m, "{rate} Hz from {start} s");
+                assert_eq!(block_factor(campaign_rate_hz(&c)), m, "{rate} Hz from {start} s");
             }
         }
-        assert_eq!(block_factor(&campaign(vec![run_at(1000.0, 1, 0.0)])), 1);
-        assert_eq!(block_factor(&campaign(Vec::new())), 1);
+        assert_eq!(block_factor(campaign_rate_hz(&campaign(vec![run_at(1000.0, 1, 0.0)]))), 1);
+        assert_eq!(block_factor(campaign_rate_hz(&campaign(Vec::new()))), 1);
     }
 
     #[test]
     fn one_block_for_the_whole_campaign_from_its_median_rate() {
         let c = campaign(vec![run_at(1000.0, 50, 0.0), run_at(1000.0, 50, 0.0), run_at(200.0, 50, 0.0)]);
-        assert_eq!(block_factor(&c), 2);
+        assert_eq!(block_factor(campaign_rate_hz(&c)), 2);
         let w = with_block(&c, 2);
         assert_eq!(w.runs.iter().map(Run::len).collect::<Vec<_>>(), [25, 25, 25]);
         assert!(matches!(with_block(&c, 1), Cow::Borrowed(_)));
