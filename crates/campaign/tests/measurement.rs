@@ -3,7 +3,7 @@
 
 use qualityrail_campaign::effects::{Effect, Effects};
 use qualityrail_campaign::rig::{
-    simulate, simulate_scenario, truth::Truth, Decimation, Measurement, Profile, RampShape,
+    measurement, simulate, simulate_scenario, truth::Truth, Decimation, Measurement, Profile, RampShape,
     RigConfig, ScenarioSpec,
 };
 use qualityrail_campaign::{Campaign, Run};
@@ -171,6 +171,31 @@ fn low_passed_slip_noise_keeps_its_rms_and_is_correlated() {
         (rho - want).abs() < 0.1,
         "lag-1 correlation {rho} vs {want}"
     );
+}
+
+#[test]
+fn load_drift_is_slow_of_its_rms_and_only_on_the_load_channel() {
+    let mut config = realistic(7);
+    config.measurement.load_noise = 0.0;
+    let plain = runs(&config, &spec());
+    config.measurement.load_drift = 0.005;
+    let drifting = runs(&config, &spec());
+    let (mut dev, mut lag1, mut lag0) = (Vec::new(), 0.0, 0.0);
+    for (a, b) in plain.iter().zip(&drifting) {
+        assert_eq!((&a.force_n, &a.slip, &a.speed_mps), (&b.force_n, &b.slip, &b.speed_mps), "only the load changes");
+        assert!(a.load_n.iter().all(|l| *l == spec().load_n), "no drift, no load noise: the nominal load");
+        let d: Vec<f64> = b.load_n.iter().map(|l| l / spec().load_n - 1.0).collect();
+        for w in d.windows(2) {
+            lag1 += w[0] * w[1];
+            lag0 += w[0] * w[0];
+        }
+        dev.extend(d);
+    }
+    // Runs of ~15 s against a 3 s correlation time: the RMS is known to about 25 %.
+    let rms = (dev.iter().map(|d| d * d).sum::<f64>() / dev.len() as f64).sqrt();
+    assert!((rms / 0.005 - 1.0).abs() < 0.4, "drift RMS {rms}");
+    let want = (-1.0 / (config.sample_rate_hz * measurement::LOAD_DRIFT_TAU_S)).exp();
+    assert!((lag1 / lag0 - want).abs() < 0.002, "lag-1 correlation {} vs {want}", lag1 / lag0);
 }
 
 #[test]

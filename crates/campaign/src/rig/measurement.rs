@@ -38,6 +38,12 @@ pub(super) const NOISE_SALT: u64 = 0x4e4f_4953_4500_0001;
 const OFFSET_SALT: u64 = 0x4f46_4653_4554_0002;
 /// Salt of the per-campaign form deviation.
 const FORM_SALT: u64 = 0x464f_524d_0000_0003;
+/// Salt of the load channel's slow drift (its own stream, so the other draws are today's).
+pub(super) const LOAD_DRIFT_SALT: u64 = 0x4c44_5249_4654_0004;
+
+/// Correlation time of the load channel's slow drift (s): a first-order (Ornstein–
+/// Uhlenbeck) wander, about 0.05 Hz, slower than a braking and faster than a run.
+pub const LOAD_DRIFT_TAU_S: f64 = 3.0;
 
 /// Smallest internal (integration) rate of the rig (Hz).
 pub const MIN_INTERNAL_RATE_HZ: f64 = 2000.0;
@@ -158,6 +164,12 @@ pub struct Measurement {
     pub speed_noise: f64,
     /// RMS of the load channel's white noise, relative to the load (1), 0–0.005.
     pub load_noise: f64,
+    /// RMS of the load channel's slow drift, relative to the load (1), 0–0.01: a
+    /// first-order wander of correlation time [`LOAD_DRIFT_TAU_S`] per run, drawn from its
+    /// stationary distribution at the start (an amplifier's zero or gain creeping). The
+    /// true load does not move with it, so the model force computed from the recorded
+    /// load is off by μ·Fz times the drift while the wheel carries force.
+    pub load_drift: f64,
     /// RMS of the load-proportional force noise as a fraction of the run's vertical load
     /// (1), 0–0.01; adds in variance to the constant `force_noise_n`.
     pub force_noise_rel: f64,
@@ -194,6 +206,7 @@ impl Default for Measurement {
             slip_noise_cutoff_hz: None,
             speed_noise: 0.0,
             load_noise: 0.0,
+            load_drift: 0.0,
             force_noise_rel: 0.0,
             decimation: Decimation::Point,
             force_filter_hz: None,
@@ -207,7 +220,8 @@ impl Default for Measurement {
 }
 
 impl Measurement {
-    /// The same recorder without noise (slip, speed, load and relative force noise 0):
+    /// The same recorder without noise (slip, speed, load and relative force noise and the
+    /// load drift 0):
     /// skew, filter, decimation, slip offset, form deviation, rig type and ramp shapes
     /// kept. With the constant force noise also set to 0 this is the bench's oracle.
     pub fn without_noise(&self) -> Measurement {
@@ -215,6 +229,7 @@ impl Measurement {
             slip_noise: 0.0,
             speed_noise: 0.0,
             load_noise: 0.0,
+            load_drift: 0.0,
             force_noise_rel: 0.0,
             ..self.clone()
         }
@@ -367,6 +382,7 @@ struct ProfileFile {
     slip_noise_cutoff_hz: Option<f64>,
     speed_noise: Option<f64>,
     load_noise: Option<f64>,
+    load_drift: Option<f64>,
     skew_s: Option<f64>,
     slip_offset: Option<f64>,
     form_deviation: Option<f64>,
@@ -377,13 +393,14 @@ struct ProfileFile {
 }
 
 /// The inclusive range of each numeric field (for messages and checks).
-pub const RANGES: [(&str, f64, f64); 12] = [
+pub const RANGES: [(&str, f64, f64); 13] = [
     ("sample_rate_hz", 100.0, 1000.0),
     ("force_noise_n", 0.0, 1000.0),
     ("force_noise_rel", 0.0, 0.01),
     ("slip_noise", 0.0, 0.005),
     ("speed_noise", 0.0, 0.005),
     ("load_noise", 0.0, 0.005),
+    ("load_drift", 0.0, 0.01),
     ("skew_s", -0.010, 0.010),
     ("slip_offset", 0.0, 0.002),
     ("form_deviation", 0.0, 0.005),
@@ -453,6 +470,7 @@ impl Profile {
                 slip_noise_cutoff_hz: None,
                 speed_noise: 0.002,
                 load_noise: 0.003,
+                load_drift: 0.0,
                 force_noise_rel: 0.006,
                 decimation: Decimation::MovingAverage,
                 force_filter_hz: None,
@@ -478,6 +496,7 @@ impl Profile {
                 slip_noise_cutoff_hz: Some(30.0),
                 speed_noise: 0.005,
                 load_noise: 0.005,
+                load_drift: 0.0,
                 force_noise_rel: 0.01,
                 decimation: Decimation::MovingAverage,
                 force_filter_hz: None,
@@ -598,6 +617,7 @@ impl Profile {
         set("slip_noise", file.slip_noise, &mut m.slip_noise)?;
         set("speed_noise", file.speed_noise, &mut m.speed_noise)?;
         set("load_noise", file.load_noise, &mut m.load_noise)?;
+        set("load_drift", file.load_drift, &mut m.load_drift)?;
         set("skew_s", file.skew_s, &mut m.skew_s)?;
         set("slip_offset", file.slip_offset, &mut m.slip_offset)?;
         set("form_deviation", file.form_deviation, &mut m.form_deviation)?;
@@ -639,6 +659,7 @@ impl Profile {
             ("slip_noise", m.slip_noise),
             ("speed_noise", m.speed_noise),
             ("load_noise", m.load_noise),
+            ("load_drift", m.load_drift),
             ("skew_s", m.skew_s),
             ("slip_offset", m.slip_offset),
             ("form_deviation", m.form_deviation),
@@ -730,6 +751,14 @@ impl Profile {
                 s * 100.0
             ),
         };
+        let load_drift = if m.load_drift > 0.0 {
+            format!(
+                " + slow drift {} RMS ({LOAD_DRIFT_TAU_S} s)",
+                pct(m.load_drift)
+            )
+        } else {
+            String::new()
+        };
         let force_filter = match m.force_filter_hz {
             None => String::new(),
             Some(fc) => format!("; force channel low-passed (first order) at {fc} Hz"),
@@ -737,7 +766,7 @@ impl Profile {
         format!(
             "measurement profile: {} (synthetic assumptions)\n\
              \x20 recorded {} Hz, {}{force_filter}; force noise {force}\n\
-             \x20 slip noise {slip_noise}, speed noise {}, load noise {}, slip/load/speed skew {} ms\n\
+             \x20 slip noise {slip_noise}, speed noise {}, load noise {}{load_drift}, slip/load/speed skew {} ms\n\
              \x20 slip offset ε within ±{} per scenario, form deviation {} of the peak force\n\
              \x20 rig {rig}, ramp shapes {}\n",
             self.name,
@@ -776,6 +805,7 @@ impl Profile {
              slip_noise_cutoff_hz = {:?}\n\
              speed_noise = {:?}\n\
              load_noise = {:?}\n\
+             load_drift = {:?}\n\
              skew_s = {:?}\n\
              slip_offset = {:?}\n\
              form_deviation = {:?}\n\
@@ -791,6 +821,7 @@ impl Profile {
             m.slip_noise_cutoff_hz.unwrap_or(0.0),
             m.speed_noise,
             m.load_noise,
+            m.load_drift,
             m.skew_s,
             m.slip_offset,
             m.form_deviation,

@@ -548,6 +548,11 @@ fn simulate_recorded(
         .slip_noise_cutoff_hz
         .map(|fc| (-2.0 * std::f64::consts::PI * fc * dt).exp());
     let mut slip_state = 0.0;
+    // The load channel's slow drift: AR(1) at the recorded rate, its own stream.
+    let mut drift = (m.load_drift > 0.0).then(|| {
+        let rng = ChaCha8Rng::seed_from_u64(mix(seed ^ measurement::LOAD_DRIFT_SALT));
+        LoadDrift::new(rng, dt)
+    });
     let mut run = Run::new(&name, &spec.name);
     let radius_true = wheel.radius_m / (1.0 + epsilon);
     let mut omega = Vec::with_capacity(if raw { samples } else { 0 });
@@ -585,10 +590,20 @@ fn simulate_recorded(
         run.push(Sample {
             time_s: k as f64 * dt,
             slip,
-            load_n: if m.load_noise > 0.0 {
-                nominal_load * (1.0 + m.load_noise * n[2])
-            } else {
-                nominal_load
+            load_n: {
+                let mut rel = if m.load_noise > 0.0 {
+                    m.load_noise * n[2]
+                } else {
+                    0.0
+                };
+                if let Some(d) = drift.as_mut() {
+                    rel += m.load_drift * d.next();
+                }
+                if rel != 0.0 {
+                    nominal_load * (1.0 + rel)
+                } else {
+                    nominal_load
+                }
             },
             speed_mps: if m.speed_noise > 0.0 {
                 v * (1.0 + m.speed_noise * n[1])
@@ -600,6 +615,32 @@ fn simulate_recorded(
         });
     }
     (run, omega)
+}
+
+/// A unit-variance first-order (Ornstein–Uhlenbeck) wander of correlation time
+/// [`measurement::LOAD_DRIFT_TAU_S`], sampled every `dt`, started from its stationary
+/// distribution.
+struct LoadDrift {
+    rng: ChaCha8Rng,
+    a: f64,
+    x: Option<f64>,
+}
+
+impl LoadDrift {
+    fn new(rng: ChaCha8Rng, dt: f64) -> LoadDrift {
+        LoadDrift { rng, a: (-dt / measurement::LOAD_DRIFT_TAU_S).exp(), x: None }
+    }
+
+    /// The next sample (1).
+    fn next(&mut self) -> f64 {
+        let n: f64 = StandardNormal.sample(&mut self.rng);
+        let x = match self.x {
+            None => n,
+            Some(x) => self.a * x + (1.0 - self.a * self.a).sqrt() * n,
+        };
+        self.x = Some(x);
+        x
+    }
 }
 
 /// Simulates every repeat of `spec` (and the driving runs if `config.drive`).

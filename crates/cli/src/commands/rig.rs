@@ -46,7 +46,7 @@ MEASUREMENT (--profile, default exact; all profiles are synthetic assumptions):
              all ramp shapes (linear, convex, concave, s_curve)
   FILE.toml  every field of a profile (see data/profiles/); `base = \"realistic\"` starts from one
 The options --slip-noise, --slip-noise-cutoff-Hz (0 = white), --force-filter-Hz (0 = none), \
---load-noise, --speed-noise, \
+--load-noise, --load-drift, --speed-noise, \
 --force-noise-rel, --noise-N, --sample-rate-Hz, --skew-ms, --slip-offset, --form-deviation, \
 --rig torque|slip and --ramp-shapes override single fields of the profile. Recorded slip = \
 (1 + eps)(1 + s) - 1 with the scenario's rolling-radius error eps; the force noise is \
@@ -140,6 +140,9 @@ pub struct RigArgs {
     /// Load-channel noise RMS relative to the load (1), 0-0.005.
     #[arg(long = "load-noise", value_name = "RMS")]
     pub load_noise: Option<f64>,
+    /// Load-channel slow drift RMS relative to the load (1), 0-0.01 (first order, 3 s).
+    #[arg(long = "load-drift", value_name = "RMS")]
+    pub load_drift: Option<f64>,
     /// Speed-channel noise RMS relative to the speed (1), 0-0.005.
     #[arg(long = "speed-noise", value_name = "RMS")]
     pub speed_noise: Option<f64>,
@@ -174,6 +177,7 @@ pub fn profile(args: &RigArgs) -> Result<Profile> {
         &args.slip_noise_cutoff_hz,
         &args.force_filter_hz,
         &args.load_noise,
+        &args.load_drift,
         &args.speed_noise,
         &args.force_noise_rel,
         &args.skew_ms,
@@ -190,7 +194,7 @@ pub fn profile(args: &RigArgs) -> Result<Profile> {
         }
     }
     let m = &mut p.measurement;
-    let fields: [(&str, &str, Option<f64>, f64, &mut f64); 9] = [
+    let fields: [(&str, &str, Option<f64>, f64, &mut f64); 10] = [
         (
             "--noise-N",
             "force_noise_n",
@@ -218,6 +222,13 @@ pub fn profile(args: &RigArgs) -> Result<Profile> {
             args.load_noise,
             1.0,
             &mut m.load_noise,
+        ),
+        (
+            "--load-drift",
+            "load_drift",
+            args.load_drift,
+            1.0,
+            &mut m.load_drift,
         ),
         (
             "--speed-noise",
