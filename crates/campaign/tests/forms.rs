@@ -819,7 +819,7 @@ fn judder_gaussian_has_a_random_envelope_on_both_rails() {
     let mut rms = Vec::new();
     for wetness in [0.0, 1.0] {
         let spec = ScenarioSpec::new(25_500.0, 8.4, wetness, false);
-        let runs = one(e.clone(), &spec, false);
+        let runs = one(e, &spec, false);
         let lock = lock_force(&runs[0]);
         let mean = lock.iter().sum::<f64>() / lock.len() as f64;
         let d: Vec<f64> = lock.iter().map(|v| v - mean).collect();

@@ -78,6 +78,12 @@ pub struct CaseResult {
     pub seconds: f64,
     /// Every candidate, best first: (effect, shrink, t statistic, significant).
     pub candidates: Vec<(String, f64, f64, bool)>,
+    /// The runs' force-scale spread between repeats carried by the floor
+    /// ([`Diagnosis::repeat_scatter_rel`], 1): 0 when the repeats agree to within the noise.
+    pub repeat_scatter: f64,
+    /// The repeat allowance that spread gives the verdict's floor
+    /// ([`Diagnosis::repeat_allowance`], 1, of the peak force).
+    pub repeat_allowance: f64,
 }
 
 /// Whether `d`'s WHERE overlaps the region `effect` acts in.
@@ -294,6 +300,8 @@ pub fn run_truth(truth: &[(RigEffect, Form)], level: f64, seed: u64, variant: &R
             .iter()
             .map(|c| (c.effect.name().to_string(), c.shrink, c.t_statistic, c.significant))
             .collect(),
+        repeat_scatter: d.repeat_scatter_rel,
+        repeat_allowance: d.repeat_allowance,
     })
 }
 
@@ -322,6 +330,8 @@ fn failed_case(truth: &[(RigEffect, Form)], level: f64, seed: u64, variant: &Rig
         in_library: !truth.is_empty() && truth.iter().all(|(e, _)| in_library(*e)),
         seconds,
         candidates: Vec::new(),
+        repeat_scatter: f64::NAN,
+        repeat_allowance: f64::NAN,
     }
 }
 

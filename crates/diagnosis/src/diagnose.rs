@@ -13,9 +13,13 @@
 //!   units' gap² does not exceed ([`NONE_RATIO`] × floor)² with t ≥ [`T_SIGNIFICANT`],
 //!   and the gap is at most [`MAX_NONE_RATIO`] × floor (a gap above that is never
 //!   `none`, however few units there are); the floor is the noise floor combined with the
-//!   model-form allowance [`FORM_ALLOWANCE`], and a gap within it that is above the noise
-//!   floor alone still gets the library effect that explains it ([`explains`]), since the
-//!   allowance is for deviations no effect explains (a
+//!   model-form allowance [`FORM_ALLOWANCE`] and, where the repeats of a scenario disagree
+//!   beyond the noise, the repeat allowance ([`RepeatScatter`]: the floor's part of a
+//!   constant force-scale error per run of the spread's RMS; in this test and `gap_ratio`
+//!   only, the candidates' rules below use the noise floor with the model-form allowance),
+//!   and a gap within it that is above the noise floor alone still gets the library
+//!   effect that explains it ([`explains`]), since the allowances are for deviations no
+//!   effect explains (a
 //!   gap whose units do not exceed the noise floor itself with t ≥ [`T_SIGNIFICANT`] is
 //!   `none` whatever a candidate does);
 //!   `gap_ratio` = gap / that floor is reported;
@@ -27,7 +31,8 @@
 //!   ([`significant`]);
 //! - the verdict is the significant candidate with the largest shrink if it explains the
 //!   gap ([`explains`]: its shrink is at least [`EXPLAINED_SHRINK`], or, a tyre effect,
-//!   it takes a held-out gap above the verdict floor to at most that floor), otherwise
+//!   it takes a held-out gap above the candidates' floor, the noise floor with the
+//!   model-form allowance, to at most that floor), otherwise
 //!   `unexplained`;
 //! - two effects: each candidate after the best whose improvement has t ≥
 //!   [`T_PAIR_SCREEN`] over the base and the refit (up to [`PAIR_CANDIDATES`]) is fitted
@@ -68,8 +73,8 @@ use serde::Serialize;
 use crate::candidates::{self, Candidate};
 use crate::joint;
 use crate::locate::{locate, residual_map, Bin, Where};
-use crate::metric::{noise_floor_cells, noise_sigma, paired_t, pool, pooled_gap_sq, random_allowance_sq, units, Cell, Unit};
-use crate::noise::{NoiseModel, RunWeights};
+use crate::metric::{noise_floor, noise_floor_cells, noise_sigma, paired_t, pool, pooled_gap_sq, random_allowance_sq, units, Cell, Unit};
+use crate::noise::{NoiseModel, RepeatScatter, RunWeights};
 use crate::rate;
 use crate::series::predict;
 
@@ -208,8 +213,8 @@ pub struct Diagnosis {
     /// Noise floor of the gap (1).
     pub noise_floor: f64,
     /// The base gap over the verdict's floor, the noise floor with the model-form
-    /// allowance [`FORM_ALLOWANCE`] (1): `none` needs it near 1, never above
-    /// [`MAX_NONE_RATIO`].
+    /// allowance [`FORM_ALLOWANCE`] and the repeat allowance (1): `none` needs it near 1,
+    /// never above [`MAX_NONE_RATIO`].
     pub gap_ratio: f64,
     /// Shrink of the verdict's effect (1), of both when two are named; 0 for
     /// none/unexplained.
@@ -242,6 +247,16 @@ pub struct Diagnosis {
     pub noise_sigma_range_n: [f64; 2],
     /// Slip noise σ_s from the runs' free rolling (1): the median over the runs.
     pub slip_noise_sigma: f64,
+    /// RMS of the runs' force scale spread between repeats beyond the force noise's (1,
+    /// relative to the force; [`crate::noise::RepeatScatter`]): 0 when the repeats agree
+    /// to within the noise.
+    pub repeat_scatter_rel: f64,
+    /// The repeat allowance that spread gives the verdict's floor (1, of the peak force;
+    /// 0 without a spread): in quadrature with the noise floor and the model-form
+    /// allowance for `none` and `gap_ratio`, not in the shrinks.
+    pub repeat_allowance: f64,
+    /// That spread over what the force noise gives (1): about 1 when the repeats agree.
+    pub repeat_scatter_ratio: f64,
     /// Largest |slip offset| ε (rolling-radius error) found in a run's free rolling (1);
     /// undone before the fit and the scoring where it is at least
     /// `qualityrail_fit::noise::NEGLIGIBLE_SLIP_OFFSET`.
@@ -399,10 +414,11 @@ fn explains_more(from_sq: &[f64], from_n: f64, to_sq: &[f64], to_n: f64, floor_n
     paired_t(from_sq, to_sq) >= T_SIGNIFICANT && shrink_between(from_n, to_n, floor_n) >= EXPLAINED_SHRINK
 }
 
-/// The verdict's floor (N): the noise floor `floor_n` (N) with the model-form allowance of
+/// The verdict's floor (N): the noise floor `floor_n` (N) with the repeat allowance
+/// `repeat_n` (N, 0 where the repeats agree) and the model-form allowance of
 /// the held-out peak force `peak` (N).
-fn verdict_floor(floor_n: f64, peak: f64) -> f64 {
-    floor_n.hypot(FORM_ALLOWANCE * peak)
+fn verdict_floor(floor_n: f64, repeat_n: f64, peak: f64) -> f64 {
+    floor_n.hypot(repeat_n).hypot(FORM_ALLOWANCE * peak)
 }
 
 /// What every candidate is scored against: the calibration and held-out runs, the
@@ -449,9 +465,10 @@ impl Aligned {
 }
 
 impl Scoring<'_> {
-    /// The verdict's floor (N): the noise floor with the model-form allowance.
-    fn verdict_floor_n(&self) -> f64 {
-        verdict_floor(self.floor_n, self.peak)
+    /// The candidates' floor (N): the noise floor with the model-form allowance
+    /// ([`Baseline::effect_floor_n`]).
+    fn effect_floor_n(&self) -> f64 {
+        verdict_floor(self.floor_n, 0.0, self.peak)
     }
 
     /// Shrink (1) of a held-out score against the base's: the part of the excess over
@@ -553,7 +570,7 @@ fn scored_candidate(mut result: CandidateResult, after: Scored, fitted: Params, 
     // Units are floored at a hundredth of the noise floor's square: no unit is better than the noise.
     let fl = 0.01 * s.floor_n * s.floor_n;
     result.t_log_ratio = [paired_t(&ln(&before.units_sq, fl), &ln(&after.units_sq, fl)), paired_t(&ln(s.refit_units, fl), &ln(&after.units_sq, fl))];
-    result.significant = significant(&result, before.gap_n / s.verdict_floor_n());
+    result.significant = significant(&result, before.gap_n / s.effect_floor_n());
     result.params.extend(coefficient_values(c.coefficients().iter(), &fitted));
     result.units_sq = after.units_sq;
     result.fitted = Some(fitted);
@@ -568,7 +585,7 @@ fn ln(units_sq: &[f64], floor_sq: f64) -> Vec<f64> {
 
 /// Whether candidate `r`'s improvement is significant ([`T_SIGNIFICANT`] over the base and
 /// over the refit, shrink at least [`MIN_SHRINK`]), against a base gap of `gap_ratio` (1)
-/// times the verdict floor. Where that gap is far above the floor (more than
+/// times the candidates' floor (the noise floor with the model-form allowance). Where that gap is far above the floor (more than
 /// [`MAX_NONE_RATIO`]) and the candidate removes most of it ([`EXPLAINED_SHRINK`]), a few
 /// braking units can carry nearly all of it (a slip lag on slip-prescribed runs: 93 % of a
 /// gap 30× the floor removed, t 2.6 on the gap² differences over 61 units); then the paired
@@ -694,15 +711,15 @@ fn within(units_sq: &[f64], gap_n: f64, floor_n: f64) -> bool {
 
 /// Whether candidate `r` explains the base model's held-out gap `gap_before_n` (N): it is
 /// significant and either shrinks the gap by at least [`EXPLAINED_SHRINK`] or, a tyre
-/// effect, takes a gap above the verdict floor `verdict_floor_n` (N: the noise floor with
+/// effect, takes a gap above the candidates' floor `effect_floor_n` (N: the noise floor with
 /// the model-form allowance) to at most that floor. The shrink counts the excess over the noise floor
 /// alone, part of which is the model-form deviation no effect removes; where that part is
 /// a large share of a small gap, an effect that leaves only the allowance has explained all
-/// it can. A gap already within the verdict floor needs the shrink (the rule for `none`);
+/// it can. A gap already within the candidates' floor needs the shrink (the rule for `none`);
 /// so does the channel delay: it is the recording's, and on a clean recording with a small
 /// skew it takes the gap within the floor too.
-fn explains(r: &CandidateResult, gap_before_n: f64, verdict_floor_n: f64) -> bool {
-    let leaves_the_allowance = r.effect != Candidate::ChannelDelay && gap_before_n > verdict_floor_n && r.gap_after_n <= verdict_floor_n;
+fn explains(r: &CandidateResult, gap_before_n: f64, effect_floor_n: f64) -> bool {
+    let leaves_the_allowance = r.effect != Candidate::ChannelDelay && gap_before_n > effect_floor_n && r.gap_after_n <= effect_floor_n;
     r.significant && (r.shrink >= EXPLAINED_SHRINK || leaves_the_allowance)
 }
 
@@ -725,10 +742,10 @@ fn explains_aligned(x: Candidate, cd: &CandidateResult, pair: Option<&PairResult
 
 /// The delay before the lag (module documentation): whether a `verdict` of
 /// `relaxation_lag` gives way to the channel delay, which is significant and alone takes
-/// the held-out gap within the verdict floor `verdict_floor_n` (N), while the lag does not
+/// the held-out gap within the candidates' floor `effect_floor_n` (N), while the lag does not
 /// explain the aligned channels ([`explains_aligned`]). `pair` is the pair named with the
 /// verdict, if any.
-fn delay_explains_first(verdict: &str, results: &[CandidateResult], pair: Option<&PairResult>, s: &Scoring, verdict_floor_n: f64) -> bool {
+fn delay_explains_first(verdict: &str, results: &[CandidateResult], pair: Option<&PairResult>, s: &Scoring, effect_floor_n: f64) -> bool {
     let x = Candidate::RelaxationLag;
     if verdict != x.name() {
         return false;
@@ -736,7 +753,7 @@ fn delay_explains_first(verdict: &str, results: &[CandidateResult], pair: Option
     let Some(cd) = results.iter().find(|r| r.effect == Candidate::ChannelDelay && r.significant) else {
         return false;
     };
-    within(&cd.units_sq, cd.gap_after_n, verdict_floor_n) && !explains_aligned(x, cd, pair, s)
+    within(&cd.units_sq, cd.gap_after_n, effect_floor_n) && !explains_aligned(x, cd, pair, s)
 }
 
 /// Scoring on channels aligned for a recording's channel delay `delay` (s; the one fitted
@@ -774,7 +791,7 @@ fn aligned_fit(tyre: &[Candidate], delay: f64, s: &Scoring) -> Result<(Params, S
 /// The delay before the lag as a second effect: a pair `[x, relaxation_lag]` gives way to
 /// `[x, channel_delay]` when the channel delay's gain has t ≥ [`T_SIGNIFICANT`] over the base
 /// and the refit (whatever its shrink), `x` fitted on the channels
-/// aligned by it takes the held-out gap within the verdict floor `verdict_floor_n` (N),
+/// aligned by it takes the held-out gap within the candidates' floor `effect_floor_n` (N),
 /// and the lag, fitted together with `x` on those channels, does not explain what that
 /// leaves (t ≥ [`T_SIGNIFICANT`] over it and at least [`EXPLAINED_SHRINK`] of its excess over
 /// the noise floor). A short lag stands for a skew of the channels (and some of the
@@ -782,13 +799,13 @@ fn aligned_fit(tyre: &[Candidate], delay: f64, s: &Scoring) -> Result<(Params, S
 /// resistance, judder, thermal named with the lag beside them on a slip channel 3 ms early).
 /// Returns the replacing pair, scored as [`pair_result`] scores one; the caller keeps the
 /// lag's pair unless the replacing one passes the pair rules too.
-fn delay_for_second_lag(pair: &PairResult, results: &[CandidateResult], s: &Scoring, verdict_floor_n: f64) -> Option<PairResult> {
+fn delay_for_second_lag(pair: &PairResult, results: &[CandidateResult], s: &Scoring, effect_floor_n: f64) -> Option<PairResult> {
     let [x, Candidate::RelaxationLag] = pair.effects else { return None };
     // The delay's own gain need only be real: beside a first effect it is a small share.
     let cd = results.iter().find(|r| r.effect == Candidate::ChannelDelay && r.t_statistic >= T_SIGNIFICANT && r.t_over_refit >= T_SIGNIFICANT)?;
     let delay = cd.params.get("channel_delay.delay_s").copied()?;
     let (fitted, with_delay) = aligned_fit(&[x], delay, s).ok()?;
-    if !within(&with_delay.units_sq, with_delay.gap_n, verdict_floor_n) {
+    if !within(&with_delay.units_sq, with_delay.gap_n, effect_floor_n) {
         return None;
     }
     if let Ok((_, with_both)) = aligned_fit(&[x, Candidate::RelaxationLag], delay, s) {
@@ -805,13 +822,13 @@ fn delay_for_second_lag(pair: &PairResult, results: &[CandidateResult], s: &Scor
 /// Marks the candidates that explain the gap as well ([`explains`]) and that the verdict's
 /// (`results[0]`) beats with t < [`T_DISTINCT`] as indistinguishable from it, both ways,
 /// with the test that would separate them; `second` (a named second effect) is not one.
-fn mark_indistinguishable(results: &mut [CandidateResult], second: Option<Candidate>, gap_before_n: f64, verdict_floor_n: f64) {
+fn mark_indistinguishable(results: &mut [CandidateResult], second: Option<Candidate>, gap_before_n: f64, effect_floor_n: f64) {
     let best_units = results[0].units_sq.clone();
     let best_effect = results[0].effect;
     let twins: Vec<Candidate> = results
         .iter()
         .skip(1)
-        .filter(|r| Some(r.effect) != second && explains(r, gap_before_n, verdict_floor_n) && paired_t(&r.units_sq, &best_units) < T_DISTINCT)
+        .filter(|r| Some(r.effect) != second && explains(r, gap_before_n, effect_floor_n) && paired_t(&r.units_sq, &best_units) < T_DISTINCT)
         .map(|r| r.effect)
         .collect();
     for t in &twins {
@@ -939,12 +956,26 @@ struct Baseline {
     peak: f64,
     /// The base model's held-out score.
     before: Scored,
-    /// The verdict's floor (N): the noise floor with the model-form allowance.
+    /// The verdict's floor (N): the noise floor with the model-form and repeat
+    /// allowances, for the base gap's `none` test and `gap_ratio`.
     verdict_floor_n: f64,
     /// t of the base gap exceeding [`NONE_RATIO`] × the verdict floor (1).
     gap_t: f64,
     /// t of the base gap exceeding the noise floor alone (1).
     noise_t: f64,
+    /// The runs' force-scale spread between repeats.
+    repeat: RepeatScatter,
+    /// The repeat allowance (N): the part of the floor of noise with that spread's
+    /// constant force-scale error per run ([`RunWeights::with_scale_error`]) beyond the
+    /// noise floor, 0 where the repeats agree to within the noise. It is in the verdict's
+    /// floor, for the base gap's `none` test and `gap_ratio`, and nowhere else: an effect
+    /// whose share differs between repeats (a lag's lock-up under different ramps,
+    /// thermal after different sliding work) spreads the scales too, so the candidates'
+    /// rules (significance, explaining, the delay's) keep [`Baseline::effect_floor_n`] and
+    /// the shrinks the noise floor, as they were without it.
+    repeat_floor_n: f64,
+    /// The candidates' floor (N): the noise floor with the model-form allowance.
+    effect_floor_n: f64,
 }
 
 impl Baseline {
@@ -953,9 +984,20 @@ impl Baseline {
     /// held-out units are left for a paired t.
     fn of(model: Model, runs: &[&Run], held: &[&Run], noise: &NoiseModel, notes: &mut Vec<String>) -> Baseline {
         let weights: HashMap<String, RunWeights> = runs.iter().map(|r| (r.name.clone(), noise.weights(r, &model))).collect();
+        let repeat = RepeatScatter::estimate(runs, &model, &weights);
         let held_weights: Vec<RunWeights> = held.iter().map(|r| weights[&r.name].clone()).collect();
         let (floor_n, noise_cells) = noise_floor_cells(held, &held_weights);
         let peak = peak_force(held);
+        let repeat_floor_n = repeat_allowance_n(held, &held_weights, &model, repeat, floor_n);
+        if repeat_floor_n > 0.0 {
+            notes.push(format!(
+                "the repeats disagree: each run's force scale against the base model at lock spreads {:.1}× what the force noise gives between the repeats of a scenario (over {} degrees of freedom), {:.2} % RMS (a run-to-run friction level, or a load channel that wanders); the verdict's floor carries it as a repeat allowance of {:.2} % of the peak force (shrinks count the excess over the noise floor alone)",
+                repeat.ratio,
+                repeat.dof,
+                100.0 * repeat.sigma_rel,
+                100.0 * repeat_floor_n / peak
+            ));
+        }
         let before = score(&model, held, &weights, &noise_cells);
         if before.units_sq.len() < 3 {
             notes.push(format!(
@@ -963,10 +1005,11 @@ impl Baseline {
                 before.units_sq.len()
             ));
         }
-        let verdict_floor_n = verdict_floor(floor_n, peak);
+        let verdict_floor_n = verdict_floor(floor_n, repeat_floor_n, peak);
         let t_against = |floor: f64| paired_t(&before.units_sq, &vec![floor * floor; before.units_sq.len()]);
         let (gap_t, noise_t) = (t_against(NONE_RATIO * verdict_floor_n), t_against(floor_n));
-        Baseline { model, weights, floor_n, noise_cells, peak, before, verdict_floor_n, gap_t, noise_t }
+        let effect_floor_n = verdict_floor(floor_n, 0.0, peak);
+        Baseline { model, weights, floor_n, noise_cells, peak, before, verdict_floor_n, gap_t, noise_t, repeat, repeat_floor_n, effect_floor_n }
     }
 
     /// The base gap over the verdict floor (1).
@@ -984,6 +1027,19 @@ impl Baseline {
     fn within_noise(&self) -> bool {
         self.noise_t < T_SIGNIFICANT && self.before.gap_n <= MAX_NONE_RATIO * self.floor_n
     }
+}
+
+/// The repeat allowance (N) of the held-out runs `held` with their weights `held_weights`
+/// against `model`: the noise floor of their noise with `repeat`'s constant force-scale
+/// error per run ([`RunWeights::with_scale_error`]) beyond `floor_n` (N), the floor
+/// without it; 0 without a spread.
+fn repeat_allowance_n(held: &[&Run], held_weights: &[RunWeights], model: &Model, repeat: RepeatScatter, floor_n: f64) -> f64 {
+    if repeat.sigma_rel <= 0.0 {
+        return 0.0;
+    }
+    let scaled: Vec<RunWeights> = held.iter().zip(held_weights).map(|(r, w)| w.clone().with_scale_error(r, model, repeat.sigma_rel)).collect();
+    let with_spread = noise_floor(held, &scaled);
+    (with_spread * with_spread - floor_n * floor_n).max(0.0).sqrt()
 }
 
 /// What the base refitted without an effect scores, and every candidate.
@@ -1043,7 +1099,7 @@ fn two_effects(results: &mut [CandidateResult], best_explains: bool, b: &Baselin
     let pair = with_first_from_pair(results, pair, s);
     let pair_passes = |p: &PairResult| p.t_over_first >= T_SIGNIFICANT && p.shrink >= EXPLAINED_SHRINK && p.shrink >= results[0].shrink + PAIR_GAIN;
     let pair = match pair {
-        Some(p) if pair_passes(&p) => Some(delay_for_second_lag(&p, results, s, b.verdict_floor_n).filter(|q| pair_passes(q)).unwrap_or(p)),
+        Some(p) if pair_passes(&p) => Some(delay_for_second_lag(&p, results, s, b.effect_floor_n).filter(|q| pair_passes(q)).unwrap_or(p)),
         other => other,
     };
     let passes = pair.as_ref().is_some_and(pair_passes);
@@ -1152,15 +1208,15 @@ pub fn diagnose(
 
     progress("verdict", total, total);
     rank(results);
-    let best_explains = results.first().is_some_and(|r| explains(r, b.before.gap_n, b.verdict_floor_n));
+    let best_explains = results.first().is_some_and(|r| explains(r, b.before.gap_n, b.effect_floor_n));
     let (pair, pair_explains) = two_effects(results, best_explains, &b, &scoring, progress, total);
     let best = results.first().map(|r| r.effect);
     let verdict = verdict_of(b.within_noise(), b.within_floor(), best, best_explains, pair.as_ref(), pair_explains);
-    let delay_first = delay_explains_first(&verdict, results, pair.as_ref().filter(|_| pair_explains), &scoring, b.verdict_floor_n);
+    let delay_first = delay_explains_first(&verdict, results, pair.as_ref().filter(|_| pair_explains), &scoring, b.effect_floor_n);
     let (verdict, pair_explains) = if delay_first { (Candidate::ChannelDelay.name().to_string(), false) } else { (verdict, pair_explains) };
     let named_pair = pair.as_ref().filter(|_| pair_explains);
     if verdict != "none" && verdict != "unexplained" && verdict == results[0].effect.name() {
-        mark_indistinguishable(results, named_pair.map(|p| p.effects[1]), b.before.gap_n, b.verdict_floor_n);
+        mark_indistinguishable(results, named_pair.map(|p| p.effects[1]), b.before.gap_n, b.effect_floor_n);
     }
     notes.extend(verdict_notes(&verdict, results, named_pair, &candidates, &all_runs));
     let chosen = results.iter().find(|r| r.effect.name() == verdict);
@@ -1192,6 +1248,9 @@ pub fn diagnose(
         noise_sigma_n: sigma,
         noise_sigma_range_n: noise.sigma_range_n,
         slip_noise_sigma: noise.median_slip_sigma,
+        repeat_scatter_rel: b.repeat.sigma_rel,
+        repeat_allowance: b.repeat_floor_n / peak,
+        repeat_scatter_ratio: b.repeat.ratio,
         slip_offset_max,
         peak_force_n: peak,
         gap_t_statistic: b.gap_t,
@@ -1391,6 +1450,9 @@ mod tests {
             verdict_floor_n: 20.0,
             gap_t,
             noise_t,
+            repeat: RepeatScatter::default(),
+            repeat_floor_n: 0.0,
+            effect_floor_n: 20.0,
         };
         assert!(b(30.0, 1.0, 1.0).within_floor() && b(20.0, 1.0, 1.0).within_noise());
         // Not significantly above: still never within past MAX_NONE_RATIO × the floor.
@@ -1398,6 +1460,35 @@ mod tests {
         // Significantly above, however small.
         assert!(!b(25.0, 3.0, 1.0).within_floor() && !b(15.0, 1.0, 3.0).within_noise());
         assert_eq!(b(30.0, 1.0, 1.0).gap_ratio(), 1.5);
+    }
+
+    #[test]
+    fn the_repeat_allowance_grows_with_the_spread_and_is_0_without_one() {
+        let model = Model::new(Params::default_tyre()).unwrap();
+        // One braking: 2 s of free rolling, a 1 s ramp to lock, 2 s at lock, 2 s free.
+        let mut run = Run::new("s/1", "s");
+        for i in 0..3500 {
+            let t = i as f64 * 0.002;
+            let slip = if t < 2.0 { 0.0 } else if t < 3.0 { -(t - 2.0) } else if t < 5.0 { -1.0 } else { 0.0 };
+            run.push(qualityrail_campaign::Sample { time_s: t, slip, load_n: 25_000.0, speed_mps: 2.0, wetness: 0.0, force_n: 0.0 });
+        }
+        let held = [&run];
+        let w = [RunWeights::white(50.0, run.len())];
+        let floor_n = noise_floor(&held, &w);
+        let spread = |sigma_rel: f64| repeat_allowance_n(&held, &w, &model, RepeatScatter { sigma_rel, ratio: 10.0, dof: 10 }, floor_n);
+        assert_eq!(spread(0.0), 0.0);
+        let (a, b) = (spread(0.005), spread(0.01));
+        assert!(a > 0.0 && b > 1.5 * a, "allowances {a} {b} N");
+        // Mostly the low band's mean square of 1 % of the locked force over the run's samples.
+        let locked = model.steady(&qualityrail_model::Operating { slip: -1.0, load_n: 25_000.0, speed_mps: 2.0, wetness: 0.0 }).force_n.abs();
+        assert!(b < 0.01 * locked, "{b} N against 1 % of {locked} N");
+    }
+
+    #[test]
+    fn the_verdict_floor_adds_the_allowances_in_quadrature() {
+        assert_eq!(verdict_floor(3.0, 4.0, 0.0), 5.0);
+        assert_eq!(verdict_floor(3.0, 0.0, 4.0 / FORM_ALLOWANCE), 5.0);
+        assert!((verdict_floor(1.0, 2.0, 2.0 / FORM_ALLOWANCE) - 3.0).abs() < 1e-12);
     }
 
     #[test]

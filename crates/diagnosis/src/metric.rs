@@ -369,9 +369,14 @@ impl Normal {
 pub const FLOOR_REALISATIONS: usize = 4;
 
 /// One realisation (N) of the whitened residual's noise of a run with `weights`: white
-/// force noise σ_F plus the slip noise (white or AR(1)) through the base model's slope,
-/// times the gains.
+/// force noise σ_F plus the slip noise (white or AR(1)) through the base model's slope
+/// and, where the repeats scatter, a constant relative error of the scatter's RMS on the
+/// base model's force, times the gains. That error is not drawn: the metric squares it
+/// (low band) or its high-band share (the cross terms with the noise average out
+/// whatever its sign), so its RMS gives the expected floor without the scatter of a
+/// handful of draws per run, and the noise draws stay those of a campaign without it.
 pub fn realise_noise(weights: &RunWeights, rng: &mut Normal) -> Vec<f64> {
+    let scale_error = weights.scale_sigma;
     let phi = weights.slip_ar;
     let innovation = (1.0 - phi * phi).sqrt();
     let mut e = rng.sample();
@@ -381,7 +386,8 @@ pub fn realise_noise(weights: &RunWeights, rng: &mut Normal) -> Vec<f64> {
                 e = phi * e + innovation * rng.sample();
             }
             let slip_part = weights.slope_n[i] * weights.slip_sigma * e;
-            weights.gain[i] * (weights.sigma_n * rng.sample() - slip_part)
+            let scale_part = weights.scale_force_n.get(i).map_or(0.0, |m| m * scale_error);
+            weights.gain[i] * (weights.sigma_n * rng.sample() - slip_part + scale_part)
         })
         .collect()
 }

@@ -19,6 +19,18 @@
 //! Each run's σ_F, σ_s, slip offset and slip-noise colour come from its own free rolling
 //! ([`qualityrail_fit::noise`]); a run without enough free rolling gets the median force
 //! noise of the others, no slip noise, and a note.
+//!
+//! Repeats of one test do not agree to within the force noise alone on a real rig: the
+//! rail's friction level changes from run to run (contamination, moisture), and a load
+//! channel that wanders slowly puts the model force, computed from the recorded load, off
+//! by μ·δFz while the wheel carries force. Both scale a run's force as a whole, an error
+//! that free rolling (μ ≈ 0) does not show and that no tyre effect the model could carry
+//! predicts. Its size comes from the repeats themselves ([`RepeatScatter::estimate`]): each
+//! run's least-squares force scale against the base model at lock, and the spread of those scales
+//! between the repeats of one scenario and direction beyond what the force noise gives
+//! them. Where that spread is significant, the verdict's floor gets a repeat allowance:
+//! the floor of noise that carries, per run, a constant relative force error of the
+//! spread's RMS, beyond the noise floor; otherwise nothing changes.
 
 use std::collections::HashMap;
 
@@ -41,12 +53,18 @@ pub struct RunWeights {
     pub slope_n: Vec<f64>,
     /// Per sample, the whitening gain gᵢ (1).
     pub gain: Vec<f64>,
+    /// RMS of the run's force scale error between repeats (1), 0 without a significant
+    /// spread ([`RepeatScatter`]).
+    pub scale_sigma: f64,
+    /// Per sample, the base model's force (N) that error scales; empty when `scale_sigma`
+    /// is 0.
+    pub scale_force_n: Vec<f64>,
 }
 
 impl RunWeights {
     /// White force noise σ (N) and an exactly recorded slip: every gain 1.
     pub fn white(sigma_n: f64, samples: usize) -> RunWeights {
-        RunWeights { sigma_n, slip_sigma: 0.0, slip_ar: 0.0, slope_n: vec![0.0; samples], gain: vec![1.0; samples] }
+        RunWeights { sigma_n, slip_sigma: 0.0, slip_ar: 0.0, slope_n: vec![0.0; samples], gain: vec![1.0; samples], scale_sigma: 0.0, scale_force_n: Vec::new() }
     }
 
     /// The weights of `run` with force noise σ_F (N), slip noise σ_s (1) of lag-1
@@ -63,7 +81,107 @@ impl RunWeights {
             .iter()
             .map(|k| if s2 > 0.0 { (s2 / (s2 + k * k * slip_sigma * slip_sigma)).sqrt() } else { 1.0 })
             .collect();
-        RunWeights { sigma_n, slip_sigma, slip_ar, slope_n, gain }
+        RunWeights { sigma_n, slip_sigma, slip_ar, slope_n, gain, scale_sigma: 0.0, scale_force_n: Vec::new() }
+    }
+
+    /// These weights with a force scale error of RMS `scale_sigma` (1) along `run`
+    /// against `base` (unchanged for 0).
+    pub fn with_scale_error(mut self, run: &Run, base: &Model, scale_sigma: f64) -> RunWeights {
+        if scale_sigma > 0.0 {
+            self.scale_sigma = scale_sigma;
+            self.scale_force_n = (0..run.len()).map(|i| base.steady(&operating(run, i)).force_n).collect();
+        }
+        self
+    }
+}
+
+/// Smallest |slip| of the samples a run's force scale is measured on (1): the locked
+/// wheel, where the force is steady. On the whole run an unmodelled effect whose share
+/// of the force depends on the ramp (a relaxation lag under the repeats' different ramp
+/// rates) spreads the scales as much as the friction level does: 3 % against 0.2 % at
+/// lock on a `realistic` lag campaign (seed 1), while a wandering load channel or the
+/// second generator's clean campaigns show the same spread either way.
+pub const LOCKED_SLIP: f64 = 0.9;
+
+/// t-like threshold of the repeats' force-scale spread for it to count (1): its ratio to
+/// what the force noise gives must exceed 1 + this × the ratio's standard error √(2/dof).
+pub const SCATTER_SIGNIFICANT: f64 = 3.0;
+
+/// The spread of the runs' force scale between repeats of one scenario and direction.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RepeatScatter {
+    /// RMS of the scale's spread beyond the force noise's (1, relative to the force); 0
+    /// when the spread is not significant.
+    pub sigma_rel: f64,
+    /// The scales' spread over what the force noise gives them (1): about 1 when the
+    /// repeats agree to within the noise.
+    pub ratio: f64,
+    /// Degrees of freedom of the spread: Σ over groups (repeats − 1).
+    pub dof: usize,
+}
+
+/// The least-squares force scale of `run` against the model force `model_n` (N per
+/// sample) on the residual whitened by `w`, and that scale's variance from the force
+/// noise (1, 1); `None` for a run without model force.
+pub fn run_scale(run: &Run, model_n: &[f64], w: &RunWeights) -> Option<(f64, f64)> {
+    let (mut a, mut b) = (0.0, 0.0);
+    for ((f, m), g) in run.force_n.iter().zip(model_n).zip(&w.gain) {
+        let (mg, rg) = (m * g, (f - m) * g);
+        a += mg * mg;
+        b += mg * rg;
+    }
+    (a > 0.0 && a.is_finite() && b.is_finite()).then(|| (b / a, w.sigma_n * w.sigma_n / a))
+}
+
+impl RepeatScatter {
+    /// The spread of the scales `(group, scale, variance)` ([`run_scale`]) within their
+    /// groups (a scenario and a direction; groups of one run are left out): with S the
+    /// sum of squared deviations from each group's mean and E its expectation from the
+    /// variances alone, ratio = S/E and, where ratio > 1 + [`SCATTER_SIGNIFICANT`]·√(2/dof),
+    /// σ² = (S − E)/dof.
+    pub fn of_scales(scales: &[(String, f64, f64)]) -> RepeatScatter {
+        let mut groups: std::collections::BTreeMap<&str, Vec<(f64, f64)>> = Default::default();
+        for (g, e, v) in scales {
+            groups.entry(g.as_str()).or_default().push((*e, *v));
+        }
+        let (mut s_sum, mut e_sum, mut dof) = (0.0, 0.0, 0usize);
+        for runs in groups.values().filter(|r| r.len() >= 2) {
+            let n = runs.len() as f64;
+            let mean = runs.iter().map(|r| r.0).sum::<f64>() / n;
+            let var_sum: f64 = runs.iter().map(|r| r.1).sum();
+            for (e, v) in runs {
+                s_sum += (e - mean).powi(2);
+                // E (εᵣ − ε̄)² = vᵣ·(1 − 2/n) + Σv/n² for independent scales.
+                e_sum += v * (1.0 - 2.0 / n) + var_sum / (n * n);
+            }
+            dof += runs.len() - 1;
+        }
+        if dof == 0 || e_sum.is_nan() || e_sum <= 0.0 || !s_sum.is_finite() {
+            return RepeatScatter { sigma_rel: 0.0, ratio: 1.0, dof };
+        }
+        let ratio = s_sum / e_sum;
+        let significant = ratio > 1.0 + SCATTER_SIGNIFICANT * (2.0 / dof as f64).sqrt();
+        let sigma_rel = if significant { ((s_sum - e_sum) / dof as f64).sqrt() } else { 0.0 };
+        RepeatScatter { sigma_rel, ratio, dof }
+    }
+
+    /// The spread of `runs`' force scales against `base` with their `weights` (by run
+    /// name), on the samples at lock (|s| ≥ [`LOCKED_SLIP`]; runs that never lock are left
+    /// out), grouped by scenario and the sign of the model force (braking, driving).
+    pub fn estimate(runs: &[&Run], base: &Model, weights: &HashMap<String, RunWeights>) -> RepeatScatter {
+        let scales: Vec<(String, f64, f64)> = runs
+            .iter()
+            .filter_map(|run| {
+                let w = weights.get(&run.name)?;
+                let model_n: Vec<f64> = (0..run.len())
+                    .map(|i| if run.slip[i].abs() >= LOCKED_SLIP { base.steady(&operating(run, i)).force_n } else { 0.0 })
+                    .collect();
+                let direction = if model_n.iter().sum::<f64>() < 0.0 { "brake" } else { "drive" };
+                let (e, v) = run_scale(run, &model_n, w)?;
+                Some((format!("{}/{direction}", run.scenario), e, v))
+            })
+            .collect();
+        RepeatScatter::of_scales(&scales)
     }
 }
 
@@ -240,6 +358,59 @@ impl NoiseModel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Scales of `groups` groups of `repeats` runs, each of variance `var` (noise drawn from
+    /// `rng`) and a between-repeat spread of RMS `spread`.
+    fn scales(groups: usize, repeats: usize, var: f64, spread: f64, rng: &mut crate::metric::Normal) -> Vec<(String, f64, f64)> {
+        let mut out = Vec::new();
+        for g in 0..groups {
+            let level = 0.05 * rng.sample();
+            for _ in 0..repeats {
+                out.push((format!("s{g}/brake"), level + var.sqrt() * rng.sample() + spread * rng.sample(), var));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn repeats_within_the_noise_show_no_scatter_and_a_spread_beyond_it_is_measured() {
+        let mut rng = crate::metric::Normal::new(11);
+        let mut false_scatter = 0;
+        for _ in 0..50 {
+            let r = RepeatScatter::of_scales(&scales(20, 3, 1e-6, 0.0, &mut rng));
+            assert_eq!(r.dof, 40);
+            assert!((r.ratio - 1.0).abs() < 0.8, "{r:?}");
+            false_scatter += usize::from(r.sigma_rel > 0.0);
+        }
+        // The 3σ gate: well under 1 in 100 by chance with 40 degrees of freedom.
+        assert!(false_scatter <= 2, "{false_scatter} of 50 noise-only campaigns had a scatter");
+        let mut found = Vec::new();
+        for _ in 0..50 {
+            let r = RepeatScatter::of_scales(&scales(20, 3, 1e-6, 0.005, &mut rng));
+            assert!(r.ratio > 10.0 && r.sigma_rel > 0.0, "{r:?}");
+            found.push(r.sigma_rel);
+        }
+        let rms = (found.iter().map(|s| s * s).sum::<f64>() / found.len() as f64).sqrt();
+        assert!((rms / 0.005 - 1.0).abs() < 0.1, "scatter RMS {rms} for 0.005");
+        // The groups' own levels (a scenario's friction) are not a scatter; single runs count for nothing.
+        let levels: Vec<(String, f64, f64)> = (0..10).map(|g| (format!("s{g}/brake"), 0.1 * g as f64, 1e-6)).collect();
+        assert_eq!(RepeatScatter::of_scales(&levels), RepeatScatter { sigma_rel: 0.0, ratio: 1.0, dof: 0 });
+    }
+
+    #[test]
+    fn a_runs_scale_is_its_force_over_the_model_s() {
+        let model_n: Vec<f64> = (0..200).map(|i| -10_000.0 * (i as f64 / 50.0).min(1.0)).collect();
+        let mut run = Run::new("s/brake1", "s");
+        for (i, m) in model_n.iter().enumerate() {
+            run.push(qualityrail_campaign::Sample { time_s: i as f64 * 0.002, slip: -0.1, load_n: 25_000.0, speed_mps: 2.0, wetness: 0.0, force_n: 1.02 * m });
+        }
+        let w = RunWeights::white(50.0, run.len());
+        let (e, v) = run_scale(&run, &model_n, &w).unwrap();
+        assert!((e - 0.02).abs() < 1e-12, "{e}");
+        let a: f64 = model_n.iter().map(|m| m * m).sum();
+        assert!((v - 2500.0 / a).abs() < 1e-18, "{v}");
+        assert!(run_scale(&run, &vec![0.0; run.len()], &w).is_none(), "no model force, no scale");
+    }
 
     #[test]
     fn load_law_of_constant_proportional_and_mixed_noise() {

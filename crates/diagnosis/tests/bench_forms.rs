@@ -125,6 +125,8 @@ fn synthetic(effect: &str, form: &str, held_out: bool, verdict: &str, correct: b
         in_library,
         seconds: 2.0,
         candidates: Vec::new(),
+        repeat_scatter: 0.0,
+        repeat_allowance: 0.0,
     }
 }
 

@@ -145,6 +145,27 @@ fn a_1000_hz_clean_campaign_is_diagnosed_at_500_hz() {
     assert!(r.oracle_shrink.is_finite() && r.oracle_shrink > 0.5, "oracle shrink {}", r.oracle_shrink);
 }
 
+/// A load channel that wanders (1 % RMS, 3 s correlation time; the true load does not)
+/// puts each run's model force off by a scale the force noise does not explain: the
+/// repeats' spread at lock is measured and the verdict's floor carries it as the repeat
+/// allowance, and the clean campaign stays `none`; without the drift the repeats agree
+/// to within the noise and there is no allowance.
+#[test]
+fn a_wandering_load_channel_is_in_the_floor() {
+    let mut drifting = Profile::realistic();
+    drifting.measurement.load_drift = 0.01;
+    let variant = RigVariant { profile: Some(drifting), ..RigVariant::default() };
+    let r = run_case_on(None, 0.0, 1, &variant).unwrap();
+    assert_eq!(r.verdict, "none", "gaps {:?}, candidates {:?}", r.gaps, r.candidates);
+    assert!(r.repeat_scatter > 0.002 && r.repeat_scatter < 0.012, "repeat scatter {}", r.repeat_scatter);
+    let plain = run_case_on(None, 0.0, 1, &realistic()).unwrap();
+    assert_eq!(plain.repeat_scatter, 0.0, "a recorder without drift: the repeats agree");
+    assert_eq!(plain.repeat_allowance, 0.0);
+    assert!(r.repeat_allowance > 0.001, "repeat allowance {}", r.repeat_allowance);
+    // The allowance is in the verdict's floor only: the noise floor is the same.
+    assert!((r.gaps[2] / plain.gaps[2] - 1.0).abs() < 0.05, "noise floors {} and {}", r.gaps[2], plain.gaps[2]);
+}
+
 /// Bad input: without free rolling the noise cannot be measured from the data; the
 /// diagnosis says so in its notes rather than trusting a floor silently, and a constant
 /// force channel is refused with a message.
