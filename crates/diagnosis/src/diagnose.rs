@@ -46,8 +46,8 @@
 //! - the delay before the lag: a short relaxation lag (τ = σ/V of a few ms) also fits a
 //!   skew of the channels, and part of the model-form deviation besides, so it can
 //!   explain more of a skewed clean campaign's gap than the delay itself. When the
-//!   channel delay is significant and alone takes the gap within the floor (the `none`
-//!   test on the aligned channels), the lag is named only if, fitted on the aligned
+//!   channel delay is significant and alone takes the gap within the candidates' floor
+//!   (the `none` test on the aligned channels, without the repeat allowance), the lag is named only if, fitted on the aligned
 //!   channels, it beats the delay alone with t ≥ [`T_SIGNIFICANT`] and removes at least
 //!   [`EXPLAINED_SHRINK`] of the aligned gap's excess over the noise floor
 //!   ([`explains_aligned`]); otherwise the verdict is `channel_delay`. As the second effect
@@ -991,7 +991,7 @@ impl Baseline {
         let repeat_floor_n = repeat_allowance_n(held, &held_weights, &model, repeat, floor_n);
         if repeat_floor_n > 0.0 {
             notes.push(format!(
-                "the repeats disagree: each run's force scale against the base model at lock spreads {:.1}× what the force noise gives between the repeats of a scenario (over {} degrees of freedom), {:.2} % RMS (a run-to-run friction level, or a load channel that wanders); the verdict's floor carries it as a repeat allowance of {:.2} % of the peak force (shrinks count the excess over the noise floor alone)",
+                "the repeats disagree: each run's force scale against the base model at lock varies between the repeats of a scenario {:.1}× as much (in variance) as the force noise gives (over {} degrees of freedom), {:.2} % RMS beyond it (a run-to-run friction level, or a load channel that wanders); the verdict's floor carries it as a repeat allowance of {:.2} % of the peak force (shrinks count the excess over the noise floor alone)",
                 repeat.ratio,
                 repeat.dof,
                 100.0 * repeat.sigma_rel,
@@ -1088,7 +1088,8 @@ fn scoring_of<'a>(refit: &'a Params, refit_units: &'a [f64], b: &'a Baseline, sp
 /// The two-effects stage on `results` (sorted best first; the first may be replaced by
 /// [`with_first_from_pair`]): the best pair, the lag as its second effect giving way to
 /// the delay ([`delay_for_second_lag`]); and whether it passes the pair rules. No pair is
-/// tried when the base gap is within the floor and the best candidate does not explain it
+/// tried when the base gap is within the verdict's floor (with the repeat allowance: the
+/// verdict is then `none` whatever a pair does) and the best candidate does not explain it
 /// (`best_explains`).
 fn two_effects(results: &mut [CandidateResult], best_explains: bool, b: &Baseline, s: &Scoring, progress: &mut dyn FnMut(&str, usize, usize), total: usize) -> (Option<PairResult>, bool) {
     if b.within_floor() && !best_explains {
@@ -1249,7 +1250,7 @@ pub fn diagnose(
         noise_sigma_range_n: noise.sigma_range_n,
         slip_noise_sigma: noise.median_slip_sigma,
         repeat_scatter_rel: b.repeat.sigma_rel,
-        repeat_allowance: b.repeat_floor_n / peak,
+        repeat_allowance: if peak > 0.0 { b.repeat_floor_n / peak } else { 0.0 },
         repeat_scatter_ratio: b.repeat.ratio,
         slip_offset_max,
         peak_force_n: peak,
@@ -1381,7 +1382,7 @@ mod tests {
         (0..8).map(|k| gap_n * gap_n * (0.9 + 0.2 * k as f64 / 7.0)).collect()
     }
 
-    /// The delay-first rule on a noise floor of 10 N and a verdict floor of 20 N: the lag
+    /// The delay-first rule on a noise floor of 10 N and a candidates' floor of 20 N: the lag
     /// is the best candidate, the channel delay alone takes the gap to 18 N.
     fn delay_first_with(verdict: &str, cd_gap_n: f64, cd_significant: bool, pair_units: Vec<f64>) -> bool {
         let params = Params::default_tyre();
@@ -1534,7 +1535,7 @@ mod tests {
     }
 
     /// A candidate with shrink `shrink` leaving `gap_n` (N) of a base gap of 26 N, against a
-    /// verdict floor of 20 N.
+    /// candidates' floor of 20 N.
     fn explains_with(effect: Candidate, shrink: f64, gap_n: f64, significant: bool) -> bool {
         let r = CandidateResult { shrink, ..result(effect, gap_n, units(gap_n), significant) };
         explains(&r, 26.0, 20.0)
@@ -1543,20 +1544,20 @@ mod tests {
     #[test]
     fn an_effect_explains_by_its_shrink_or_by_leaving_only_the_form_allowance() {
         assert!(explains_with(Candidate::Thermal, 0.6, 25.0, true));
-        // A third of the excess over the noise, but what is left is within the verdict floor.
+        // A third of the excess over the noise, but what is left is within the candidates' floor.
         assert!(explains_with(Candidate::Thermal, 0.3, 19.0, true));
         assert!(!explains_with(Candidate::Thermal, 0.3, 21.0, true));
         assert!(!explains_with(Candidate::Thermal, 0.6, 19.0, false));
         // The recording's delay needs its shrink.
         assert!(!explains_with(Candidate::ChannelDelay, 0.3, 19.0, true));
         assert!(explains_with(Candidate::ChannelDelay, 0.6, 19.0, true));
-        // A base gap already within the verdict floor needs the shrink too.
+        // A base gap already within the candidates' floor needs the shrink too.
         let r = CandidateResult { shrink: 0.3, ..result(Candidate::Thermal, 17.0, units(17.0), true) };
         assert!(!explains(&r, 19.0, 20.0));
     }
 
     /// A candidate with shrink `shrink`, t statistics `t` on the gap² differences and `t_log`
-    /// on the log gap², against a base gap `gap_ratio` times the verdict floor.
+    /// on the log gap², against a base gap `gap_ratio` times the candidates' floor.
     fn significant_with(shrink: f64, t: f64, t_log: f64, gap_ratio: f64) -> bool {
         let r = CandidateResult { shrink, t_statistic: t, t_over_refit: t, t_log_ratio: [t_log; 2], ..result(Candidate::RelaxationLag, 10.0, units(10.0), false) };
         significant(&r, gap_ratio)

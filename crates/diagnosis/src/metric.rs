@@ -372,9 +372,10 @@ pub const FLOOR_REALISATIONS: usize = 4;
 /// force noise σ_F plus the slip noise (white or AR(1)) through the base model's slope
 /// and, where the repeats scatter, a constant relative error of the scatter's RMS on the
 /// base model's force, times the gains. That error is not drawn: the metric squares it
-/// (low band) or its high-band share (the cross terms with the noise average out
-/// whatever its sign), so its RMS gives the expected floor without the scatter of a
-/// handful of draws per run, and the noise draws stay those of a campaign without it.
+/// (low band) or its high-band share, whose cross terms with the noise have zero mean
+/// whatever its sign, so its RMS gives about the expected floor without the scatter of a
+/// handful of draws per run (the high band's |cell sums| count a small error less than
+/// additively), and the noise draws stay those of a campaign without it.
 pub fn realise_noise(weights: &RunWeights, rng: &mut Normal) -> Vec<f64> {
     let scale_error = weights.scale_sigma;
     let phi = weights.slip_ar;

@@ -103,8 +103,13 @@ impl RunWeights {
 /// second generator's clean campaigns show the same spread either way.
 pub const LOCKED_SLIP: f64 = 0.9;
 
-/// t-like threshold of the repeats' force-scale spread for it to count (1): its ratio to
-/// what the force noise gives must exceed 1 + this × the ratio's standard error √(2/dof).
+/// t-like threshold of the repeats' force-scale spread for it to count (1): its variance
+/// ratio to what the force noise gives must exceed 1 + this × √(2/dof), the ratio's
+/// standard error for scales of equal variance. With unequal variances (wet and dry, short
+/// and long locks) the effective dof are fewer and the χ² is skewed, so noise alone passes
+/// more often than 3σ suggests (about 0.5 % at 40 dof), with a small spread; an
+/// inverse-variance (Cochran's Q) gate would be exact and is not built. The scales'
+/// variances assume white force noise at the free-rolling level (see [`run_scale`]).
 pub const SCATTER_SIGNIFICANT: f64 = 3.0;
 
 /// The spread of the runs' force scale between repeats of one scenario and direction.
@@ -113,8 +118,8 @@ pub struct RepeatScatter {
     /// RMS of the scale's spread beyond the force noise's (1, relative to the force); 0
     /// when the spread is not significant.
     pub sigma_rel: f64,
-    /// The scales' spread over what the force noise gives them (1): about 1 when the
-    /// repeats agree to within the noise.
+    /// The scales' variance about their group means over what the force noise gives them
+    /// (1): about 1 when the repeats agree to within the noise.
     pub ratio: f64,
     /// Degrees of freedom of the spread: Σ over groups (repeats − 1).
     pub dof: usize,

@@ -60,7 +60,7 @@ fn a_base_fit_with_an_invalid_tangent_point_falls_back_and_the_lag_is_named() {
 /// A thermal effect whose friction saturates with the sliding work (rig seed 6): on the
 /// held-out runs it explains 44 % of the gap's excess over the noise floor, the rest being
 /// the recording's 0.3 % model-form deviation that no effect removes; what it leaves is
-/// within the verdict floor (noise with the model-form allowance). That was `none` (the
+/// within the candidates' floor (noise with the model-form allowance). That was `none` (the
 /// shrink under 50 %, the base gap within twice the floor) and is the thermal effect now
 /// (here with the recording's 2 ms channel delay beside it, the pair then explaining more).
 #[test]

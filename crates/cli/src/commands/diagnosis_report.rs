@@ -60,7 +60,7 @@ pub fn write(dir: &Path, campaign: &Campaign, d: &Diagnosis) -> Result<()> {
     let mut md = String::new();
     md.push_str(&format!("# Sim-to-real gap diagnosis of {}\n\n", campaign.source));
     md.push_str(&format!(
-        "**Verdict: {}.** Held-out gap {:.3} % → {:.3} % of the peak force {:.0} N (noise floor {:.3} %, gap/floor {:.2} with the model-form allowance), shrink {:.0} %.\n\n",
+        "**Verdict: {}.** Held-out gap {:.3} % → {:.3} % of the peak force {:.0} N (noise floor {:.3} %, gap/floor {:.2} with the model-form and repeat allowances), shrink {:.0} %.\n\n",
         d.verdict_words(), 100.0 * d.gap_before, 100.0 * d.gap_after, d.peak_force_n, 100.0 * d.noise_floor, d.gap_ratio, 100.0 * d.shrink
     ));
     if let Some(p) = &d.pair {
