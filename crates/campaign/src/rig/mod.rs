@@ -590,21 +590,10 @@ fn simulate_recorded(
         run.push(Sample {
             time_s: k as f64 * dt,
             slip,
-            load_n: {
-                let mut rel = if m.load_noise > 0.0 {
-                    m.load_noise * n[2]
-                } else {
-                    0.0
-                };
-                if let Some(d) = drift.as_mut() {
-                    rel += m.load_drift * d.next();
-                }
-                if rel != 0.0 {
-                    nominal_load * (1.0 + rel)
-                } else {
-                    nominal_load
-                }
-            },
+            // The drift draws only when there is one (its own stream); without noise or
+            // drift the factor is exactly 1.
+            load_n: nominal_load
+                * (1.0 + (m.load_noise * n[2] + drift.as_mut().map_or(0.0, |d| m.load_drift * d.next()))),
             speed_mps: if m.speed_noise > 0.0 {
                 v * (1.0 + m.speed_noise * n[1])
             } else {
