@@ -47,8 +47,8 @@
 //!   skew of the channels, and part of the model-form deviation besides, so it can
 //!   explain more of a skewed clean campaign's gap than the delay itself. When the
 //!   channel delay is significant and alone takes the gap within the candidates' floor
-//!   (the `none` test on the aligned channels, without the repeat allowance), the lag is named only if, fitted on the aligned
-//!   channels, it beats the delay alone with t ≥ [`T_SIGNIFICANT`] and removes at least
+//!   (the `none` test on the aligned channels, without the repeat allowance), the lag is
+//!   named only if, fitted on the aligned channels, it beats the delay alone with t ≥ [`T_SIGNIFICANT`] and removes at least
 //!   [`EXPLAINED_SHRINK`] of the aligned gap's excess over the noise floor
 //!   ([`explains_aligned`]); otherwise the verdict is `channel_delay`. As the second effect
 //!   of a pair the lag gives way to the delay in the same way ([`delay_for_second_lag`]).
@@ -465,8 +465,8 @@ impl Aligned {
 }
 
 impl Scoring<'_> {
-    /// The candidates' floor (N): the noise floor with the model-form allowance
-    /// ([`Baseline::effect_floor_n`]).
+    /// The candidates' floor (N): the noise floor with the model-form allowance, as
+    /// [`Baseline::effect_floor_n`].
     fn effect_floor_n(&self) -> f64 {
         verdict_floor(self.floor_n, 0.0, self.peak)
     }
@@ -585,9 +585,10 @@ fn ln(units_sq: &[f64], floor_sq: f64) -> Vec<f64> {
 
 /// Whether candidate `r`'s improvement is significant ([`T_SIGNIFICANT`] over the base and
 /// over the refit, shrink at least [`MIN_SHRINK`]), against a base gap of `gap_ratio` (1)
-/// times the candidates' floor (the noise floor with the model-form allowance). Where that gap is far above the floor (more than
-/// [`MAX_NONE_RATIO`]) and the candidate removes most of it ([`EXPLAINED_SHRINK`]), a few
-/// braking units can carry nearly all of it (a slip lag on slip-prescribed runs: 93 % of a
+/// times the candidates' floor (the noise floor with the model-form allowance). Where
+/// that gap is far above the floor (more than [`MAX_NONE_RATIO`]) and the candidate
+/// removes most of it ([`EXPLAINED_SHRINK`]), a few braking units can carry nearly all of
+/// it (a slip lag on slip-prescribed runs: 93 % of a
 /// gap 30× the floor removed, t 2.6 on the gap² differences over 61 units); then the paired
 /// t of the units' log gap² ([`CandidateResult::t_log_ratio`]), which weighs every unit's
 /// relative improvement alike, may stand for it.
@@ -974,8 +975,6 @@ struct Baseline {
     /// rules (significance, explaining, the delay's) keep [`Baseline::effect_floor_n`] and
     /// the shrinks the noise floor, as they were without it.
     repeat_floor_n: f64,
-    /// The candidates' floor (N): the noise floor with the model-form allowance.
-    effect_floor_n: f64,
 }
 
 impl Baseline {
@@ -1008,8 +1007,13 @@ impl Baseline {
         let verdict_floor_n = verdict_floor(floor_n, repeat_floor_n, peak);
         let t_against = |floor: f64| paired_t(&before.units_sq, &vec![floor * floor; before.units_sq.len()]);
         let (gap_t, noise_t) = (t_against(NONE_RATIO * verdict_floor_n), t_against(floor_n));
-        let effect_floor_n = verdict_floor(floor_n, 0.0, peak);
-        Baseline { model, weights, floor_n, noise_cells, peak, before, verdict_floor_n, gap_t, noise_t, repeat, repeat_floor_n, effect_floor_n }
+        Baseline { model, weights, floor_n, noise_cells, peak, before, verdict_floor_n, gap_t, noise_t, repeat, repeat_floor_n }
+    }
+
+    /// The candidates' floor (N): the noise floor with the model-form allowance, without
+    /// the repeat allowance.
+    fn effect_floor_n(&self) -> f64 {
+        verdict_floor(self.floor_n, 0.0, self.peak)
     }
 
     /// The base gap over the verdict floor (1).
@@ -1100,7 +1104,7 @@ fn two_effects(results: &mut [CandidateResult], best_explains: bool, b: &Baselin
     let pair = with_first_from_pair(results, pair, s);
     let pair_passes = |p: &PairResult| p.t_over_first >= T_SIGNIFICANT && p.shrink >= EXPLAINED_SHRINK && p.shrink >= results[0].shrink + PAIR_GAIN;
     let pair = match pair {
-        Some(p) if pair_passes(&p) => Some(delay_for_second_lag(&p, results, s, b.effect_floor_n).filter(|q| pair_passes(q)).unwrap_or(p)),
+        Some(p) if pair_passes(&p) => Some(delay_for_second_lag(&p, results, s, b.effect_floor_n()).filter(|q| pair_passes(q)).unwrap_or(p)),
         other => other,
     };
     let passes = pair.as_ref().is_some_and(pair_passes);
@@ -1209,15 +1213,15 @@ pub fn diagnose(
 
     progress("verdict", total, total);
     rank(results);
-    let best_explains = results.first().is_some_and(|r| explains(r, b.before.gap_n, b.effect_floor_n));
+    let best_explains = results.first().is_some_and(|r| explains(r, b.before.gap_n, b.effect_floor_n()));
     let (pair, pair_explains) = two_effects(results, best_explains, &b, &scoring, progress, total);
     let best = results.first().map(|r| r.effect);
     let verdict = verdict_of(b.within_noise(), b.within_floor(), best, best_explains, pair.as_ref(), pair_explains);
-    let delay_first = delay_explains_first(&verdict, results, pair.as_ref().filter(|_| pair_explains), &scoring, b.effect_floor_n);
+    let delay_first = delay_explains_first(&verdict, results, pair.as_ref().filter(|_| pair_explains), &scoring, b.effect_floor_n());
     let (verdict, pair_explains) = if delay_first { (Candidate::ChannelDelay.name().to_string(), false) } else { (verdict, pair_explains) };
     let named_pair = pair.as_ref().filter(|_| pair_explains);
     if verdict != "none" && verdict != "unexplained" && verdict == results[0].effect.name() {
-        mark_indistinguishable(results, named_pair.map(|p| p.effects[1]), b.before.gap_n, b.effect_floor_n);
+        mark_indistinguishable(results, named_pair.map(|p| p.effects[1]), b.before.gap_n, b.effect_floor_n());
     }
     notes.extend(verdict_notes(&verdict, results, named_pair, &candidates, &all_runs));
     let chosen = results.iter().find(|r| r.effect.name() == verdict);
@@ -1453,7 +1457,6 @@ mod tests {
             noise_t,
             repeat: RepeatScatter::default(),
             repeat_floor_n: 0.0,
-            effect_floor_n: 20.0,
         };
         assert!(b(30.0, 1.0, 1.0).within_floor() && b(20.0, 1.0, 1.0).within_noise());
         // Not significantly above: still never within past MAX_NONE_RATIO × the floor.
