@@ -84,6 +84,9 @@ pub struct CaseResult {
     /// The repeat allowance that spread gives the verdict's floor
     /// ([`Diagnosis::repeat_allowance`], 1, of the peak force).
     pub repeat_allowance: f64,
+    /// The cut-off of the force channel's response the held-out scores were made with
+    /// ([`Diagnosis::force_filter_hz`], Hz), `None` unfiltered.
+    pub force_filter_hz: Option<f64>,
 }
 
 /// Whether `d`'s WHERE overlaps the region `effect` acts in.
@@ -302,6 +305,7 @@ pub fn run_truth(truth: &[(RigEffect, Form)], level: f64, seed: u64, variant: &R
             .collect(),
         repeat_scatter: d.repeat_scatter_rel,
         repeat_allowance: d.repeat_allowance,
+        force_filter_hz: d.force_filter_hz,
     })
 }
 
@@ -332,6 +336,7 @@ fn failed_case(truth: &[(RigEffect, Form)], level: f64, seed: u64, variant: &Rig
         candidates: Vec::new(),
         repeat_scatter: f64::NAN,
         repeat_allowance: f64::NAN,
+        force_filter_hz: None,
     }
 }
 

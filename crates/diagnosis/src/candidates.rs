@@ -444,26 +444,40 @@ const DELAY_SUBSTEPS: i64 = 16;
 /// ±[`MAX_DELAY_S`], then to 1/[`DELAY_SUBSTEPS`] of a sample around the best.
 pub fn fit_delay(base: &Params, runs: &[&Run], weights: &HashMap<String, RunWeights>) -> Result<f64, String> {
     let model = Model::new(base.clone()).map_err(|e| e.to_string())?;
+    let runs: Vec<&Run> = runs.iter().copied().filter(|run| run.len() >= 2).collect();
+    let preds: Vec<Vec<f64>> = runs.par_iter().map(|run| predict(&model, run).smooth_n).collect();
+    least_cost_delay(&runs, preds, weights, RESIDUAL_STRIDE).map(|(d, _)| d)
+}
+
+/// The delay (s) by which the model forces `preds` (N, one per run of `runs`, each of two
+/// or more samples) moved later ([`moved`]) fit the recorded forces best, and that least
+/// weighted sum of squares (N², whitening gains `weights`, at every `stride`-th sample):
+/// whole samples within ±[`MAX_DELAY_S`] first, then 1/[`DELAY_SUBSTEPS`] of a sample
+/// around the best ([`fit_delay`]'s search). The first of equal costs is taken.
+pub(crate) fn least_cost_delay(runs: &[&Run], preds: Vec<Vec<f64>>, weights: &HashMap<String, RunWeights>, stride: usize) -> Result<(f64, f64), String> {
     let dt = runs.first().map(|r| sample_step(r)).ok_or("no runs")?;
-    let probes: Vec<DelayProbe> = runs
-        .par_iter()
-        .filter(|run| run.len() >= 2)
-        .map(|run| DelayProbe::new(&model, run, weights))
-        .collect();
+    let probes: Vec<DelayProbe> = runs.par_iter().zip(preds).map(|(run, pred)| DelayProbe::of(run, pred, weights, stride)).collect();
     let cost = |d: f64| -> f64 { probes.iter().map(|p| p.cost(d)).sum() };
     // Every delay costed once (in parallel), the first of the least cost taken.
     let best_of = |delays: Vec<f64>| {
         let costs: Vec<f64> = delays.par_iter().map(|&d| cost(d)).collect();
-        delays.into_iter().zip(costs).min_by(|a, b| a.1.total_cmp(&b.1)).map(|(d, _)| d)
+        delays.into_iter().zip(costs).min_by(|a, b| a.1.total_cmp(&b.1))
     };
     let n = (MAX_DELAY_S / dt).round() as i64;
     let coarse = best_of((-n..=n).map(|k| k as f64 * dt).collect()).ok_or_else(|| "no delays to try".to_string())?;
-    let fine = (-DELAY_SUBSTEPS..=DELAY_SUBSTEPS).map(|k| coarse + k as f64 * dt / DELAY_SUBSTEPS as f64);
+    let fine = (-DELAY_SUBSTEPS..=DELAY_SUBSTEPS).map(|k| coarse.0 + k as f64 * dt / DELAY_SUBSTEPS as f64);
     Ok(best_of(fine.filter(|d| d.abs() <= MAX_DELAY_S).collect()).unwrap_or(coarse))
 }
 
-/// One calibration run prepared for the delay search of [`fit_delay`]: its sample step,
-/// the model's prediction along it and that prediction's smoothed course.
+/// The weighted sum of squares (N², whitening gains `weights`, every sample) of the
+/// recorded forces of `runs` against the model forces `preds` (N, one per run, each of two
+/// or more samples) moved `delay_s` (s) later ([`moved`]).
+pub(crate) fn delayed_cost(runs: &[&Run], preds: Vec<Vec<f64>>, weights: &HashMap<String, RunWeights>, delay_s: f64) -> f64 {
+    runs.iter().zip(preds).map(|(run, pred)| DelayProbe::of(run, pred, weights, 1).cost(delay_s)).sum()
+}
+
+/// One calibration run prepared for the delay search of [`least_cost_delay`]: its sample
+/// step, the model's prediction along it and that prediction's smoothed course.
 struct DelayProbe<'a> {
     run: &'a Run,
     /// The run's sample step (s).
@@ -474,22 +488,23 @@ struct DelayProbe<'a> {
     smooth: Vec<f64>,
     /// The run's whitening gains (1), if it has any.
     gain: Option<&'a [f64]>,
+    /// Every how many samples the cost is summed (1).
+    stride: usize,
 }
 
 impl<'a> DelayProbe<'a> {
-    fn new(model: &Model, run: &'a Run, weights: &'a HashMap<String, RunWeights>) -> DelayProbe<'a> {
+    fn of(run: &'a Run, pred: Vec<f64>, weights: &'a HashMap<String, RunWeights>, stride: usize) -> DelayProbe<'a> {
         let dt = sample_step(run);
-        let pred = predict(model, run).smooth_n;
         let smooth = shift_smoothed(&pred, dt);
-        DelayProbe { run, dt, pred, smooth, gain: weights.get(&run.name).map(|w| w.gain.as_slice()) }
+        DelayProbe { run, dt, pred, smooth, gain: weights.get(&run.name).map(|w| w.gain.as_slice()), stride }
     }
 
     /// Weighted sum of squares (N²) of the force against the prediction moved `d` (s)
-    /// later ([`moved`]), at every [`RESIDUAL_STRIDE`]-th sample.
+    /// later ([`moved`]), at every `stride`-th sample.
     fn cost(&self, d: f64) -> f64 {
         let shift = Shift::of(d / self.dt);
         (0..self.run.len())
-            .step_by(RESIDUAL_STRIDE)
+            .step_by(self.stride)
             .map(|i| {
                 let g = self.gain.map_or(1.0, |g| g[i]);
                 (g * (self.run.force_n[i] - shift.value_at(&self.pred, &self.smooth, i))).powi(2)

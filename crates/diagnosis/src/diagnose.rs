@@ -1,6 +1,11 @@
 //! The whole diagnosis: base fit on the calibration scenarios, noise floor, WHERE, every
 //! candidate fitted on calibration and scored on held-out scenarios, the verdict.
 //!
+//! Every held-out score (base, refit, candidates, pairs, aligned channels) takes the
+//! model's force as the force channel records it: with the channel's response against the
+//! slip's ([`recorder`]) when one was fitted with the base model on the calibration runs
+//! (`force_filter_hz` in the JSON), unfiltered otherwise.
+//!
 //! Shrinks count a candidate's random-oscillation allowance as removed (judder: what an
 //! exact model of a random oscillation of its mean power would leave,
 //! [`crate::metric::random_allowance_sq`]; 0 for the other effects), and so do the rules
@@ -76,6 +81,7 @@ use crate::locate::{locate, residual_map, Bin, Where};
 use crate::metric::{noise_floor, noise_floor_cells, noise_sigma, paired_t, pool, pooled_gap_sq, random_allowance_sq, units, Cell, Unit};
 use crate::noise::{NoiseModel, RepeatScatter, RunWeights};
 use crate::rate;
+use crate::recorder;
 use crate::series::predict;
 
 /// The base gap counts as within the floor unless its units exceed this multiple of the
@@ -257,6 +263,12 @@ pub struct Diagnosis {
     pub repeat_allowance: f64,
     /// That spread over what the force noise gives (1): about 1 when the repeats agree.
     pub repeat_scatter_ratio: f64,
+    /// The cut-off (Hz) of the force channel's response against the slip's
+    /// ([`crate::recorder`]: a low-pass on the force alone, without its delay, fitted with
+    /// the base model on the calibration runs) that every held-out score filters the
+    /// model's fast transients with; `None` when no cut-off lowers the calibration cost by
+    /// [`recorder::MIN_COST_GAIN`] (unfiltered).
+    pub force_filter_hz: Option<f64>,
     /// Largest |slip offset| ε (rolling-radius error) found in a run's free rolling (1);
     /// undone before the fit and the scoring where it is at least
     /// `qualityrail_fit::noise::NEGLIGIBLE_SLIP_OFFSET`.
@@ -371,12 +383,15 @@ impl Scored {
 }
 
 /// The held-out score of `model` on `runs`, the random-oscillation allowance against the
-/// noise's spread per cell `noise_cells` ([`noise_floor_cells`]).
-fn score(model: &Model, runs: &[&Run], weights: &HashMap<String, RunWeights>, noise_cells: &BTreeMap<Cell, f64>) -> Scored {
+/// noise's spread per cell `noise_cells` ([`noise_floor_cells`]); its smooth force as
+/// the force channel records it, with its response's cut-off `cutoff_hz` (Hz;
+/// [`recorder::recorded`]).
+fn score(model: &Model, runs: &[&Run], cutoff_hz: Option<f64>, weights: &HashMap<String, RunWeights>, noise_cells: &BTreeMap<Cell, f64>) -> Scored {
     let mut all: Vec<Unit> = Vec::new();
     let (mut sq, mut n) = (0.0, 0usize);
     for run in runs {
-        let pred = predict(model, run);
+        let mut pred = predict(model, run);
+        pred.smooth_n = recorder::recorded(std::mem::take(&mut pred.smooth_n), cutoff_hz, run, weights.get(&run.name));
         for (f, m) in run.force_n.iter().zip(&pred.smooth_n) {
             sq += (f - m) * (f - m);
             n += 1;
@@ -432,6 +447,9 @@ struct Scoring<'a> {
     sigma: f64,
     /// The held-out peak force (N) that normalises the relative gaps.
     peak: f64,
+    /// The force channel's cut-off (Hz) every held-out score is made with
+    /// ([`Baseline::cutoff_hz`]).
+    cutoff_hz: Option<f64>,
     /// The noise floor (N).
     floor_n: f64,
     /// The noise's spread per cell of the held-out runs (N⁴, [`noise_floor_cells`]).
@@ -480,7 +498,7 @@ impl Scoring<'_> {
 
     /// The held-out score of `model` on the held-out runs.
     fn score(&self, model: &Model) -> Scored {
-        score(model, self.held, self.weights, self.noise_cells)
+        score(model, self.held, self.cutoff_hz, self.weights, self.noise_cells)
     }
 }
 
@@ -786,7 +804,7 @@ fn aligned_fit(tyre: &[Candidate], delay: f64, s: &Scoring) -> Result<(Params, S
         [] => "the laws refitted on the aligned channels are invalid".to_string(),
         _ => "the fitted parameter set is invalid".to_string(),
     })?;
-    Ok((fitted, score(&model, &aligned.held.iter().collect::<Vec<_>>(), s.weights, s.noise_cells)))
+    Ok((fitted, score(&model, &aligned.held.iter().collect::<Vec<_>>(), s.cutoff_hz, s.weights, s.noise_cells)))
 }
 
 /// The delay before the lag as a second effect: a pair `[x, relaxation_lag]` gives way to
@@ -949,6 +967,10 @@ struct Baseline {
     model: Model,
     /// The metric's weights of every run (by name).
     weights: HashMap<String, RunWeights>,
+    /// The cut-off (Hz) of the force channel's response ([`recorder::fit_cutoff`], fitted
+    /// with the base model on the calibration runs), `None` unfiltered: every held-out
+    /// score's.
+    cutoff_hz: Option<f64>,
     /// The noise floor of the held-out gap (N).
     floor_n: f64,
     /// The noise's spread per cell of the held-out runs (N⁴, [`noise_floor_cells`]).
@@ -981,7 +1003,7 @@ impl Baseline {
     /// The standing of the base `model` on `held` (the floors from the held-out runs'
     /// weights), the weights of every run of `runs` from `noise`; a note when too few
     /// held-out units are left for a paired t.
-    fn of(model: Model, runs: &[&Run], held: &[&Run], noise: &NoiseModel, notes: &mut Vec<String>) -> Baseline {
+    fn of(model: Model, runs: &[&Run], calib: &[&Run], held: &[&Run], noise: &NoiseModel, notes: &mut Vec<String>) -> Baseline {
         let weights: HashMap<String, RunWeights> = runs.iter().map(|r| (r.name.clone(), noise.weights(r, &model))).collect();
         let repeat = RepeatScatter::estimate(runs, &model, &weights);
         let held_weights: Vec<RunWeights> = held.iter().map(|r| weights[&r.name].clone()).collect();
@@ -997,7 +1019,14 @@ impl Baseline {
                 100.0 * repeat_floor_n / peak
             ));
         }
-        let before = score(&model, held, &weights, &noise_cells);
+        let cutoff_hz = recorder::fit_cutoff(&model, calib, &weights);
+        if let Some(fc) = cutoff_hz {
+            notes.push(format!(
+                "the force channel is smoothed against the slip: its fast transients (lock-up, release) are fitted best behind a low-pass at {fc:.0} Hz without its delay (an amplifier's or anti-alias filter on the force alone), which the calibration runs' whitened cost favours by at least {:.0} %; every held-out score filters the model's transients so",
+                100.0 * recorder::MIN_COST_GAIN
+            ));
+        }
+        let before = score(&model, held, cutoff_hz, &weights, &noise_cells);
         if before.units_sq.len() < 3 {
             notes.push(format!(
                 "only {} held-out braking unit(s): no paired t statistic can be formed (3 are needed), so no gap or improvement can be significant; hold out more scenarios",
@@ -1007,7 +1036,7 @@ impl Baseline {
         let verdict_floor_n = verdict_floor(floor_n, repeat_floor_n, peak);
         let t_against = |floor: f64| paired_t(&before.units_sq, &vec![floor * floor; before.units_sq.len()]);
         let (gap_t, noise_t) = (t_against(NONE_RATIO * verdict_floor_n), t_against(floor_n));
-        Baseline { model, weights, floor_n, noise_cells, peak, before, verdict_floor_n, gap_t, noise_t, repeat, repeat_floor_n }
+        Baseline { model, weights, cutoff_hz, floor_n, noise_cells, peak, before, verdict_floor_n, gap_t, noise_t, repeat, repeat_floor_n }
     }
 
     /// The candidates' floor (N): the noise floor with the model-form allowance, without
@@ -1062,7 +1091,7 @@ struct Fitted {
 /// back to the base's where the refit is invalid.
 fn refit_and_candidates(base: &Params, b: &Baseline, split: &Split, candidates: &[Candidate], sigma: f64, aligned: &OnceLock<Aligned>) -> Fitted {
     let refit = candidates::refit_base(base, &split.calib, &b.weights);
-    let refit_scored = Model::new(refit.clone()).ok().map(|m| score(&m, &split.held, &b.weights, &b.noise_cells));
+    let refit_scored = Model::new(refit.clone()).ok().map(|m| score(&m, &split.held, b.cutoff_hz, &b.weights, &b.noise_cells));
     let (refit_gap_n, refit_units) = match refit_scored {
         Some(s) => (s.gap_n, s.units_sq),
         None => (b.before.gap_n, b.before.units_sq.clone()),
@@ -1081,6 +1110,7 @@ fn scoring_of<'a>(refit: &'a Params, refit_units: &'a [f64], b: &'a Baseline, sp
         weights: &b.weights,
         sigma,
         peak: b.peak,
+        cutoff_hz: b.cutoff_hz,
         floor_n: b.floor_n,
         noise_cells: &b.noise_cells,
         before: &b.before,
@@ -1194,7 +1224,7 @@ pub fn diagnose(
     progress("noise floor", 1, total);
     let all_runs: Vec<&Run> = campaign.runs.iter().collect();
     let sigma = noise.median_sigma_n;
-    let b = Baseline::of(base_model, &all_runs, &split.held, &noise, &mut notes);
+    let b = Baseline::of(base_model, &all_runs, &split.calib, &split.held, &noise, &mut notes);
 
     // WHERE (the base's residual map, for the report) beside the refit and the
     // candidates, which do not need it.
@@ -1256,6 +1286,7 @@ pub fn diagnose(
         repeat_scatter_rel: b.repeat.sigma_rel,
         repeat_allowance: if peak > 0.0 { b.repeat_floor_n / peak } else { 0.0 },
         repeat_scatter_ratio: b.repeat.ratio,
+        force_filter_hz: b.cutoff_hz,
         slip_offset_max,
         peak_force_n: peak,
         gap_t_statistic: b.gap_t,
@@ -1401,6 +1432,7 @@ mod tests {
             weights: &weights,
             sigma: 10.0,
             peak: 1000.0,
+            cutoff_hz: None,
             floor_n: 10.0,
             noise_cells: &noise_cells,
             before: &before,
@@ -1448,6 +1480,7 @@ mod tests {
         let b = |gap_n: f64, gap_t: f64, noise_t: f64| Baseline {
             model: Model::new(Params::default_tyre()).unwrap(),
             weights: HashMap::new(),
+            cutoff_hz: None,
             floor_n: 10.0,
             noise_cells: BTreeMap::new(),
             peak: 1000.0,

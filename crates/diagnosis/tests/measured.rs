@@ -23,6 +23,22 @@ fn clean_realistic_campaign_is_within_the_floor() {
     assert_eq!(r.verdict, "none", "gaps {:?}, candidates {:?}", r.gaps, r.candidates);
 }
 
+/// The `realistic` recorder averages every channel over one sample period, and the curve
+/// of an averaged slip is not the averaged force: the force's fast transients (lock-up,
+/// release) come out smoothed against the model's at the recorded slip. The diagnosis fits
+/// the force channel's response and scores with it (`recorder`); the exact recorder, which
+/// samples the state as it is, gets none.
+#[test]
+fn an_averaging_recorder_gets_a_force_channel_response_and_an_exact_one_none() {
+    let r = run_case_on(None, 0.0, 3, &realistic()).unwrap();
+    let fc = r.force_filter_hz.expect("a force channel response on the averaging recorder");
+    assert!((0.2 * 200.0 - 1e-6..=0.4 * 200.0 + 1e-6).contains(&fc), "{fc} Hz");
+    assert_eq!(r.verdict, "none");
+    let exact = run_case_on(None, 0.0, 3, &RigVariant::default()).unwrap();
+    assert_eq!(exact.force_filter_hz, None, "the exact recorder's force is the model's");
+    assert_eq!(exact.verdict, "none");
+}
+
 #[test]
 fn relaxation_lag_is_named_on_a_realistic_campaign() {
     let r = run_case_on(Some(Effect::RelaxationLag), 1.0, 3, &realistic()).unwrap();

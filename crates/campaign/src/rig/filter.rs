@@ -24,6 +24,14 @@ pub fn first_order(x: &[f64], fc_hz: f64, h_s: f64) -> Vec<f64> {
         .collect()
 }
 
+/// The coefficients b0 (b1 = 2·b0, b2 = b0), a1, a2 of [`butterworth2`] at cut-off `fc_hz`
+/// (Hz) and step `h_s` (s).
+fn butterworth2_coefficients(fc_hz: f64, h_s: f64) -> (f64, f64, f64) {
+    let k = (PI * fc_hz * h_s).tan();
+    let norm = 1.0 / (1.0 + SQRT_2 * k + k * k);
+    (k * k * norm, 2.0 * (k * k - 1.0) * norm, (1.0 - SQRT_2 * k + k * k) * norm)
+}
+
 /// `x` (sampled every `h_s` s) through a second-order Butterworth low-pass with cut-off
 /// `fc_hz` (Hz; below half the sample rate): the bilinear transform with the cut-off
 /// pre-warped, a direct-form-I biquad.
@@ -31,12 +39,8 @@ pub fn butterworth2(x: &[f64], fc_hz: f64, h_s: f64) -> Vec<f64> {
     let Some(&first) = x.first() else {
         return Vec::new();
     };
-    let k = (PI * fc_hz * h_s).tan();
-    let norm = 1.0 / (1.0 + SQRT_2 * k + k * k);
-    let b0 = k * k * norm;
+    let (b0, a1, a2) = butterworth2_coefficients(fc_hz, h_s);
     let (b1, b2) = (2.0 * b0, b0);
-    let a1 = 2.0 * (k * k - 1.0) * norm;
-    let a2 = (1.0 - SQRT_2 * k + k * k) * norm;
     let (mut x1, mut x2, mut y1, mut y2) = (first, first, first, first);
     x.iter()
         .map(|&v| {
@@ -45,6 +49,13 @@ pub fn butterworth2(x: &[f64], fc_hz: f64, h_s: f64) -> Vec<f64> {
             y
         })
         .collect()
+}
+
+/// The group delay of [`butterworth2`] at zero frequency (samples of `h_s`): Σk·b_k/Σb_k −
+/// Σk·a_k/Σa_k of the discrete biquad, close to the analogue filter's √2/(2π·fc).
+pub fn butterworth2_delay_samples(fc_hz: f64, h_s: f64) -> f64 {
+    let (_, a1, a2) = butterworth2_coefficients(fc_hz, h_s);
+    1.0 - (a1 + 2.0 * a2) / (1.0 + a1 + a2)
 }
 
 #[cfg(test)]
@@ -88,6 +99,12 @@ mod tests {
             (second - group).abs() < 0.02 * group,
             "Butterworth {second} s, √2/(2π·fc) {group} s"
         );
+        // the discrete filter's own delay is the ramp's lag, also at a coarse step
+        for (fc, h) in [(50.0, 1.0 / 4000.0), (25.0, 0.01)] {
+            let lag = ramp_delay(|x| butterworth2(x, fc, h), h) / h;
+            let delay = butterworth2_delay_samples(fc, h);
+            assert!((lag - delay).abs() < 1e-6 * delay, "ramp lag {lag}, delay {delay} samples");
+        }
     }
 
     #[test]

@@ -1,0 +1,236 @@
+//! The force channel's response against the slip channel's: a recorder whose force passes
+//! a low-pass that the slip does not (an amplifier's or an anti-alias filter on the force
+//! alone, beside a slip from a gated wheel encoder; or one averaging filter on every
+//! channel, which the curve does not commute with) records the fast transients smoothed —
+//! a lock-up within a few samples, the force's passage back over the peak at a release —
+//! where the curve at the recorded slip is sharp. The curve of a smoothed slip still
+//! reaches the peak force; the smoothed force does not.
+//!
+//! The response is a second-order Butterworth low-pass with its group delay at zero
+//! frequency taken out ([`filtered`]), so that it changes the transients alone: a delay
+//! between the channels is the channel delay's ([`crate::candidates::fit_delay`]). It is
+//! applied to the model's force in the fast transients only ([`in_transients`]), so the
+//! prediction's noise elsewhere (the slip noise through the curve's slope, which the floor
+//! and the whitening assume) stays as it is. It is a property of the recording, like the
+//! noise, not of the tyre: its cut-off is fitted once per campaign with the base model on
+//! the calibration runs ([`fit_cutoff`]), from 0.2 to 0.4 of the sample rate (an anti-alias
+//! filter's range, above a relaxation lag's time constants), and taken only where it
+//! removes a good share of the runs' systematic residual ([`MIN_EXCESS_SHARE`]); every
+//! held-out score — base, refit, candidates, pairs — then uses it ([`crate::diagnose::diagnose`]).
+//! Only the smooth force is filtered: a model oscillation (judder) is fitted to the
+//! recorded band power, which carries the filter's attenuation already. The candidates'
+//! joint fits on the calibration runs do not filter.
+
+use std::collections::HashMap;
+
+use qualityrail_campaign::rig::filter;
+use qualityrail_campaign::Run;
+use qualityrail_model::Model;
+
+use crate::candidates;
+use crate::noise::RunWeights;
+use crate::series::{predict, sample_step};
+
+/// Cut-offs tried (fractions of the campaign's sample rate, 1): from a tenth of the rate to
+/// 0.4 of it, where the filter hardly changes a sampled signal.
+pub const CUTOFF_FRACTIONS: [f64; 4] = [0.2, 0.25, 0.3, 0.4];
+
+/// Least relative fall of the calibration runs' whitened cost for a cut-off to be taken
+/// (1): below it the prediction is scored unfiltered.
+pub const MIN_COST_GAIN: f64 = 0.02;
+
+/// Least share of the calibration runs' excess cost over their noise's (the whitened
+/// cost less σ_F² per sample) that a cut-off must remove to be taken (1). A tyre effect
+/// the base lacks makes most of the excess, and a filter that smooths its transients takes
+/// a few per cent of it (a relaxation lag: 1–3 % on our rigs), where a force channel's own
+/// filter is a large share of a clean campaign's (17–29 % on the second independent
+/// generator's 25 Hz recorder, 31 % on `realistic`'s averaging recorder).
+pub const MIN_EXCESS_SHARE: f64 = 0.1;
+
+/// `force` (N, one run's model force at sample step `dt_s`, s) as a force channel behind a
+/// second-order Butterworth low-pass at `cutoff_hz` (Hz, below half the sample rate)
+/// records it ([`filter::butterworth2`], the rig's recorder filter: started at rest on the
+/// first sample), less the filter's group delay at zero frequency (≈ √2/(2π·fc)): read
+/// that much later by linear interpolation, held at the last sample. A cut-off at or above
+/// 0.45 × the sample rate returns `force` as it is.
+pub fn filtered(force: &[f64], cutoff_hz: f64, dt_s: f64) -> Vec<f64> {
+    if force.is_empty() || cutoff_hz * dt_s >= 0.45 || cutoff_hz <= 0.0 {
+        return force.to_vec();
+    }
+    let y = filter::butterworth2(force, cutoff_hz, dt_s);
+    let advance = filter::butterworth2_delay_samples(cutoff_hz, dt_s);
+    let last = y.len() - 1;
+    (0..y.len())
+        .map(|i| {
+            let pos = i as f64 + advance;
+            if pos >= last as f64 {
+                return y[last];
+            }
+            let j = pos.floor() as usize;
+            let f = pos - j as f64;
+            y[j] + f * (y[j + 1] - y[j])
+        })
+        .collect()
+}
+
+/// Least sample-to-sample change of the prediction, in standard deviations of the change
+/// its input noise gives ([`RunWeights`]: the force noise and the slip noise through the
+/// curve's slope), for a sample to be a fast transient (1).
+pub const TRANSIENT_SIGMAS: f64 = 8.0;
+
+/// `force` (N, one run's model force) with the force channel's response at `cutoff_hz`
+/// applied in the fast transients alone: where the prediction changes from one sample to
+/// the next by more than [`TRANSIENT_SIGMAS`] standard deviations of its noise (`weights`),
+/// and within 1.5 periods of the cut-off around such a sample, [`filtered`]; elsewhere the
+/// prediction as it is, so that its noise (the slip noise through the slope, which the
+/// floor and the whitening assume) is not filtered away.
+pub fn in_transients(force: &[f64], cutoff_hz: f64, dt_s: f64, weights: Option<&RunWeights>) -> Vec<f64> {
+    let smooth = filtered(force, cutoff_hz, dt_s);
+    let n = force.len();
+    if n < 2 || cutoff_hz * dt_s >= 0.45 {
+        return smooth;
+    }
+    let reach = (1.5 / (cutoff_hz * dt_s)).ceil() as usize;
+    let mut mark = vec![false; n];
+    for i in 0..n - 1 {
+        let noise = weights.map_or(0.0, |w| {
+            let slope = w.slope_n.get(i).copied().unwrap_or(0.0);
+            (w.sigma_n * w.sigma_n + (slope * w.slip_sigma).powi(2)).sqrt()
+        });
+        if (force[i + 1] - force[i]).abs() > TRANSIENT_SIGMAS * std::f64::consts::SQRT_2 * noise {
+            let (a, b) = (i.saturating_sub(reach), (i + 1 + reach).min(n - 1));
+            mark[a..=b].iter_mut().for_each(|m| *m = true);
+        }
+    }
+    (0..n).map(|i| if mark[i] { smooth[i] } else { force[i] }).collect()
+}
+
+/// The cut-off (Hz) of the force channel's response that fits `model`'s prediction best on
+/// the calibration `runs` (least whitened sum of squares over every sample, `weights` the
+/// runs' gains and force noise), every prediction moved by the channel delay that suits the
+/// unfiltered one best ([`candidates::least_cost_delay`]; the response keeps no delay of
+/// its own), so that a filter is not taken for a delay's share of the transients: one of
+/// [`CUTOFF_FRACTIONS`] of the first run's sample rate, or `None` when none lowers the
+/// unfiltered cost by [`MIN_COST_GAIN`] of it and by [`MIN_EXCESS_SHARE`] of its excess
+/// over the noise's (or there are no runs).
+pub fn fit_cutoff(model: &Model, runs: &[&Run], weights: &HashMap<String, RunWeights>) -> Option<f64> {
+    let runs: Vec<&Run> = runs.iter().copied().filter(|r| r.len() >= 2).collect();
+    let dt = sample_step(runs.first()?);
+    let preds: Vec<Vec<f64>> = runs.iter().map(|run| predict(model, run).smooth_n).collect();
+    let (delay, _) = candidates::least_cost_delay(&runs, preds.clone(), weights, candidates::RESIDUAL_STRIDE).ok()?;
+    let noise_cost: f64 = runs.iter().map(|run| weights.get(&run.name).map_or(0.0, |w| w.sigma_n * w.sigma_n * run.len() as f64)).sum();
+    let cost_at = |cutoff_hz: Option<f64>| -> f64 {
+        let recorded: Vec<Vec<f64>> = runs.iter().zip(&preds).map(|(run, p)| recorded(p.clone(), cutoff_hz, run, weights.get(&run.name))).collect();
+        candidates::delayed_cost(&runs, recorded, weights, delay)
+    };
+    let unfiltered = cost_at(None);
+    let (best, best_cost) = CUTOFF_FRACTIONS.iter().map(|f| (f / dt, cost_at(Some(f / dt)))).min_by(|a, b| a.1.total_cmp(&b.1))?;
+    let gain = unfiltered - best_cost;
+    let excess = unfiltered - noise_cost;
+    (gain >= MIN_COST_GAIN * unfiltered && gain >= MIN_EXCESS_SHARE * excess).then_some(best)
+}
+
+/// `model`'s smooth force along `run` as the recorder's force channel gives it: its fast
+/// transients filtered at `cutoff_hz` ([`in_transients`]) when there is one.
+pub fn recorded(force: Vec<f64>, cutoff_hz: Option<f64>, run: &Run, weights: Option<&RunWeights>) -> Vec<f64> {
+    match cutoff_hz {
+        Some(fc) if run.len() >= 2 => in_transients(&force, fc, sample_step(run), weights),
+        _ => force,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metric::Normal;
+    use qualityrail_model::Params;
+
+    const DT: f64 = 0.01;
+
+    /// A 100 Hz braking run at 25 kN and 2.3 m/s: free rolling, a ramp to 30 % slip, a
+    /// lock-up within two samples, a held lock, a release within two samples, free
+    /// rolling; three times. The force is left empty.
+    fn braking_run(name: &str, wetness: f64) -> Run {
+        let mut run = Run::new(name, "s");
+        let mut slip = Vec::new();
+        for _ in 0..3 {
+            slip.extend(std::iter::repeat_n(0.0, 100));
+            slip.extend((0..100).map(|i| -0.3 * i as f64 / 100.0));
+            slip.extend([-0.65, -1.0]);
+            slip.extend(std::iter::repeat_n(-1.0, 100));
+            slip.extend([-0.5, -0.05]);
+        }
+        slip.extend(std::iter::repeat_n(0.0, 100));
+        for (i, s) in slip.into_iter().enumerate() {
+            run.time_s.push(i as f64 * DT);
+            run.slip.push(s);
+            run.load_n.push(25_000.0);
+            run.speed_mps.push(2.3);
+            run.wetness.push(wetness);
+        }
+        run
+    }
+
+    /// Runs whose recorded force is the model's, through the response at `cutoff_hz` if
+    /// any, plus white noise of 30 N; with white weights.
+    fn recorded_runs(model: &Model, cutoff_hz: Option<f64>) -> (Vec<Run>, HashMap<String, RunWeights>) {
+        let mut rng = Normal::new(7);
+        let mut runs = Vec::new();
+        let mut weights = HashMap::new();
+        for (k, wet) in [0.0, 1.0, 0.0, 1.0].into_iter().enumerate() {
+            let mut run = braking_run(&format!("r{k}"), wet);
+            let pred = predict(model, &run).smooth_n;
+            let clean = match cutoff_hz {
+                Some(fc) => filtered(&pred, fc, DT),
+                None => pred,
+            };
+            run.force_n = clean.iter().map(|f| f + 30.0 * rng.sample()).collect();
+            weights.insert(run.name.clone(), RunWeights::white(30.0, run.len()));
+            runs.push(run);
+        }
+        (runs, weights)
+    }
+
+    #[test]
+    fn the_response_passes_slow_courses_undelayed_and_smooths_a_step() {
+        let ramp: Vec<f64> = (0..400).map(|i| 5.0 * i as f64).collect();
+        let out = filtered(&ramp, 25.0, DT);
+        // past the start, a ramp comes out where it went in: the delay is taken out
+        for i in 50..390 {
+            assert!((out[i] - ramp[i]).abs() < 0.05 * 5.0, "sample {i}: {} against {}", out[i], ramp[i]);
+        }
+        let step: Vec<f64> = (0..200).map(|i| if i < 100 { 0.0 } else { 1000.0 }).collect();
+        let out = filtered(&step, 25.0, DT);
+        assert!(out[99] > 50.0 && out[100] < 950.0, "the step is smoothed: {} {}", out[99], out[100]);
+        assert!((out[150] - 1000.0).abs() < 1.0 && out[50].abs() < 1.0);
+        // at 0.45 of the sample rate and above, nothing is filtered
+        assert_eq!(filtered(&step, 45.0, DT), step);
+    }
+
+    #[test]
+    fn only_the_transients_are_filtered_and_the_noise_elsewhere_is_kept() {
+        let mut rng = Normal::new(3);
+        let force: Vec<f64> = (0..400).map(|i| if i < 200 { 0.0 } else { 5000.0 } + 20.0 * rng.sample()).collect();
+        let w = RunWeights::white(20.0, force.len());
+        let out = in_transients(&force, 25.0, DT, Some(&w));
+        // 1.5 periods of 25 Hz at 100 Hz: 6 samples either side of the step
+        for i in (0..190).chain(210..400) {
+            assert_eq!(out[i], force[i], "sample {i} is no transient");
+        }
+        assert!(out[199] > 100.0, "the sample before the step is smoothed: {}", out[199]);
+    }
+
+    #[test]
+    fn the_cutoff_of_a_filtered_force_channel_is_found_and_none_without_one() {
+        let model = Model::new(Params::default_tyre()).unwrap();
+        let (runs, weights) = recorded_runs(&model, Some(25.0));
+        let refs: Vec<&Run> = runs.iter().collect();
+        // the grid's step either side of the truth (the delay search moves the prediction
+        // by a fraction of a sample in the noise)
+        let found = fit_cutoff(&model, &refs, &weights).expect("a cut-off");
+        assert!((20.0 - 1e-9..=30.0 + 1e-9).contains(&found), "{found} Hz");
+        let (runs, weights) = recorded_runs(&model, None);
+        let refs: Vec<&Run> = runs.iter().collect();
+        assert_eq!(fit_cutoff(&model, &refs, &weights), None);
+    }
+}
