@@ -450,11 +450,11 @@ pub fn fit_delay(base: &Params, runs: &[&Run], weights: &HashMap<String, RunWeig
 }
 
 /// The delay (s) by which the model forces `preds` (N, one per run of `runs`, each of two
-/// or more samples) moved later ([`moved`]) fit the recorded forces best, and that least
+/// or more samples) moved later (as [`shifted`] moves a channel) fit the recorded forces best, and that least
 /// weighted sum of squares (N², whitening gains `weights`, at every `stride`-th sample):
-/// whole samples within ±[`MAX_DELAY_S`] first, then 1/[`DELAY_SUBSTEPS`] of a sample
+/// whole samples within ±[`MAX_DELAY_S`] first, then 1/16 of a sample
 /// around the best ([`fit_delay`]'s search). The first of equal costs is taken.
-pub(crate) fn least_cost_delay(runs: &[&Run], preds: Vec<Vec<f64>>, weights: &HashMap<String, RunWeights>, stride: usize) -> Result<(f64, f64), String> {
+pub fn least_cost_delay(runs: &[&Run], preds: Vec<Vec<f64>>, weights: &HashMap<String, RunWeights>, stride: usize) -> Result<(f64, f64), String> {
     let dt = runs.first().map(|r| sample_step(r)).ok_or("no runs")?;
     let probes: Vec<DelayProbe> = runs.par_iter().zip(preds).map(|(run, pred)| DelayProbe::of(run, pred, weights, stride)).collect();
     let cost = |d: f64| -> f64 { probes.iter().map(|p| p.cost(d)).sum() };
@@ -471,8 +471,8 @@ pub(crate) fn least_cost_delay(runs: &[&Run], preds: Vec<Vec<f64>>, weights: &Ha
 
 /// The weighted sum of squares (N², whitening gains `weights`, every sample) of the
 /// recorded forces of `runs` against the model forces `preds` (N, one per run, each of two
-/// or more samples) moved `delay_s` (s) later ([`moved`]).
-pub(crate) fn delayed_cost(runs: &[&Run], preds: Vec<Vec<f64>>, weights: &HashMap<String, RunWeights>, delay_s: f64) -> f64 {
+/// or more samples) moved `delay_s` (s) later (as [`shifted`] moves a channel).
+pub fn delayed_cost(runs: &[&Run], preds: Vec<Vec<f64>>, weights: &HashMap<String, RunWeights>, delay_s: f64) -> f64 {
     runs.iter().zip(preds).map(|(run, pred)| DelayProbe::of(run, pred, weights, 1).cost(delay_s)).sum()
 }
 

@@ -267,7 +267,9 @@ pub struct Diagnosis {
     /// ([`crate::recorder`]: a low-pass on the force alone, without its delay, fitted with
     /// the base model on the calibration runs) that every held-out score filters the
     /// model's fast transients with; `None` when no cut-off lowers the calibration cost by
-    /// [`recorder::MIN_COST_GAIN`] (unfiltered).
+    /// [`recorder::MIN_COST_GAIN`] and by [`recorder::MIN_EXCESS_SHARE`] of its excess over
+    /// the noise (unfiltered). WHERE's residual map, the report's per-phase RMS and
+    /// `qualityrail eval` use the unfiltered model.
     pub force_filter_hz: Option<f64>,
     /// Largest |slip offset| ε (rolling-radius error) found in a run's free rolling (1);
     /// undone before the fit and the scoring where it is at least
@@ -1022,8 +1024,9 @@ impl Baseline {
         let cutoff_hz = recorder::fit_cutoff(&model, calib, &weights);
         if let Some(fc) = cutoff_hz {
             notes.push(format!(
-                "the force channel is smoothed against the slip: its fast transients (lock-up, release) are fitted best behind a low-pass at {fc:.0} Hz without its delay (an amplifier's or anti-alias filter on the force alone), which the calibration runs' whitened cost favours by at least {:.0} %; every held-out score filters the model's transients so",
-                100.0 * recorder::MIN_COST_GAIN
+                "the force channel is smoothed against the slip: its fast transients (lock-up, release) are fitted best behind a low-pass at {fc:.0} Hz without its delay (an anti-alias or amplifier filter on the force alone, or an averaging recorder), which lowers the calibration runs' whitened cost by at least {:.0} % and removes at least {:.0} % of its excess over the noise; every held-out score gives the model's transients through it",
+                100.0 * recorder::MIN_COST_GAIN,
+                100.0 * recorder::MIN_EXCESS_SHARE
             ));
         }
         let before = score(&model, held, cutoff_hz, &weights, &noise_cells);

@@ -8,8 +8,9 @@
 //! - [`metric`]: the gap metric (time-domain low band + phase-independent high-band
 //!   power), per braking unit and pooled, and the noise floor.
 //! - [`rate`]: the analysis rate (runs recorded above it diagnosed on block means).
-//! - [`recorder`]: the force channel's response against the slip's (a low-pass on the force
-//!   alone), fitted per model and applied to every held-out score.
+//! - [`recorder`]: the force channel's response against the slip's (a low-pass the force
+//!   passes and the slip does not), fitted once with the base model and applied to every
+//!   held-out score.
 //! - [`noise`]: every run's measurement noise (force, slip through the curve's slope)
 //!   from its free rolling, and the whitening of the residual it gives the metric.
 //! - [`spectrum`]: residual spectra and spectral lines.

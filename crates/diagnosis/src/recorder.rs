@@ -31,8 +31,9 @@ use crate::candidates;
 use crate::noise::RunWeights;
 use crate::series::{predict, sample_step};
 
-/// Cut-offs tried (fractions of the campaign's sample rate, 1): from a tenth of the rate to
-/// 0.4 of it, where the filter hardly changes a sampled signal.
+/// Cut-offs tried (fractions of the campaign's sample rate, 1): from a fifth of the rate
+/// (above it, clear of a relaxation lag's time constants) to 0.4 of it, where the filter
+/// hardly changes a sampled signal.
 pub const CUTOFF_FRACTIONS: [f64; 4] = [0.2, 0.25, 0.3, 0.4];
 
 /// Least relative fall of the calibration runs' whitened cost for a cut-off to be taken
@@ -42,9 +43,10 @@ pub const MIN_COST_GAIN: f64 = 0.02;
 /// Least share of the calibration runs' excess cost over their noise's (the whitened
 /// cost less σ_F² per sample) that a cut-off must remove to be taken (1). A tyre effect
 /// the base lacks makes most of the excess, and a filter that smooths its transients takes
-/// a few per cent of it (a relaxation lag: 1–3 % on our rigs), where a force channel's own
-/// filter is a large share of a clean campaign's (17–29 % on the second independent
-/// generator's 25 Hz recorder, 31 % on `realistic`'s averaging recorder).
+/// a few per cent of it (a relaxation lag: 0.3–4.6 % on our rigs and the second
+/// independent generator's), where a force channel's own filter is a large share of a clean
+/// campaign's (11–22 % on that generator's 25 Hz recorder, 29 % on `realistic`'s averaging
+/// recorder).
 pub const MIN_EXCESS_SHARE: f64 = 0.1;
 
 /// `force` (N, one run's model force at sample step `dt_s`, s) as a force channel behind a
@@ -75,7 +77,8 @@ pub fn filtered(force: &[f64], cutoff_hz: f64, dt_s: f64) -> Vec<f64> {
 
 /// Least sample-to-sample change of the prediction, in standard deviations of the change
 /// its input noise gives ([`RunWeights`]: the force noise and the slip noise through the
-/// curve's slope), for a sample to be a fast transient (1).
+/// curve's slope, taken as white: √2·σ; a low-passed slip noise changes less from sample to
+/// sample, so the threshold is then the stricter), for a sample to be a fast transient (1).
 pub const TRANSIENT_SIGMAS: f64 = 8.0;
 
 /// `force` (N, one run's model force) with the force channel's response at `cutoff_hz`
@@ -83,20 +86,20 @@ pub const TRANSIENT_SIGMAS: f64 = 8.0;
 /// the next by more than [`TRANSIENT_SIGMAS`] standard deviations of its noise (`weights`),
 /// and within 1.5 periods of the cut-off around such a sample, [`filtered`]; elsewhere the
 /// prediction as it is, so that its noise (the slip noise through the slope, which the
-/// floor and the whitening assume) is not filtered away.
+/// floor and the whitening assume) is not filtered away. Without `weights` (no noise
+/// model for the run), without a positive cut-off and step, or at a cut-off of 0.45 × the
+/// sample rate or more, `force` as it is.
 pub fn in_transients(force: &[f64], cutoff_hz: f64, dt_s: f64, weights: Option<&RunWeights>) -> Vec<f64> {
-    let smooth = filtered(force, cutoff_hz, dt_s);
     let n = force.len();
-    if n < 2 || cutoff_hz * dt_s >= 0.45 {
-        return smooth;
-    }
+    let Some(w) = weights.filter(|_| n >= 2 && cutoff_hz > 0.0 && dt_s > 0.0 && cutoff_hz * dt_s < 0.45) else {
+        return force.to_vec();
+    };
+    let smooth = filtered(force, cutoff_hz, dt_s);
     let reach = (1.5 / (cutoff_hz * dt_s)).ceil() as usize;
     let mut mark = vec![false; n];
     for i in 0..n - 1 {
-        let noise = weights.map_or(0.0, |w| {
-            let slope = w.slope_n.get(i).copied().unwrap_or(0.0);
-            (w.sigma_n * w.sigma_n + (slope * w.slip_sigma).powi(2)).sqrt()
-        });
+        let slope = w.slope_n.get(i).copied().unwrap_or(0.0);
+        let noise = (w.sigma_n * w.sigma_n + (slope * w.slip_sigma).powi(2)).sqrt();
         if (force[i + 1] - force[i]).abs() > TRANSIENT_SIGMAS * std::f64::consts::SQRT_2 * noise {
             let (a, b) = (i.saturating_sub(reach), (i + 1 + reach).min(n - 1));
             mark[a..=b].iter_mut().for_each(|m| *m = true);
@@ -127,11 +130,12 @@ pub fn fit_cutoff(model: &Model, runs: &[&Run], weights: &HashMap<String, RunWei
     let (best, best_cost) = CUTOFF_FRACTIONS.iter().map(|f| (f / dt, cost_at(Some(f / dt)))).min_by(|a, b| a.1.total_cmp(&b.1))?;
     let gain = unfiltered - best_cost;
     let excess = unfiltered - noise_cost;
-    (gain >= MIN_COST_GAIN * unfiltered && gain >= MIN_EXCESS_SHARE * excess).then_some(best)
+    (gain > 0.0 && gain >= MIN_COST_GAIN * unfiltered && gain >= MIN_EXCESS_SHARE * excess).then_some(best)
 }
 
-/// `model`'s smooth force along `run` as the recorder's force channel gives it: its fast
-/// transients filtered at `cutoff_hz` ([`in_transients`]) when there is one.
+/// The model's smooth force `force` (N) along `run` as the recorder's force channel gives
+/// it: its fast transients filtered at `cutoff_hz` (Hz; [`in_transients`], with the run's
+/// noise model `weights`) when there is one, else `force` as it is.
 pub fn recorded(force: Vec<f64>, cutoff_hz: Option<f64>, run: &Run, weights: Option<&RunWeights>) -> Vec<f64> {
     match cutoff_hz {
         Some(fc) if run.len() >= 2 => in_transients(&force, fc, sample_step(run), weights),
@@ -213,11 +217,15 @@ mod tests {
         let force: Vec<f64> = (0..400).map(|i| if i < 200 { 0.0 } else { 5000.0 } + 20.0 * rng.sample()).collect();
         let w = RunWeights::white(20.0, force.len());
         let out = in_transients(&force, 25.0, DT, Some(&w));
-        // 1.5 periods of 25 Hz at 100 Hz: 6 samples either side of the step
-        for i in (0..190).chain(210..400) {
+        // 1.5 periods of 25 Hz at 100 Hz: 6 samples either side of the step (199 → 200)
+        for i in (0..193).chain(207..400) {
             assert_eq!(out[i], force[i], "sample {i} is no transient");
         }
+        for i in 193..207 {
+            assert_ne!(out[i], force[i], "sample {i} is in the transient");
+        }
         assert!(out[199] > 100.0, "the sample before the step is smoothed: {}", out[199]);
+        assert_eq!(in_transients(&force, 25.0, DT, None), force, "no noise model, no filter");
     }
 
     #[test]
@@ -232,5 +240,23 @@ mod tests {
         let (runs, weights) = recorded_runs(&model, None);
         let refs: Vec<&Run> = runs.iter().collect();
         assert_eq!(fit_cutoff(&model, &refs, &weights), None);
+    }
+
+    /// A causal anti-alias filter on the force alone (25 Hz at 100 Hz) smooths the
+    /// transients and delays the force by its group delay (0.9 samples); the delay is
+    /// profiled out and a response found. Its cut-off comes out above the truth's (40 Hz
+    /// here): the delay's sub-sample part is read from a smoothed course
+    /// ([`candidates::shifted`]), which smooths the transients a little itself.
+    #[test]
+    fn a_causal_filter_on_the_force_is_found_through_its_delay() {
+        let model = Model::new(Params::default_tyre()).unwrap();
+        let (mut runs, weights) = recorded_runs(&model, None);
+        let mut rng = Normal::new(11);
+        for run in &mut runs {
+            let pred = predict(&model, run).smooth_n;
+            run.force_n = filter::butterworth2(&pred, 25.0, DT).iter().map(|f| f + 30.0 * rng.sample()).collect();
+        }
+        let refs: Vec<&Run> = runs.iter().collect();
+        assert!(fit_cutoff(&model, &refs, &weights).is_some(), "a response on a causally filtered force");
     }
 }

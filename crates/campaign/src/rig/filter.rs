@@ -1,4 +1,5 @@
-//! Causal low-pass filters of the recorder, run on the rig's fine internal signals.
+//! Causal low-pass filters of the recorder, run on the rig's fine internal signals (and by
+//! the diagnosis on a model force at the recorded rate, as a force channel's response).
 //!
 //! A real recorder's analogue filters act before the sampling and are causal: they delay
 //! what they pass (a first-order low-pass with cut-off fc by 1/(2π·fc) at low
