@@ -350,7 +350,7 @@ pub const MAX_DELAY_S: f64 = 0.03;
 
 /// `v` read at the fractional sample position `pos` (samples) by linear interpolation,
 /// held at the first and last samples.
-fn read_at(v: &[f64], pos: f64) -> f64 {
+pub(crate) fn read_at(v: &[f64], pos: f64) -> f64 {
     let last = v.len() - 1;
     if pos <= 0.0 {
         return v[0];

@@ -53,7 +53,8 @@ pub const MIN_EXCESS_SHARE: f64 = 0.1;
 /// second-order Butterworth low-pass at `cutoff_hz` (Hz, below half the sample rate)
 /// records it ([`filter::butterworth2`], the rig's recorder filter: started at rest on the
 /// first sample), less the filter's group delay at zero frequency (≈ √2/(2π·fc)): read
-/// that much later by linear interpolation, held at the last sample. A cut-off at or above
+/// that much later by linear interpolation (`candidates::read_at`, held at the last
+/// sample). A cut-off at or above
 /// 0.45 × the sample rate returns `force` as it is.
 pub fn filtered(force: &[f64], cutoff_hz: f64, dt_s: f64) -> Vec<f64> {
     if force.is_empty() || cutoff_hz * dt_s >= 0.45 || cutoff_hz <= 0.0 {
@@ -61,18 +62,7 @@ pub fn filtered(force: &[f64], cutoff_hz: f64, dt_s: f64) -> Vec<f64> {
     }
     let y = filter::butterworth2(force, cutoff_hz, dt_s);
     let advance = filter::butterworth2_delay_samples(cutoff_hz, dt_s);
-    let last = y.len() - 1;
-    (0..y.len())
-        .map(|i| {
-            let pos = i as f64 + advance;
-            if pos >= last as f64 {
-                return y[last];
-            }
-            let j = pos.floor() as usize;
-            let f = pos - j as f64;
-            y[j] + f * (y[j + 1] - y[j])
-        })
-        .collect()
+    (0..y.len()).map(|i| candidates::read_at(&y, i as f64 + advance)).collect()
 }
 
 /// Least sample-to-sample change of the prediction, in standard deviations of the change
