@@ -4,7 +4,15 @@
 //! Every held-out score (base, refit, candidates, pairs, aligned channels) takes the
 //! model's force as the force channel records it: with the channel's response against the
 //! slip's ([`recorder`]) when one was fitted with the base model on the calibration runs
-//! (`force_filter_hz` in the JSON), unfiltered otherwise.
+//! (`force_filter_hz` in the JSON), unfiltered otherwise. Where the repeats of a scenario
+//! disagree beyond the noise ([`RepeatScatter`]: a run-to-run friction level, a load
+//! channel that wanders), every held-out score also takes each run at its repeats' level:
+//! the model force scaled by the run's force-scale deviation at lock from the mean of its
+//! held-out repeats ([`crate::noise::repeat_scale_deviations`], against the scored model's
+//! own force), so that the gap holds what the laws and a tyre effect can carry and not the
+//! run-to-run level no model predicts; the mean level stays (the repeat allowance below
+//! carries its share of the spread). The calibration fits, WHERE and the report's per-phase
+//! RMS use the runs as they are.
 //!
 //! Shrinks count a candidate's random-oscillation allowance as removed (judder: what an
 //! exact model of a random oscillation of its mean power would leave,
@@ -20,7 +28,8 @@
 //!   `none`, however few units there are); the floor is the noise floor combined with the
 //!   model-form allowance [`FORM_ALLOWANCE`] and, where the repeats of a scenario disagree
 //!   beyond the noise, the repeat allowance ([`RepeatScatter`]: the floor's part of a
-//!   constant force-scale error per run of the spread's RMS; in this test and `gap_ratio`
+//!   constant force-scale error per run of the spread's RMS over √n, n the run's
+//!   held-out repeats, what taking each run at its repeats' level leaves; in this test and `gap_ratio`
 //!   only, the candidates' rules below use the noise floor with the model-form allowance),
 //!   and a gap within it that is above the noise floor alone still gets the library
 //!   effect that explains it ([`explains`]), since the allowances are for deviations no
@@ -82,7 +91,7 @@ use crate::metric::{noise_floor, noise_floor_cells, noise_sigma, paired_t, pool,
 use crate::noise::{NoiseModel, RepeatScatter, RunWeights};
 use crate::rate;
 use crate::recorder;
-use crate::series::predict;
+use crate::series::{predict, Prediction};
 
 /// The base gap counts as within the floor unless its units exceed this multiple of the
 /// floor significantly (1): room for a model-form deviation of a few tenths of a percent
@@ -258,8 +267,10 @@ pub struct Diagnosis {
     /// to within the noise.
     pub repeat_scatter_rel: f64,
     /// The repeat allowance that spread gives the verdict's floor (1, of the peak force;
-    /// 0 without a spread): in quadrature with the noise floor and the model-form
-    /// allowance for `none` and `gap_ratio`, not in the shrinks.
+    /// 0 without a spread): with a spread every held-out score takes each run at its
+    /// repeats' level, and this is what is left, the mean level's share (σ/√n for n
+    /// held-out repeats); in quadrature with the noise floor and the model-form allowance
+    /// for `none` and `gap_ratio`, not in the shrinks.
     pub repeat_allowance: f64,
     /// That spread over what the force noise gives (1): about 1 when the repeats agree.
     pub repeat_scatter_ratio: f64,
@@ -384,21 +395,49 @@ impl Scored {
     }
 }
 
+/// How every held-out score compares a model's force with the recorded one: the force
+/// channel's response, and whether each run's force level is taken relative to its
+/// repeats'.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Recording {
+    /// The cut-off (Hz) of the force channel's response ([`recorder::recorded`]), `None`
+    /// unfiltered.
+    cutoff_hz: Option<f64>,
+    /// Whether each run's model force is scaled by its force-scale deviation from its
+    /// repeats' mean ([`crate::noise::repeat_scale_deviations`]): where the repeats
+    /// disagree beyond the noise ([`RepeatScatter`]), so that the held-out gap holds what
+    /// a tyre effect could carry, not the run-to-run level.
+    repeat_levels: bool,
+}
+
 /// The held-out score of `model` on `runs`, the random-oscillation allowance against the
-/// noise's spread per cell `noise_cells` ([`noise_floor_cells`]); its smooth force as
-/// the force channel records it, with its response's cut-off `cutoff_hz` (Hz;
-/// [`recorder::recorded`]).
-fn score(model: &Model, runs: &[&Run], cutoff_hz: Option<f64>, weights: &HashMap<String, RunWeights>, noise_cells: &BTreeMap<Cell, f64>) -> Scored {
+/// noise's spread per cell `noise_cells` ([`noise_floor_cells`]); its force as the
+/// channel records it and, where `rec` says so, at each run's level among its repeats
+/// ([`Recording`]).
+fn score(model: &Model, runs: &[&Run], rec: Recording, weights: &HashMap<String, RunWeights>, noise_cells: &BTreeMap<Cell, f64>) -> Scored {
     let mut all: Vec<Unit> = Vec::new();
     let (mut sq, mut n) = (0.0, 0usize);
-    for run in runs {
-        let mut pred = predict(model, run);
-        pred.smooth_n = recorder::recorded(std::mem::take(&mut pred.smooth_n), cutoff_hz, run, weights.get(&run.name));
+    let mut preds: Vec<Prediction> = runs
+        .iter()
+        .map(|run| {
+            let mut pred = predict(model, run);
+            pred.smooth_n = recorder::recorded(std::mem::take(&mut pred.smooth_n), rec.cutoff_hz, run, weights.get(&run.name));
+            pred
+        })
+        .collect();
+    if rec.repeat_levels {
+        let smooth: Vec<&[f64]> = preds.iter().map(|p| p.smooth_n.as_slice()).collect();
+        let deviations = crate::noise::repeat_scale_deviations(runs, &smooth, weights);
+        for (pred, e) in preds.iter_mut().zip(deviations) {
+            pred.smooth_n.iter_mut().chain(pred.oscillation_n.iter_mut()).for_each(|m| *m *= 1.0 + e);
+        }
+    }
+    for (run, pred) in runs.iter().zip(&preds) {
         for (f, m) in run.force_n.iter().zip(&pred.smooth_n) {
             sq += (f - m) * (f - m);
             n += 1;
         }
-        all.extend(units(run, &pred, &weights[&run.name]));
+        all.extend(units(run, pred, &weights[&run.name]));
     }
     let all = pool(all);
     Scored {
@@ -449,9 +488,8 @@ struct Scoring<'a> {
     sigma: f64,
     /// The held-out peak force (N) that normalises the relative gaps.
     peak: f64,
-    /// The force channel's cut-off (Hz) every held-out score is made with
-    /// ([`Baseline::cutoff_hz`]).
-    cutoff_hz: Option<f64>,
+    /// How every held-out score is made ([`Baseline::recording`]).
+    recording: Recording,
     /// The noise floor (N).
     floor_n: f64,
     /// The noise's spread per cell of the held-out runs (N⁴, [`noise_floor_cells`]).
@@ -500,7 +538,7 @@ impl Scoring<'_> {
 
     /// The held-out score of `model` on the held-out runs.
     fn score(&self, model: &Model) -> Scored {
-        score(model, self.held, self.cutoff_hz, self.weights, self.noise_cells)
+        score(model, self.held, self.recording, self.weights, self.noise_cells)
     }
 }
 
@@ -806,7 +844,7 @@ fn aligned_fit(tyre: &[Candidate], delay: f64, s: &Scoring) -> Result<(Params, S
         [] => "the laws refitted on the aligned channels are invalid".to_string(),
         _ => "the fitted parameter set is invalid".to_string(),
     })?;
-    Ok((fitted, score(&model, &aligned.held.iter().collect::<Vec<_>>(), s.cutoff_hz, s.weights, s.noise_cells)))
+    Ok((fitted, score(&model, &aligned.held.iter().collect::<Vec<_>>(), s.recording, s.weights, s.noise_cells)))
 }
 
 /// The delay before the lag as a second effect: a pair `[x, relaxation_lag]` gives way to
@@ -969,10 +1007,11 @@ struct Baseline {
     model: Model,
     /// The metric's weights of every run (by name).
     weights: HashMap<String, RunWeights>,
-    /// The cut-off (Hz) of the force channel's response ([`recorder::fit_cutoff`], fitted
-    /// with the base model on the calibration runs), `None` unfiltered: every held-out
-    /// score's.
-    cutoff_hz: Option<f64>,
+    /// How every held-out score is made: the cut-off (Hz) of the force channel's response
+    /// ([`recorder::fit_cutoff`], fitted with the base model on the calibration runs),
+    /// `None` unfiltered; each run at its repeats' level where [`Baseline::repeat`] is
+    /// significant.
+    recording: Recording,
     /// The noise floor of the held-out gap (N).
     floor_n: f64,
     /// The noise's spread per cell of the held-out runs (N⁴, [`noise_floor_cells`]).
@@ -990,8 +1029,9 @@ struct Baseline {
     noise_t: f64,
     /// The runs' force-scale spread between repeats.
     repeat: RepeatScatter,
-    /// The repeat allowance (N): the part of the floor of noise with that spread's
-    /// constant force-scale error per run ([`RunWeights::with_scale_error`]) beyond the
+    /// The repeat allowance (N): the part of the floor of noise with what is left of that
+    /// spread's constant force-scale error per run once each held-out run is taken at its
+    /// repeats' level ([`Recording::repeat_levels`], [`repeat_allowance_n`]) beyond the
     /// noise floor, 0 where the repeats agree to within the noise. It is in the verdict's
     /// floor, for the base gap's `none` test and `gap_ratio`, and nowhere else: an effect
     /// whose share differs between repeats (a lag's lock-up under different ramps,
@@ -1011,10 +1051,10 @@ impl Baseline {
         let held_weights: Vec<RunWeights> = held.iter().map(|r| weights[&r.name].clone()).collect();
         let (floor_n, noise_cells) = noise_floor_cells(held, &held_weights);
         let peak = peak_force(held);
-        let repeat_floor_n = repeat_allowance_n(held, &held_weights, &model, repeat, floor_n);
+        let repeat_floor_n = repeat_allowance_n(held, &held_weights, &weights, &model, repeat, floor_n);
         if repeat_floor_n > 0.0 {
             notes.push(format!(
-                "the repeats disagree: each run's force scale against the base model at lock varies between the repeats of a scenario {:.1}× as much (in variance) as the force noise gives (over {} degrees of freedom), {:.2} % RMS beyond it (a run-to-run friction level, or a load channel that wanders); the verdict's floor carries it as a repeat allowance of {:.2} % of the peak force (shrinks count the excess over the noise floor alone)",
+                "the repeats disagree: each run's force scale against the base model at lock varies between the repeats of a scenario {:.1}× as much (in variance) as the force noise gives (over {} degrees of freedom), {:.2} % RMS beyond it (a run-to-run friction level, or a load channel that wanders); every held-out score takes each run at its repeats' level (its force-scale deviation from their mean at lock taken out of the model force), and the verdict's floor carries the part left, the mean's, as a repeat allowance of {:.2} % of the peak force (shrinks count the excess over the noise floor alone)",
                 repeat.ratio,
                 repeat.dof,
                 100.0 * repeat.sigma_rel,
@@ -1029,7 +1069,8 @@ impl Baseline {
                 100.0 * recorder::MIN_EXCESS_SHARE
             ));
         }
-        let before = score(&model, held, cutoff_hz, &weights, &noise_cells);
+        let recording = Recording { cutoff_hz, repeat_levels: repeat.sigma_rel > 0.0 };
+        let before = score(&model, held, recording, &weights, &noise_cells);
         if before.units_sq.len() < 3 {
             notes.push(format!(
                 "only {} held-out braking unit(s): no paired t statistic can be formed (3 are needed), so no gap or improvement can be significant; hold out more scenarios",
@@ -1039,7 +1080,7 @@ impl Baseline {
         let verdict_floor_n = verdict_floor(floor_n, repeat_floor_n, peak);
         let t_against = |floor: f64| paired_t(&before.units_sq, &vec![floor * floor; before.units_sq.len()]);
         let (gap_t, noise_t) = (t_against(NONE_RATIO * verdict_floor_n), t_against(floor_n));
-        Baseline { model, weights, cutoff_hz, floor_n, noise_cells, peak, before, verdict_floor_n, gap_t, noise_t, repeat, repeat_floor_n }
+        Baseline { model, weights, recording, floor_n, noise_cells, peak, before, verdict_floor_n, gap_t, noise_t, repeat, repeat_floor_n }
     }
 
     /// The candidates' floor (N): the noise floor with the model-form allowance, without
@@ -1066,14 +1107,22 @@ impl Baseline {
 }
 
 /// The repeat allowance (N) of the held-out runs `held` with their weights `held_weights`
-/// against `model`: the noise floor of their noise with `repeat`'s constant force-scale
-/// error per run ([`RunWeights::with_scale_error`]) beyond `floor_n` (N), the floor
-/// without it; 0 without a spread.
-fn repeat_allowance_n(held: &[&Run], held_weights: &[RunWeights], model: &Model, repeat: RepeatScatter, floor_n: f64) -> f64 {
+/// (`weights` by name) against `model`: the noise floor of their noise with what is left of
+/// `repeat`'s force-scale error once each run is taken at its repeats' level
+/// ([`Recording::repeat_levels`]), a constant error of RMS σ/√n per run of a group of n
+/// locking held-out runs (σ for a run alone; [`RunWeights::with_scale_error`]), beyond
+/// `floor_n` (N), the floor without it; 0 without a spread.
+fn repeat_allowance_n(held: &[&Run], held_weights: &[RunWeights], weights: &HashMap<String, RunWeights>, model: &Model, repeat: RepeatScatter, floor_n: f64) -> f64 {
     if repeat.sigma_rel <= 0.0 {
         return 0.0;
     }
-    let scaled: Vec<RunWeights> = held.iter().zip(held_weights).map(|(r, w)| w.clone().with_scale_error(r, model, repeat.sigma_rel)).collect();
+    let sizes = crate::noise::lock_group_sizes(held, model, weights);
+    let scaled: Vec<RunWeights> = held
+        .iter()
+        .zip(held_weights)
+        .zip(sizes)
+        .map(|((r, w), n)| w.clone().with_scale_error(r, model, repeat.sigma_rel / (n as f64).sqrt()))
+        .collect();
     let with_spread = noise_floor(held, &scaled);
     (with_spread * with_spread - floor_n * floor_n).max(0.0).sqrt()
 }
@@ -1094,7 +1143,7 @@ struct Fitted {
 /// back to the base's where the refit is invalid.
 fn refit_and_candidates(base: &Params, b: &Baseline, split: &Split, candidates: &[Candidate], sigma: f64, aligned: &OnceLock<Aligned>) -> Fitted {
     let refit = candidates::refit_base(base, &split.calib, &b.weights);
-    let refit_scored = Model::new(refit.clone()).ok().map(|m| score(&m, &split.held, b.cutoff_hz, &b.weights, &b.noise_cells));
+    let refit_scored = Model::new(refit.clone()).ok().map(|m| score(&m, &split.held, b.recording, &b.weights, &b.noise_cells));
     let (refit_gap_n, refit_units) = match refit_scored {
         Some(s) => (s.gap_n, s.units_sq),
         None => (b.before.gap_n, b.before.units_sq.clone()),
@@ -1113,7 +1162,7 @@ fn scoring_of<'a>(refit: &'a Params, refit_units: &'a [f64], b: &'a Baseline, sp
         weights: &b.weights,
         sigma,
         peak: b.peak,
-        cutoff_hz: b.cutoff_hz,
+        recording: b.recording,
         floor_n: b.floor_n,
         noise_cells: &b.noise_cells,
         before: &b.before,
@@ -1289,7 +1338,7 @@ pub fn diagnose(
         repeat_scatter_rel: b.repeat.sigma_rel,
         repeat_allowance: if peak > 0.0 { b.repeat_floor_n / peak } else { 0.0 },
         repeat_scatter_ratio: b.repeat.ratio,
-        force_filter_hz: b.cutoff_hz,
+        force_filter_hz: b.recording.cutoff_hz,
         slip_offset_max,
         peak_force_n: peak,
         gap_t_statistic: b.gap_t,
@@ -1435,7 +1484,7 @@ mod tests {
             weights: &weights,
             sigma: 10.0,
             peak: 1000.0,
-            cutoff_hz: None,
+            recording: Recording::default(),
             floor_n: 10.0,
             noise_cells: &noise_cells,
             before: &before,
@@ -1483,7 +1532,7 @@ mod tests {
         let b = |gap_n: f64, gap_t: f64, noise_t: f64| Baseline {
             model: Model::new(Params::default_tyre()).unwrap(),
             weights: HashMap::new(),
-            cutoff_hz: None,
+            recording: Recording::default(),
             floor_n: 10.0,
             noise_cells: BTreeMap::new(),
             peak: 1000.0,
@@ -1514,14 +1563,32 @@ mod tests {
         }
         let held = [&run];
         let w = [RunWeights::white(50.0, run.len())];
+        let by_name: HashMap<String, RunWeights> = [(run.name.clone(), w[0].clone())].into();
         let floor_n = noise_floor(&held, &w);
-        let spread = |sigma_rel: f64| repeat_allowance_n(&held, &w, &model, RepeatScatter { sigma_rel, ratio: 10.0, dof: 10 }, floor_n);
+        let spread = |sigma_rel: f64| repeat_allowance_n(&held, &w, &by_name, &model, RepeatScatter { sigma_rel, ratio: 10.0, dof: 10 }, floor_n);
         assert_eq!(spread(0.0), 0.0);
         let (a, b) = (spread(0.005), spread(0.01));
         assert!(a > 0.0 && b > 1.5 * a, "allowances {a} {b} N");
         // Mostly the low band's mean square of 1 % of the locked force over the run's samples.
         let locked = model.steady(&qualityrail_model::Operating { slip: -1.0, load_n: 25_000.0, speed_mps: 2.0, wetness: 0.0 }).force_n.abs();
         assert!(b < 0.01 * locked, "{b} N against 1 % of {locked} N");
+
+        // Three repeats, each taken at their common level: what is left of a spread σ is
+        // the mean's, σ/√3 per run — the allowance of σ/√3 on each run alone.
+        let repeats: Vec<Run> = (1..=3)
+            .map(|k| {
+                let mut r = run.clone();
+                r.name = format!("s/{k}");
+                r
+            })
+            .collect();
+        let held: Vec<&Run> = repeats.iter().collect();
+        let w: Vec<RunWeights> = repeats.iter().map(|r| RunWeights::white(50.0, r.len())).collect();
+        let by_name: HashMap<String, RunWeights> = repeats.iter().zip(&w).map(|(r, w)| (r.name.clone(), w.clone())).collect();
+        let floor_n = noise_floor(&held, &w);
+        let together = repeat_allowance_n(&held, &w, &by_name, &model, RepeatScatter { sigma_rel: 0.01, ratio: 10.0, dof: 10 }, floor_n);
+        let alone = repeat_allowance_n(&held, &w, &HashMap::new(), &model, RepeatScatter { sigma_rel: 0.01 / 3f64.sqrt(), ratio: 10.0, dof: 10 }, floor_n);
+        assert!(together > 0.0 && (together - alone).abs() < 1e-9 * alone, "{together} N against {alone} N");
     }
 
     #[test]

@@ -176,18 +176,68 @@ impl RepeatScatter {
     pub fn estimate(runs: &[&Run], base: &Model, weights: &HashMap<String, RunWeights>) -> RepeatScatter {
         let scales: Vec<(String, f64, f64)> = runs
             .iter()
-            .filter_map(|run| {
-                let w = weights.get(&run.name)?;
-                let model_n: Vec<f64> = (0..run.len())
-                    .map(|i| if run.slip[i].abs() >= LOCKED_SLIP { base.steady(&operating(run, i)).force_n } else { 0.0 })
-                    .collect();
-                let direction = if model_n.iter().sum::<f64>() < 0.0 { "brake" } else { "drive" };
-                let (e, v) = run_scale(run, &model_n, w)?;
-                Some((format!("{}/{direction}", run.scenario), e, v))
-            })
+            .filter_map(|run| lock_scale(run, |i| base.steady(&operating(run, i)).force_n, weights.get(&run.name)?))
             .collect();
         RepeatScatter::of_scales(&scales)
     }
+}
+
+/// The force scale of `run` at lock (|s| ≥ [`LOCKED_SLIP`]) against the model force
+/// `model_n(i)` (N) at sample i, with its group (`scenario/brake` or `scenario/drive`,
+/// from the sign of the model force there) and its variance ([`run_scale`]); `None` for a
+/// run that never locks.
+fn lock_scale(run: &Run, model_n: impl Fn(usize) -> f64, w: &RunWeights) -> Option<(String, f64, f64)> {
+    let at_lock: Vec<f64> = (0..run.len()).map(|i| if run.slip[i].abs() >= LOCKED_SLIP { model_n(i) } else { 0.0 }).collect();
+    let direction = if at_lock.iter().sum::<f64>() < 0.0 { "brake" } else { "drive" };
+    let (e, v) = run_scale(run, &at_lock, w)?;
+    Some((format!("{}/{direction}", run.scenario), e, v))
+}
+
+/// Each run's force scale at lock against its model force `model_n[k]` (N per sample of
+/// `runs[k]`) less the mean scale of the runs of its group (a scenario and a direction,
+/// as [`RepeatScatter::estimate`] groups them, among `runs`) (1): the part of a run's force
+/// level its repeats do not share, which a wandering load channel or a run-to-run friction
+/// level gives and no tyre effect carries. 0 for a run that never locks or that is alone
+/// in its group. A run's residual against its model force scaled by 1 + this keeps its
+/// group's common level, which the laws and the effects predict.
+pub fn repeat_scale_deviations(runs: &[&Run], model_n: &[&[f64]], weights: &HashMap<String, RunWeights>) -> Vec<f64> {
+    let scales: Vec<Option<(String, f64, f64)>> = runs
+        .iter()
+        .zip(model_n)
+        .map(|(run, m)| lock_scale(run, |i| m[i], weights.get(&run.name)?))
+        .collect();
+    let mut groups: HashMap<&str, (f64, usize)> = HashMap::new();
+    for (g, e, _) in scales.iter().flatten() {
+        let x = groups.entry(g.as_str()).or_insert((0.0, 0));
+        x.0 += e;
+        x.1 += 1;
+    }
+    scales
+        .iter()
+        .map(|s| match s {
+            Some((g, e, _)) => match groups[g.as_str()] {
+                (sum, n) if n >= 2 => e - sum / n as f64,
+                _ => 0.0,
+            },
+            None => 0.0,
+        })
+        .collect()
+}
+
+/// The number of runs of each run's group among `runs` that lock (as
+/// [`repeat_scale_deviations`] groups them, against `base`), 1 for a run that never locks:
+/// a scale error of RMS σ per run leaves σ/√n in a group of n once each run's deviation
+/// from the group's mean is taken out.
+pub fn lock_group_sizes(runs: &[&Run], base: &Model, weights: &HashMap<String, RunWeights>) -> Vec<usize> {
+    let groups: Vec<Option<String>> = runs
+        .iter()
+        .map(|run| lock_scale(run, |i| base.steady(&operating(run, i)).force_n, weights.get(&run.name)?).map(|(g, _, _)| g))
+        .collect();
+    let mut count: HashMap<&str, usize> = HashMap::new();
+    for g in groups.iter().flatten() {
+        *count.entry(g.as_str()).or_insert(0) += 1;
+    }
+    groups.iter().map(|g| g.as_deref().map_or(1, |g| count[g])).collect()
 }
 
 /// The measurement noise of a campaign's runs (by run name) and what could not be
@@ -415,6 +465,48 @@ mod tests {
         let a: f64 = model_n.iter().map(|m| m * m).sum();
         assert!((v - 2500.0 / a).abs() < 1e-18, "{v}");
         assert!(run_scale(&run, &vec![0.0; run.len()], &w).is_none(), "no model force, no scale");
+    }
+
+    /// A braking run of `scenario` whose force is `scale` × the model force `model_n`
+    /// (locked from sample 50 on when `locks`).
+    fn scaled_run(name: &str, scenario: &str, model_n: &[f64], scale: f64, locks: bool) -> Run {
+        let mut run = Run::new(name, scenario);
+        for (i, m) in model_n.iter().enumerate() {
+            let slip = if locks && i >= 50 { -1.0 } else { -0.1 };
+            run.push(qualityrail_campaign::Sample { time_s: i as f64 * 0.002, slip, load_n: 25_000.0, speed_mps: 2.0, wetness: 0.0, force_n: scale * m });
+        }
+        run
+    }
+
+    #[test]
+    fn a_runs_level_among_its_repeats_is_its_scale_less_their_mean() {
+        let model_n: Vec<f64> = (0..200).map(|i| -10_000.0 * (i as f64 / 50.0).min(1.0)).collect();
+        let runs = [
+            scaled_run("a/1", "a", &model_n, 1.03, true),
+            scaled_run("a/2", "a", &model_n, 1.00, true),
+            scaled_run("a/3", "a", &model_n, 0.99, true),
+            scaled_run("b/1", "b", &model_n, 1.05, true),
+            scaled_run("a/4", "a", &model_n, 1.20, false),
+        ];
+        let refs: Vec<&Run> = runs.iter().collect();
+        let weights: HashMap<String, RunWeights> = runs.iter().map(|r| (r.name.clone(), RunWeights::white(50.0, r.len()))).collect();
+        let models: Vec<&[f64]> = runs.iter().map(|_| model_n.as_slice()).collect();
+        let d = repeat_scale_deviations(&refs, &models, &weights);
+        // Scenario a's locked runs: scales 3 %, 0 %, −1 %, mean 2/3 %.
+        for (got, want) in d.iter().zip([0.03 - 0.02 / 3.0, -0.02 / 3.0, -0.01 - 0.02 / 3.0]) {
+            assert!((got - want).abs() < 1e-12, "{d:?}");
+        }
+        // Alone in its scenario, or never locked: its level is its own.
+        assert_eq!((d[3], d[4]), (0.0, 0.0));
+        // Against the model force at each run's level, the repeats leave the same residual:
+        // their common level, 2/3 % of the model force.
+        for (k, run) in runs.iter().take(3).enumerate() {
+            assert!(run.force_n.iter().zip(&model_n).all(|(f, m)| (f - m * (1.0 + d[k]) - m * 0.02 / 3.0).abs() < 1e-6), "run {k}");
+        }
+        // A run without weights counts as not locked, and the others' group shrinks.
+        let fewer: HashMap<String, RunWeights> = weights.iter().filter(|(k, _)| k.as_str() != "a/3").map(|(k, v)| (k.clone(), v.clone())).collect();
+        let d = repeat_scale_deviations(&refs, &models, &fewer);
+        assert!((d[0] - 0.015).abs() < 1e-12 && (d[1] + 0.015).abs() < 1e-12 && d[2] == 0.0, "{d:?}");
     }
 
     #[test]
