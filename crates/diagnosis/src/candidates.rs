@@ -219,13 +219,19 @@ impl EffectVariables for Candidate {
         }
     }
 
-    /// Writes the effect variables `x` into `p`.
+    /// Writes the effect variables `x` into `p`. The rolling resistance's c0 and c1 and the
+    /// sliding velocity's drops must be ≥ 0 ([`qualityrail_model::Params::validate`]): they
+    /// are the magnitudes |x|, so that a step past 0 reflects instead of leaving the valid
+    /// sets. A bound at 0 would reject every step whose part in such a variable points
+    /// below it: from the rolling resistance's start c1 = 0, a campaign whose speed term
+    /// wants to fall had every step rejected and the fit ended at its start (c0 = 0.004 on
+    /// clean campaigns, shrinks down to −1.2), and a drop at 0 crawled along the bound.
     fn apply(&self, p: &mut Params, x: &[f64]) {
         let e = &mut p.effects;
         match self {
             Candidate::RollingResistance => {
-                e.rolling_resistance.coefficient = x[0];
-                e.rolling_resistance.speed_coefficient_spm = x[1];
+                e.rolling_resistance.coefficient = x[0].abs();
+                e.rolling_resistance.speed_coefficient_spm = x[1].abs();
             }
             Candidate::RelaxationLag => {
                 e.relaxation_lag.length_m = x[1].exp();
@@ -239,8 +245,8 @@ impl EffectVariables for Candidate {
                 e.thermal.saturation = 1.0 - dead_zoned(x[2]);
             }
             Candidate::SlidingVelocity => {
-                e.sliding_velocity.drop_dry = x[0];
-                e.sliding_velocity.drop_wet = x[1];
+                e.sliding_velocity.drop_dry = x[0].abs();
+                e.sliding_velocity.drop_wet = x[1].abs();
                 e.sliding_velocity.velocity_mps = x[2].exp();
             }
             Candidate::Asymmetry => {
@@ -611,6 +617,44 @@ const WET_FACTOR_MAX: f64 = 4.0;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A drag the rolling resistance can carry only at the bound c1 = 0 (the data's falls
+    /// with speed, −Fz·(0.02 − 0.006 s/m·V) added to the rig's exact runs, the base the
+    /// truth): its fit leaves the start (c0 = 0.004, c1 = 0 at the bound) for c1 = 0 and the
+    /// c0 of least cost; without the drag c0 and c1 go to 0, and a sliding velocity's dry drop
+    /// likewise. The variables are magnitudes, so the steps below 0 that a bound would
+    /// reject reflect (with a bound every step was rejected and the fit ended at its start).
+    #[test]
+    fn effects_at_their_bound_fit_from_their_starts() {
+        use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
+        let base = Params::default_tyre();
+        let specs: Vec<_> = test_matrix().into_iter().filter(|s| s.wetness == 0.0 && s.load_n == 25_500.0 && !s.name.starts_with("val")).collect();
+        assert_eq!(specs.len(), 3, "one load at three speeds");
+        let clean = simulate(&base, &RigConfig { repeats: 1, ..RigConfig::default() }, &specs).unwrap();
+        let mut dragged = clean.clone();
+        for run in dragged.runs.iter_mut() {
+            for i in 0..run.len() {
+                run.force_n[i] -= run.load_n[i] * (0.02 - 0.006 * run.speed_mps[i]);
+            }
+        }
+        let runs: Vec<&Run> = dragged.runs.iter().collect();
+        let none = HashMap::new();
+        let p = fit(Candidate::RollingResistance, &base, &runs, 10.0, &none).unwrap();
+        let r = &p.effects.rolling_resistance;
+        assert!(r.speed_coefficient_spm < 1e-4 && r.coefficient > 0.0045, "c0 {} c1 {} s/m", r.coefficient, r.speed_coefficient_spm);
+        let cost = |c0: f64| {
+            let mut q = p.clone();
+            q.effects.rolling_resistance.coefficient = c0;
+            joint::calibration_cost(&q, &runs, &none).unwrap()
+        };
+        let at = cost(r.coefficient);
+        assert!(at < cost(0.9 * r.coefficient) && at < cost(1.1 * r.coefficient), "c0 {} is the least cost along c0", r.coefficient);
+        let runs: Vec<&Run> = clean.runs.iter().collect();
+        let r = fit(Candidate::RollingResistance, &base, &runs, 10.0, &none).unwrap().effects.rolling_resistance;
+        assert!(r.coefficient < 2e-4 && r.speed_coefficient_spm < 1e-4, "c0 {} c1 {} s/m", r.coefficient, r.speed_coefficient_spm);
+        let sv = fit(Candidate::SlidingVelocity, &base, &runs, 10.0, &none).unwrap();
+        assert!(sv.effects.sliding_velocity.drop_dry < 2e-3, "dry drop {}", sv.effects.sliding_velocity.drop_dry);
+    }
 
     #[test]
     fn a_fractional_shift_moves_a_ramp_and_keeps_the_noise() {
