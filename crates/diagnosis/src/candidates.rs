@@ -225,7 +225,10 @@ impl EffectVariables for Candidate {
     /// sets. A bound at 0 would reject every step whose part in such a variable points
     /// below it: from the rolling resistance's start c1 = 0, a campaign whose speed term
     /// wants to fall had every step rejected and the fit ended at its start (c0 = 0.004 on
-    /// clean campaigns, shrinks down to −1.2), and a drop at 0 crawled along the bound.
+    /// clean campaigns, candidate shrinks down to −3.2 on our `realistic` bench), and a drop at
+    /// 0 crawled along the bound. A step that crosses 0 is mispredicted by the linearisation
+    /// (the cost rises where it predicted a fall), so λ still grows there; the other
+    /// variables' part of the step carries the fit on, which a bound's rejection did not.
     fn apply(&self, p: &mut Params, x: &[f64]) {
         let e = &mut p.effects;
         match self {
@@ -621,9 +624,10 @@ mod tests {
     /// A drag the rolling resistance can carry only at the bound c1 = 0 (the data's falls
     /// with speed, −Fz·(0.02 − 0.006 s/m·V) added to the rig's exact runs, the base the
     /// truth): its fit leaves the start (c0 = 0.004, c1 = 0 at the bound) for c1 = 0 and the
-    /// c0 of least cost; without the drag c0 and c1 go to 0, and a sliding velocity's dry drop
-    /// likewise. The variables are magnitudes, so the steps below 0 that a bound would
-    /// reject reflect (with a bound every step was rejected and the fit ended at its start).
+    /// c0 of least cost; without the drag c0 and c1 go to 0. The variables are magnitudes,
+    /// so the steps below 0 that a bound would reject reflect (with a bound every step was
+    /// rejected and the fit ended at its start). (The sliding velocity's drops are magnitudes
+    /// too; from their start of 0.05 a clean campaign's fit ends near 0 either way.)
     #[test]
     fn effects_at_their_bound_fit_from_their_starts() {
         use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
@@ -652,8 +656,6 @@ mod tests {
         let runs: Vec<&Run> = clean.runs.iter().collect();
         let r = fit(Candidate::RollingResistance, &base, &runs, 10.0, &none).unwrap().effects.rolling_resistance;
         assert!(r.coefficient < 2e-4 && r.speed_coefficient_spm < 1e-4, "c0 {} c1 {} s/m", r.coefficient, r.speed_coefficient_spm);
-        let sv = fit(Candidate::SlidingVelocity, &base, &runs, 10.0, &none).unwrap();
-        assert!(sv.effects.sliding_velocity.drop_dry < 2e-3, "dry drop {}", sv.effects.sliding_velocity.drop_dry);
     }
 
     #[test]

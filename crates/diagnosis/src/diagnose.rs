@@ -28,8 +28,9 @@
 //!   `none`, however few units there are); the floor is the noise floor combined with the
 //!   model-form allowance [`FORM_ALLOWANCE`] and, where the repeats of a scenario disagree
 //!   beyond the noise, the repeat allowance ([`RepeatScatter`]: the floor's part of a
-//!   constant force-scale error per run of the spread's RMS over √n, n the run's
-//!   held-out repeats, what taking each run at its repeats' level leaves; in this test and `gap_ratio`
+//!   constant force-scale error per run of the spread's RMS over √n, n the locking
+//!   held-out runs of its scenario and direction, what taking each run at its repeats'
+//!   level leaves; in this test and `gap_ratio`
 //!   only, the candidates' rules below use the noise floor with the model-form allowance),
 //!   and a gap within it that is above the noise floor alone still gets the library
 //!   effect that explains it ([`explains`]), since the allowances are for deviations no
@@ -268,8 +269,8 @@ pub struct Diagnosis {
     pub repeat_scatter_rel: f64,
     /// The repeat allowance that spread gives the verdict's floor (1, of the peak force;
     /// 0 without a spread): with a spread every held-out score takes each run at its
-    /// repeats' level, and this is what is left, the mean level's share (σ/√n for n
-    /// held-out repeats); in quadrature with the noise floor and the model-form allowance
+    /// repeats' level, and this is what is left, the mean level's share (σ/√n for n locking
+    /// held-out runs of a scenario and direction); in quadrature with the noise floor and the model-form allowance
     /// for `none` and `gap_ratio`, not in the shrinks.
     pub repeat_allowance: f64,
     /// That spread over what the force noise gives (1): about 1 when the repeats agree.
@@ -1052,7 +1053,7 @@ impl Baseline {
         let (floor_n, noise_cells) = noise_floor_cells(held, &held_weights);
         let peak = peak_force(held);
         let repeat_floor_n = repeat_allowance_n(held, &held_weights, &weights, &model, repeat, floor_n);
-        if repeat_floor_n > 0.0 {
+        if repeat.sigma_rel > 0.0 {
             notes.push(format!(
                 "the repeats disagree: each run's force scale against the base model at lock varies between the repeats of a scenario {:.1}× as much (in variance) as the force noise gives (over {} degrees of freedom), {:.2} % RMS beyond it (a run-to-run friction level, or a load channel that wanders); every held-out score takes each run at its repeats' level (its force-scale deviation from their mean at lock taken out of the model force), and the verdict's floor carries the part left, the mean's, as a repeat allowance of {:.2} % of the peak force (shrinks count the excess over the noise floor alone)",
                 repeat.ratio,
@@ -1589,6 +1590,45 @@ mod tests {
         let together = repeat_allowance_n(&held, &w, &by_name, &model, RepeatScatter { sigma_rel: 0.01, ratio: 10.0, dof: 10 }, floor_n);
         let alone = repeat_allowance_n(&held, &w, &HashMap::new(), &model, RepeatScatter { sigma_rel: 0.01 / 3f64.sqrt(), ratio: 10.0, dof: 10 }, floor_n);
         assert!(together > 0.0 && (together - alone).abs() < 1e-9 * alone, "{together} N against {alone} N");
+    }
+
+    /// Taken at their repeats' level, three held-out repeats whose force is the model's
+    /// times 1.01 ± 2 % score as three at the common 1.01 alone: the run-to-run level leaves
+    /// the gap, the common level stays.
+    #[test]
+    fn at_their_repeats_level_the_runs_keep_only_the_common_level() {
+        let model = Model::new(Params::default_tyre()).unwrap();
+        let template = {
+            let mut run = Run::new("s/0", "s");
+            for i in 0..3500 {
+                let t = i as f64 * 0.002;
+                let slip = if t < 2.0 { 0.0 } else if t < 3.0 { -(t - 2.0) } else if t < 5.0 { -1.0 } else { 0.0 };
+                run.push(qualityrail_campaign::Sample { time_s: t, slip, load_n: 25_000.0, speed_mps: 2.0, wetness: 0.0, force_n: 0.0 });
+            }
+            run
+        };
+        let model_n = predict(&model, &template).smooth_n;
+        let repeats = |scales: [f64; 3]| -> Vec<Run> {
+            scales
+                .iter()
+                .enumerate()
+                .map(|(k, c)| {
+                    let mut r = template.clone();
+                    r.name = format!("s/{k}");
+                    r.force_n = model_n.iter().map(|m| c * m).collect();
+                    r
+                })
+                .collect()
+        };
+        let scattered = repeats([1.03, 1.01, 0.99]);
+        let common = repeats([1.01; 3]);
+        let weights: HashMap<String, RunWeights> = scattered.iter().map(|r| (r.name.clone(), RunWeights::white(50.0, r.len()))).collect();
+        let cells = BTreeMap::new();
+        let gap = |runs: &[Run], repeat_levels: bool| score(&model, &runs.iter().collect::<Vec<_>>(), Recording { cutoff_hz: None, repeat_levels }, &weights, &cells).gap_n;
+        let (levels, as_they_are, reference) = (gap(&scattered, true), gap(&scattered, false), gap(&common, false));
+        assert!(reference > 0.0 && (levels / reference - 1.0).abs() < 1e-9, "at their level {levels} N, the common level alone {reference} N");
+        assert!(as_they_are > 1.5 * reference, "as recorded {as_they_are} N");
+        assert!((gap(&common, true) / reference - 1.0).abs() < 1e-12, "repeats that agree are left as they are");
     }
 
     #[test]

@@ -370,8 +370,8 @@ pub const FLOOR_REALISATIONS: usize = 4;
 
 /// One realisation (N) of the whitened residual's noise of a run with `weights`: white
 /// force noise σ_F plus the slip noise (white or AR(1)) through the base model's slope
-/// and, where the repeats scatter, a constant relative error of the scatter's RMS on the
-/// base model's force, times the gains. That error is not drawn: the metric squares it
+/// and, where the repeats scatter, a constant relative error of RMS
+/// [`RunWeights::scale_sigma`] on the base model's force, times the gains. That error is not drawn: the metric squares it
 /// (low band) or its high-band share, whose cross terms with the noise have zero mean
 /// whatever its sign, so its RMS gives about the expected floor without the scatter of a
 /// handful of draws per run (the high band's |cell sums| count a small error less than

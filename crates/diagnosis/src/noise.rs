@@ -28,9 +28,13 @@
 //! predicts. Its size comes from the repeats themselves ([`RepeatScatter::estimate`]): each
 //! run's least-squares force scale against the base model at lock, and the spread of those scales
 //! between the repeats of one scenario and direction beyond what the force noise gives
-//! them. Where that spread is significant, the verdict's floor gets a repeat allowance:
-//! the floor of noise that carries, per run, a constant relative force error of the
-//! spread's RMS, beyond the noise floor; otherwise nothing changes.
+//! them. Where that spread is significant, every held-out score takes each run at its
+//! repeats' level ([`repeat_scale_deviations`]: the model force scaled by the run's scale
+//! deviation from the mean of its held-out repeats), and the verdict's floor gets a repeat
+//! allowance: the floor of noise that carries, per run, a constant relative force error of
+//! what that leaves of the spread — its RMS over √n for a run among n locking held-out runs
+//! of its scenario and direction ([`lock_group_sizes`]) — beyond the noise floor; otherwise
+//! nothing changes.
 
 use std::collections::HashMap;
 
@@ -53,8 +57,9 @@ pub struct RunWeights {
     pub slope_n: Vec<f64>,
     /// Per sample, the whitening gain gᵢ (1).
     pub gain: Vec<f64>,
-    /// RMS of the run's force scale error between repeats (1), 0 without a significant
-    /// spread ([`RepeatScatter`]).
+    /// RMS of the constant force scale error the floor's noise carries for this run (1):
+    /// what is left of the repeats' spread ([`RepeatScatter`]) once the run is taken at its
+    /// repeats' level; 0 without a significant spread.
     pub scale_sigma: f64,
     /// Per sample, the base model's force (N) that error scales; empty when `scale_sigma`
     /// is 0.
@@ -198,8 +203,9 @@ fn lock_scale(run: &Run, model_n: impl Fn(usize) -> f64, w: &RunWeights) -> Opti
 /// as [`RepeatScatter::estimate`] groups them, among `runs`) (1): the part of a run's force
 /// level its repeats do not share, which a wandering load channel or a run-to-run friction
 /// level gives and no tyre effect carries. 0 for a run that never locks or that is alone
-/// in its group. A run's residual against its model force scaled by 1 + this keeps its
-/// group's common level, which the laws and the effects predict.
+/// in its group; at most ±[`REPEAT_LEVEL_MAX`]. A run's residual against its model force
+/// scaled by 1 + this keeps its group's common level, which the laws and the effects
+/// predict.
 pub fn repeat_scale_deviations(runs: &[&Run], model_n: &[&[f64]], weights: &HashMap<String, RunWeights>) -> Vec<f64> {
     let scales: Vec<Option<(String, f64, f64)>> = runs
         .iter()
@@ -216,13 +222,18 @@ pub fn repeat_scale_deviations(runs: &[&Run], model_n: &[&[f64]], weights: &Hash
         .iter()
         .map(|s| match s {
             Some((g, e, _)) => match groups[g.as_str()] {
-                (sum, n) if n >= 2 => e - sum / n as f64,
+                (sum, n) if n >= 2 => (e - sum / n as f64).clamp(-REPEAT_LEVEL_MAX, REPEAT_LEVEL_MAX),
                 _ => 0.0,
             },
             None => 0.0,
         })
         .collect()
 }
+
+/// Largest force-scale deviation of a run from its repeats' level that is taken out (1):
+/// the spreads measured are 0.2–1.7 % RMS; a deviation of 10 % is no run-to-run level but a
+/// scored model with hardly any force at lock, whose scale against the data is unbounded.
+pub const REPEAT_LEVEL_MAX: f64 = 0.1;
 
 /// The number of runs of each run's group among `runs` that lock (as
 /// [`repeat_scale_deviations`] groups them, against `base`), 1 for a run that never locks:
@@ -503,6 +514,11 @@ mod tests {
         for (k, run) in runs.iter().take(3).enumerate() {
             assert!(run.force_n.iter().zip(&model_n).all(|(f, m)| (f - m * (1.0 + d[k]) - m * 0.02 / 3.0).abs() < 1e-6), "run {k}");
         }
+        // A deviation past ±10 % is no run's level: clamped.
+        let far = [scaled_run("c/1", "c", &model_n, 1.5, true), scaled_run("c/2", "c", &model_n, 1.0, true)];
+        let far_refs: Vec<&Run> = far.iter().collect();
+        let far_w: HashMap<String, RunWeights> = far.iter().map(|r| (r.name.clone(), RunWeights::white(50.0, r.len()))).collect();
+        assert_eq!(repeat_scale_deviations(&far_refs, &models[..2], &far_w), vec![REPEAT_LEVEL_MAX, -REPEAT_LEVEL_MAX]);
         // A run without weights counts as not locked, and the others' group shrinks.
         let fewer: HashMap<String, RunWeights> = weights.iter().filter(|(k, _)| k.as_str() != "a/3").map(|(k, v)| (k.clone(), v.clone())).collect();
         let d = repeat_scale_deviations(&refs, &models, &fewer);
