@@ -1052,7 +1052,8 @@ impl Baseline {
         let held_weights: Vec<RunWeights> = held.iter().map(|r| weights[&r.name].clone()).collect();
         let (floor_n, noise_cells) = noise_floor_cells(held, &held_weights);
         let peak = peak_force(held);
-        let repeat_floor_n = repeat_allowance_n(held, &held_weights, &weights, &model, repeat, floor_n);
+        let sizes = crate::noise::lock_group_sizes(held, &model, &weights);
+        let repeat_floor_n = repeat_allowance_n(held, &weights, &sizes, &model, repeat, floor_n);
         if repeat.sigma_rel > 0.0 {
             notes.push(format!(
                 "the repeats disagree: each run's force scale against the base model at lock varies between the repeats of a scenario {:.1}× as much (in variance) as the force noise gives (over {} degrees of freedom), {:.2} % RMS beyond it (a run-to-run friction level, or a load channel that wanders); every held-out score takes each run at its repeats' level (its force-scale deviation from their mean at lock taken out of the model force), and the verdict's floor carries the part left, the mean's, as a repeat allowance of {:.2} % of the peak force (shrinks count the excess over the noise floor alone)",
@@ -1107,22 +1108,21 @@ impl Baseline {
     }
 }
 
-/// The repeat allowance (N) of the held-out runs `held` with their weights `held_weights`
-/// (`weights` by name) against `model`: the noise floor of their noise with what is left of
+/// The repeat allowance (N) of the held-out runs `held` with their weights (`weights`, by
+/// run name; each held-out run has one) and the sizes of their groups of locking runs
+/// (`sizes[k]` for `held[k]`, [`crate::noise::lock_group_sizes`]) against `model`: the noise floor of their noise with what is left of
 /// `repeat`'s force-scale error once each run is taken at its repeats' level
 /// ([`Recording::repeat_levels`]), a constant error of RMS σ/√n per run of a group of n
 /// locking held-out runs (σ for a run alone; [`RunWeights::with_scale_error`]), beyond
 /// `floor_n` (N), the floor without it; 0 without a spread.
-fn repeat_allowance_n(held: &[&Run], held_weights: &[RunWeights], weights: &HashMap<String, RunWeights>, model: &Model, repeat: RepeatScatter, floor_n: f64) -> f64 {
+fn repeat_allowance_n(held: &[&Run], weights: &HashMap<String, RunWeights>, sizes: &[usize], model: &Model, repeat: RepeatScatter, floor_n: f64) -> f64 {
     if repeat.sigma_rel <= 0.0 {
         return 0.0;
     }
-    let sizes = crate::noise::lock_group_sizes(held, model, weights);
     let scaled: Vec<RunWeights> = held
         .iter()
-        .zip(held_weights)
         .zip(sizes)
-        .map(|((r, w), n)| w.clone().with_scale_error(r, model, repeat.sigma_rel / (n as f64).sqrt()))
+        .map(|(r, &n)| weights[&r.name].clone().with_scale_error(r, model, repeat.sigma_rel / (n as f64).sqrt()))
         .collect();
     let with_spread = noise_floor(held, &scaled);
     (with_spread * with_spread - floor_n * floor_n).max(0.0).sqrt()
@@ -1566,7 +1566,7 @@ mod tests {
         let w = [RunWeights::white(50.0, run.len())];
         let by_name: HashMap<String, RunWeights> = [(run.name.clone(), w[0].clone())].into();
         let floor_n = noise_floor(&held, &w);
-        let spread = |sigma_rel: f64| repeat_allowance_n(&held, &w, &by_name, &model, RepeatScatter { sigma_rel, ratio: 10.0, dof: 10 }, floor_n);
+        let spread = |sigma_rel: f64| repeat_allowance_n(&held, &by_name, &[1], &model, RepeatScatter { sigma_rel, ratio: 10.0, dof: 10 }, floor_n);
         assert_eq!(spread(0.0), 0.0);
         let (a, b) = (spread(0.005), spread(0.01));
         assert!(a > 0.0 && b > 1.5 * a, "allowances {a} {b} N");
@@ -1576,19 +1576,25 @@ mod tests {
 
         // Three repeats, each taken at their common level: what is left of a spread σ is
         // the mean's, σ/√3 per run — the allowance of σ/√3 on each run alone.
-        let repeats: Vec<Run> = (1..=3)
-            .map(|k| {
-                let mut r = run.clone();
-                r.name = format!("s/{k}");
-                r
-            })
-            .collect();
-        let held: Vec<&Run> = repeats.iter().collect();
+        let copies = |scenario: &dyn Fn(usize) -> String| -> Vec<Run> {
+            (1..=3)
+                .map(|k| {
+                    let mut r = run.clone();
+                    r.name = format!("s/{k}");
+                    r.scenario = scenario(k);
+                    r
+                })
+                .collect()
+        };
+        let (repeats, singles) = (copies(&|_| "s".to_string()), copies(&|k| format!("s{k}")));
         let w: Vec<RunWeights> = repeats.iter().map(|r| RunWeights::white(50.0, r.len())).collect();
         let by_name: HashMap<String, RunWeights> = repeats.iter().zip(&w).map(|(r, w)| (r.name.clone(), w.clone())).collect();
+        let held: Vec<&Run> = repeats.iter().collect();
+        assert_eq!(crate::noise::lock_group_sizes(&held, &model, &by_name), vec![3; 3], "one scenario's three locking runs");
+        assert_eq!(crate::noise::lock_group_sizes(&singles.iter().collect::<Vec<_>>(), &model, &by_name), vec![1; 3], "three scenarios");
         let floor_n = noise_floor(&held, &w);
-        let together = repeat_allowance_n(&held, &w, &by_name, &model, RepeatScatter { sigma_rel: 0.01, ratio: 10.0, dof: 10 }, floor_n);
-        let alone = repeat_allowance_n(&held, &w, &HashMap::new(), &model, RepeatScatter { sigma_rel: 0.01 / 3f64.sqrt(), ratio: 10.0, dof: 10 }, floor_n);
+        let together = repeat_allowance_n(&held, &by_name, &[3; 3], &model, RepeatScatter { sigma_rel: 0.01, ratio: 10.0, dof: 10 }, floor_n);
+        let alone = repeat_allowance_n(&held, &by_name, &[1; 3], &model, RepeatScatter { sigma_rel: 0.01 / 3f64.sqrt(), ratio: 10.0, dof: 10 }, floor_n);
         assert!(together > 0.0 && (together - alone).abs() < 1e-9 * alone, "{together} N against {alone} N");
     }
 

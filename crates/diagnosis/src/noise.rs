@@ -212,12 +212,7 @@ pub fn repeat_scale_deviations(runs: &[&Run], model_n: &[&[f64]], weights: &Hash
         .zip(model_n)
         .map(|(run, m)| lock_scale(run, |i| m[i], weights.get(&run.name)?))
         .collect();
-    let mut groups: HashMap<&str, (f64, usize)> = HashMap::new();
-    for (g, e, _) in scales.iter().flatten() {
-        let x = groups.entry(g.as_str()).or_insert((0.0, 0));
-        x.0 += e;
-        x.1 += 1;
-    }
+    let groups = group_totals(&scales);
     scales
         .iter()
         .map(|s| match s {
@@ -240,15 +235,24 @@ pub const REPEAT_LEVEL_MAX: f64 = 0.1;
 /// a scale error of RMS σ per run leaves σ/√n in a group of n once each run's deviation
 /// from the group's mean is taken out.
 pub fn lock_group_sizes(runs: &[&Run], base: &Model, weights: &HashMap<String, RunWeights>) -> Vec<usize> {
-    let groups: Vec<Option<String>> = runs
+    let scales: Vec<Option<(String, f64, f64)>> = runs
         .iter()
-        .map(|run| lock_scale(run, |i| base.steady(&operating(run, i)).force_n, weights.get(&run.name)?).map(|(g, _, _)| g))
+        .map(|run| lock_scale(run, |i| base.steady(&operating(run, i)).force_n, weights.get(&run.name)?))
         .collect();
-    let mut count: HashMap<&str, usize> = HashMap::new();
-    for g in groups.iter().flatten() {
-        *count.entry(g.as_str()).or_insert(0) += 1;
+    let groups = group_totals(&scales);
+    scales.iter().map(|s| s.as_ref().map_or(1, |(g, _, _)| groups[g.as_str()].1)).collect()
+}
+
+/// Per group of the lock scales `scales` ([`lock_scale`]; `None` = a run that never locks,
+/// left out), the sum of its scales and its number of runs.
+fn group_totals(scales: &[Option<(String, f64, f64)>]) -> HashMap<&str, (f64, usize)> {
+    let mut groups: HashMap<&str, (f64, usize)> = HashMap::new();
+    for (g, e, _) in scales.iter().flatten() {
+        let x = groups.entry(g.as_str()).or_insert((0.0, 0));
+        x.0 += e;
+        x.1 += 1;
     }
-    groups.iter().map(|g| g.as_deref().map_or(1, |g| count[g])).collect()
+    groups
 }
 
 /// The measurement noise of a campaign's runs (by run name) and what could not be
