@@ -182,22 +182,11 @@ impl Joint<'_> {
     }
 
     /// The residuals of member `r`'s run for every model of `models` (`None` = invalid
-    /// set: no residuals): with a state, the models integrated side by side
-    /// ([`series::predict_each`]).
+    /// set: no residuals), one model after the other (stepping them side by side along
+    /// the run was slower: one model's step and state stay in registers).
     fn run_residuals_of_each(&self, models: &[Option<Model>], r: usize) -> Vec<Vec<f64>> {
         let run = self.members[r].run;
-        if self.stateless {
-            return models.iter().map(|m| m.as_ref().map_or_else(Vec::new, |m| self.run_residuals(m, run))).collect();
-        }
-        let valid: Vec<&Model> = models.iter().flatten().collect();
-        let mut preds = series::predict_each(&valid, run).into_iter();
-        models
-            .iter()
-            .map(|m| match m {
-                Some(_) => self.weighted(run, strided_residuals(run, &preds.next().expect("one prediction per valid model"))),
-                None => Vec::new(),
-            })
-            .collect()
+        models.iter().map(|m| m.as_ref().map_or_else(Vec::new, |m| self.run_residuals(m, run))).collect()
     }
 
     /// The residuals of every run for every model of `models` (`None` = invalid set),

@@ -1,7 +1,7 @@
 //! The model along a measured run: forces, the oscillatory part, the residual bands.
 
 use qualityrail_campaign::Run;
-use qualityrail_model::{Model, Operating, Stepper, TyreState};
+use qualityrail_model::{Model, Operating, StepForce, Stepper, TyreState};
 
 /// Width of each of the three centred moving averages that define the low band (s):
 /// 0.1 s, first null at 10 Hz; three passes (a near-Gaussian kernel, 0.3 s support)
@@ -48,28 +48,6 @@ pub fn predict(model: &Model, run: &Run) -> Prediction {
     out
 }
 
-/// [`predict`] of each of `models` along `run`, the models stepped side by side, so that
-/// their independent chains of steps overlap in the processor: equal to predicting with
-/// each alone, bit for bit.
-pub fn predict_each(models: &[&Model], run: &Run) -> Vec<Prediction> {
-    let n = run.len();
-    let mut outs: Vec<Prediction> = models.iter().map(|_| empty_prediction(n)).collect();
-    if n == 0 {
-        return outs;
-    }
-    let first = operating(run, 0);
-    let mut states: Vec<TyreState> = models.iter().map(|m| m.initial_state(&first)).collect();
-    let mut steppers: Vec<Stepper> = models.iter().map(|m| Stepper::new(m)).collect();
-    for i in 0..n {
-        let op = operating(run, i);
-        let h = step_after(run, i);
-        for (((model, stepper), state), out) in models.iter().zip(&mut steppers).zip(&mut states).zip(&mut outs) {
-            step_sample(model, stepper, state, &op, h, i, out);
-        }
-    }
-    outs
-}
-
 /// A prediction of `n` samples with nothing pushed yet.
 fn empty_prediction(n: usize) -> Prediction {
     Prediction {
@@ -96,7 +74,12 @@ fn step_sample(model: &Model, stepper: &mut Stepper, state: &mut TyreState, op: 
     let judder = &model.params().effects.judder;
     // The state the output at sample i sees (the judder's phase and lagged slip).
     let (slip_lag, phase) = (state.slip_lag, state.judder_phase_rad);
-    let o = if h > 0.0 { stepper.output_and_advance(state, op, h) } else { model.output(state, op) };
+    let o = if h > 0.0 {
+        stepper.force_and_advance(state, op, h)
+    } else {
+        let o = model.output(state, op);
+        StepForce { force_n: o.force_n, x1: o.x1 }
+    };
     let mut osc = 0.0;
     if !judder.is_off() && op.load_n > 0.0 {
         let slip = if model.params().effects.relaxation_lag.is_off() { op.slip } else { slip_lag };

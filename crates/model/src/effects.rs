@@ -538,7 +538,26 @@ pub fn output_with(model: &Model, state: &TyreState, op: &Operating, base: Defin
 /// returns it: force N, slip stiffness N, points, slip seen 1).
 #[inline(always)]
 fn outputs_of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f64, DefiningPoints, f64)) -> Outputs {
-    let (curve_n, stiffness_n, p, slip) = curved;
+    let (_, stiffness_n, p, _) = curved;
+    let lifted = op.load_n <= 0.0;
+    let force_n = force_of(model, state, op, curved);
+    Outputs {
+        force_n,
+        mu: if lifted { 0.0 } else { force_n / op.load_n },
+        slip_stiffness_n: if lifted { 0.0 } else { stiffness_n },
+        x1: p.x1,
+        y1: p.y1,
+        y2: p.y2,
+        x0: p.tangent_slip().unwrap_or(1.0),
+    }
+}
+
+/// The force output (N) at `state` and `op` from the [`curve`] there (`curved`, as in
+/// [`outputs_of`]): the lagged force where the model has a force lag, else the curve
+/// force, with the [`extras`]; 0 with the wheel lifted.
+#[inline(always)]
+fn force_of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f64, DefiningPoints, f64)) -> f64 {
+    let (curve_n, _, p, slip) = curved;
     let lifted = op.load_n <= 0.0;
     let curve_n = if model.relaxation_length_m() > 0.0 {
         if lifted {
@@ -549,15 +568,10 @@ fn outputs_of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f6
     } else {
         curve_n
     };
-    let force_n = if lifted { 0.0 } else { curve_n + extras(model, state, op, slip, &p) };
-    Outputs {
-        force_n,
-        mu: if lifted { 0.0 } else { force_n / op.load_n },
-        slip_stiffness_n: if lifted { 0.0 } else { stiffness_n },
-        x1: p.x1,
-        y1: p.y1,
-        y2: p.y2,
-        x0: p.tangent_slip().unwrap_or(1.0),
+    if lifted {
+        0.0
+    } else {
+        curve_n + extras(model, state, op, slip, &p)
     }
 }
 
@@ -582,8 +596,40 @@ pub(crate) fn step_reusing(
     base_curve: Option<&Curve>,
     decays: &Decays,
 ) -> Outputs {
+    step_then(model, state, op, h_s, base, base_curve, decays, |state, curved| outputs_of(model, state, op, curved))
+}
+
+/// [`step_reusing`]'s force output (N) and peak slip x1 (1), bit for bit, without the
+/// other outputs (μ's division and x0's square root are not computed).
+#[inline(always)]
+pub(crate) fn step_force_reusing(
+    model: &Model,
+    state: &mut TyreState,
+    op: &Operating,
+    h_s: f64,
+    base: DefiningPoints,
+    base_curve: Option<&Curve>,
+    decays: &Decays,
+) -> (f64, f64) {
+    step_then(model, state, op, h_s, base, base_curve, decays, |state, curved| (force_of(model, state, op, curved), curved.2.x1))
+}
+
+/// The step of [`step_reusing`]: the curve at `state` and `op`, what `output` makes of
+/// it (at the state before the step), then the state carried over `h_s` (s).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn step_then<T>(
+    model: &Model,
+    state: &mut TyreState,
+    op: &Operating,
+    h_s: f64,
+    base: DefiningPoints,
+    base_curve: Option<&Curve>,
+    decays: &Decays,
+    output: impl FnOnce(&TyreState, (f64, f64, DefiningPoints, f64)) -> T,
+) -> T {
     let curved = curve_reusing(model, state, op, base, base_curve);
-    let out = outputs_of(model, state, op, curved);
+    let out = output(state, curved);
     let curve_n = if state.slip_lag.is_finite() {
         curved.0
     } else {

@@ -87,4 +87,4 @@ pub use magic_formula::MagicFormula;
 pub use model::{Model, Operating, Outputs, PointsAt};
 pub use params::{ParamError, Params};
 pub use state::TyreState;
-pub use stepper::Stepper;
+pub use stepper::{StepForce, Stepper};

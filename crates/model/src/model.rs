@@ -370,6 +370,33 @@ impl Model {
         self.lagged(out, state, op)
     }
 
+    /// [`Model::base_step`]'s force output (N) and peak slip x1 (1), bit for bit,
+    /// without the other outputs.
+    #[inline(always)]
+    pub(crate) fn base_force_step(&self, state: &mut TyreState, op: &Operating, curve: &Curve, approach: f64) -> (f64, f64) {
+        let (mu, _) = curve.mu_and_slope(op.slip);
+        let load = if op.load_n > 0.0 { op.load_n } else { 0.0 };
+        let mu = if load > 0.0 { mu } else { 0.0 };
+        let force_n = mu * load;
+        let sigma = self.relaxation_length_m();
+        // As `lagged`: the force is the state's (before the step) where there is a lag.
+        let out = if sigma > 0.0 {
+            if op.load_n > 0.0 {
+                state.force_n
+            } else {
+                0.0
+            }
+        } else {
+            force_n
+        };
+        state.force_n = if sigma <= 0.0 || op.load_n <= 0.0 || !state.force_n.is_finite() {
+            force_n
+        } else {
+            crate::state::relax_by(state.force_n, force_n, approach)
+        };
+        (out, curve.points.x1)
+    }
+
     /// The base model's outputs with the lagged force of `state`, from the steady
     /// outputs `out` at bounded `op`.
     #[inline(always)]

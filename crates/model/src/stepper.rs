@@ -49,30 +49,31 @@ impl<'m> Stepper<'m> {
     #[inline(always)]
     pub fn output_and_advance(&mut self, state: &mut TyreState, op: &Operating, h_s: f64) -> Outputs {
         let op = &op.bounded();
-        let held = self.held_at(op);
         let decays = self.decays_of(op, h_s);
-        if self.model.effects_on() {
-            effects::step_reusing(self.model, state, op, h_s, held.points, Some(&held.curve), &decays)
+        let model = self.model;
+        let held = held_at(model, &mut self.held, op);
+        if model.effects_on() {
+            effects::step_reusing(model, state, op, h_s, held.points, Some(&held.curve), &decays)
         } else {
-            self.model.base_step(state, op, &held.curve, decays.force)
+            model.base_step(state, op, &held.curve, decays.force)
         }
     }
 
-    /// The points and curve at bounded `op`'s load, speed and wetness: the held ones if
-    /// they are for these inputs, else fresh ones (then held).
+    /// [`Stepper::output_and_advance`]'s force and peak slip, bit for bit, without the
+    /// other outputs (μ's division and the tangent slip's square root are not made):
+    /// the step of a prediction that keeps only the force.
     #[inline(always)]
-    fn held_at(&mut self, op: &Operating) -> Held {
-        let key = [op.load_n.to_bits(), op.speed_mps.to_bits(), op.wetness.to_bits()];
-        match self.held {
-            Some(h) if h.key == key => h,
-            _ => {
-                let points = self.model.points(op.load_n, op.speed_mps, op.wetness);
-                let curve = if self.model.effects_on() { Curve::new(points.sanitized()) } else { Curve::new(points) };
-                let h = Held { key, points, curve };
-                self.held = Some(h);
-                h
-            }
-        }
+    pub fn force_and_advance(&mut self, state: &mut TyreState, op: &Operating, h_s: f64) -> StepForce {
+        let op = &op.bounded();
+        let decays = self.decays_of(op, h_s);
+        let model = self.model;
+        let held = held_at(model, &mut self.held, op);
+        let (force_n, x1) = if model.effects_on() {
+            effects::step_force_reusing(model, state, op, h_s, held.points, Some(&held.curve), &decays)
+        } else {
+            model.base_force_step(state, op, &held.curve, decays.force)
+        };
+        StepForce { force_n, x1 }
     }
 
     /// The decay factors of a step of `h_s` (s) at bounded `op`'s speed: from the table,
@@ -82,7 +83,7 @@ impl<'m> Stepper<'m> {
         let key = (h_s.to_bits(), op.speed_mps.to_bits());
         let slot = slot_of(key);
         match self.decays[slot] {
-            Some((k, d)) if k == key => d,
+            Some((k, d)) if (k.0 == key.0) & (k.1 == key.1) => d,
             _ => {
                 let d = Decays::of(self.model, op, h_s);
                 self.decays[slot] = Some((key, d));
@@ -90,6 +91,36 @@ impl<'m> Stepper<'m> {
             }
         }
     }
+}
+
+/// The prevailing outputs of a step that a prediction of the force needs
+/// ([`Stepper::force_and_advance`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepForce {
+    /// Longitudinal force (N), as [`Outputs::force_n`].
+    pub force_n: f64,
+    /// Current peak slip x1 (1), as [`Outputs::x1`].
+    pub x1: f64,
+}
+
+/// The points and curve of `model` at bounded `op`'s load, speed and wetness: those in
+/// `held` if they are for these inputs, else fresh ones (then held). The key is compared
+/// field by field with the inputs' bits, not as an array built on the stack: a
+/// vector load of the three stores just made waits for them (a failed store forwarding,
+/// ≈ 15 % of a prediction's time).
+#[inline(always)]
+fn held_at<'h>(model: &Model, held: &'h mut Option<Held>, op: &Operating) -> &'h Held {
+    let same = match held {
+        Some(h) => (h.key[0] == op.load_n.to_bits()) & (h.key[1] == op.speed_mps.to_bits()) & (h.key[2] == op.wetness.to_bits()),
+        None => false,
+    };
+    if !same {
+        let points = model.points(op.load_n, op.speed_mps, op.wetness);
+        let curve = if model.effects_on() { Curve::new(points.sanitized()) } else { Curve::new(points) };
+        let key = [op.load_n.to_bits(), op.speed_mps.to_bits(), op.wetness.to_bits()];
+        *held = Some(Held { key, points, curve });
+    }
+    held.as_ref().expect("held just above")
 }
 
 /// The table slot of a (step, speed) key: the top bits of a multiplicative hash.

@@ -214,6 +214,45 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 600, ..ProptestConfig::default() })]
+
+    /// The force-only step of a stepper gives the force and peak slip of the full step
+    /// and the same states, bit for bit, along stretches of held and changing inputs,
+    /// also from a non-finite lagged slip; a second stepper shares nothing with the first.
+    #[test]
+    fn a_force_step_is_the_full_steps_force(
+        m in 0..models().len(),
+        stretches in prop::collection::vec((load(), speed(), wetness(), prop::collection::vec(slip(), 1..12)), 1..6),
+        steps in prop::collection::vec(prop::sample::select(vec![2e-3, 2.000000000000668e-3, 1e-9, 3.0, 0.0, -1.0]), 1..8),
+        broken_lag in any::<bool>(),
+    ) {
+        let model = &models()[m];
+        let (l0, v0, w0, _) = &stretches[0];
+        let first = Operating { slip: 0.0, load_n: *l0, speed_mps: *v0, wetness: *w0 };
+        let mut full_state = model.initial_state(&first);
+        if broken_lag {
+            full_state.slip_lag = f64::NAN;
+        }
+        let mut force_state = full_state.clone();
+        let mut full = Stepper::new(model);
+        let mut force = Stepper::new(model);
+        let mut k = 0;
+        for (load_n, speed_mps, wetness, slips) in &stretches {
+            for &slip in slips {
+                let op = Operating { slip, load_n: *load_n, speed_mps: *speed_mps, wetness: *wetness };
+                let h = steps[k % steps.len()];
+                k += 1;
+                let expected = full.output_and_advance(&mut full_state, &op, h);
+                let got = force.force_and_advance(&mut force_state, &op, h);
+                prop_assert_eq!(got.force_n.to_bits(), expected.force_n.to_bits());
+                prop_assert_eq!(got.x1.to_bits(), expected.x1.to_bits());
+                prop_assert_eq!(state_bits(&force_state), state_bits(&full_state));
+            }
+        }
+    }
+}
+
 /// The points do not depend on any state: with the thermal effect strong, a run of
 /// braking steps at held load, speed and wetness builds up sliding work (the friction
 /// changes), while one `PointsAt` made before the run still gives the plain results.
