@@ -204,6 +204,21 @@ impl RollingResistance {
     /// The rolling-resistance force (N) at load (N) and speed (m/s).
     #[inline]
     pub fn force_n(&self, load_n: f64, speed_mps: f64) -> f64 {
+        self.force_n_given(load_n, speed_mps, None)
+    }
+
+    /// The speed's regularised sign tanh(V/V₀) (1) that the force at `speed_mps` (m/s)
+    /// uses ([`ROLLING_RESISTANCE_REGULARISATION_MPS`]).
+    #[inline(always)]
+    pub(crate) fn speed_sign(speed_mps: f64) -> f64 {
+        (speed_mps / ROLLING_RESISTANCE_REGULARISATION_MPS).tanh()
+    }
+
+    /// [`RollingResistance::force_n`] with, if given, the speed's regularised sign
+    /// ([`RollingResistance::speed_sign`] of the same speed) computed beforehand: equal
+    /// bit for bit.
+    #[inline(always)]
+    fn force_n_given(&self, load_n: f64, speed_mps: f64, speed_sign: Option<f64>) -> f64 {
         if load_n <= 0.0 {
             return 0.0;
         }
@@ -212,7 +227,7 @@ impl RollingResistance {
             // Off: a zero times tanh(V/V₀), whose sign is V's, without the tanh.
             return if speed_mps.is_sign_negative() { -drag } else { drag };
         }
-        drag * (speed_mps / ROLLING_RESISTANCE_REGULARISATION_MPS).tanh()
+        drag * speed_sign.unwrap_or_else(|| Self::speed_sign(speed_mps))
     }
 }
 
@@ -471,6 +486,9 @@ pub(crate) struct Decays {
     pub work: f64,
     /// Approach 1 − exp(−h·|V|/L) of the lagged slip (1); 0 with the slip lag off.
     pub slip: f64,
+    /// The rolling resistance's regularised sign of the speed
+    /// ([`RollingResistance::speed_sign`], 1); 0 with the rolling resistance off.
+    pub speed_sign: f64,
 }
 
 impl Decays {
@@ -489,6 +507,7 @@ impl Decays {
                 let x = h * op.speed_mps.abs() / e.relaxation_lag.length_m;
                 -(-x).exp_m1()
             },
+            speed_sign: if e.rolling_resistance.is_off() { 0.0 } else { RollingResistance::speed_sign(op.speed_mps) },
         }
     }
 }
@@ -496,10 +515,10 @@ impl Decays {
 /// The force (N) with the effects that do not lag (rolling resistance, judder) added to
 /// the curve force `curve_n` (N).
 #[inline]
-fn extras(model: &Model, state: &TyreState, op: &Operating, slip: f64, p: &DefiningPoints) -> f64 {
+fn extras(model: &Model, state: &TyreState, op: &Operating, slip: f64, p: &DefiningPoints, speed_sign: Option<f64>) -> f64 {
     let e = &model.params().effects;
     let x1 = p.x1;
-    let mut f = e.rolling_resistance.force_n(op.load_n, op.speed_mps);
+    let mut f = e.rolling_resistance.force_n_given(op.load_n, op.speed_mps, speed_sign);
     let lag = &e.relaxation_lag;
     if lag.damping != 0.0 && !lag.is_off() {
         // The initial slip stiffness of the points the curve used, times the lag of the
@@ -531,16 +550,16 @@ pub fn output(model: &Model, state: &TyreState, op: &Operating) -> Outputs {
 /// [`output`] with the defining points `base` at `op`'s load, speed and wetness given
 /// (as `model.points(op.load_n, op.speed_mps, op.wetness)` returns them).
 pub fn output_with(model: &Model, state: &TyreState, op: &Operating, base: DefiningPoints) -> Outputs {
-    outputs_of(model, state, op, curve(model, state, op, base))
+    outputs_of(model, state, op, curve(model, state, op, base), None)
 }
 
 /// The outputs at `state` and `op` from the [`curve`] there (`curved`, as `curve`
 /// returns it: force N, slip stiffness N, points, slip seen 1).
 #[inline(always)]
-fn outputs_of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f64, DefiningPoints, f64)) -> Outputs {
+fn outputs_of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f64, DefiningPoints, f64), speed_sign: Option<f64>) -> Outputs {
     let (_, stiffness_n, p, _) = curved;
     let lifted = op.load_n <= 0.0;
-    let force_n = force_of(model, state, op, curved);
+    let force_n = force_of(model, state, op, curved, speed_sign);
     Outputs {
         force_n,
         mu: if lifted { 0.0 } else { force_n / op.load_n },
@@ -556,7 +575,7 @@ fn outputs_of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f6
 /// [`outputs_of`]): the lagged force where the model has a force lag, else the curve
 /// force, with the [`extras`]; 0 with the wheel lifted.
 #[inline(always)]
-fn force_of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f64, DefiningPoints, f64)) -> f64 {
+fn force_of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f64, DefiningPoints, f64), speed_sign: Option<f64>) -> f64 {
     let (curve_n, _, p, slip) = curved;
     let lifted = op.load_n <= 0.0;
     let curve_n = if model.relaxation_length_m() > 0.0 {
@@ -571,7 +590,7 @@ fn force_of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f64,
     if lifted {
         0.0
     } else {
-        curve_n + extras(model, state, op, slip, &p)
+        curve_n + extras(model, state, op, slip, &p, speed_sign)
     }
 }
 
@@ -596,7 +615,7 @@ pub(crate) fn step_reusing(
     base_curve: Option<&Curve>,
     decays: &Decays,
 ) -> Outputs {
-    step_then(model, state, op, h_s, base, base_curve, decays, |state, curved| outputs_of(model, state, op, curved))
+    step_then(model, state, op, h_s, base, base_curve, decays, |state, curved| outputs_of(model, state, op, curved, Some(decays.speed_sign)))
 }
 
 /// [`step_reusing`]'s force output (N) and peak slip x1 (1), bit for bit, without the
@@ -611,7 +630,7 @@ pub(crate) fn step_force_reusing(
     base_curve: Option<&Curve>,
     decays: &Decays,
 ) -> (f64, f64) {
-    step_then(model, state, op, h_s, base, base_curve, decays, |state, curved| (force_of(model, state, op, curved), curved.2.x1))
+    step_then(model, state, op, h_s, base, base_curve, decays, |state, curved| (force_of(model, state, op, curved, Some(decays.speed_sign)), curved.2.x1))
 }
 
 /// The step of [`step_reusing`]: the curve at `state` and `op`, what `output` makes of
@@ -660,7 +679,7 @@ pub fn steady(model: &Model, op: &Operating) -> Outputs {
 /// [`steady`] with the defining points `base` at `op` given (see [`output_with`]).
 pub fn steady_with(model: &Model, op: &Operating, base: DefiningPoints) -> Outputs {
     let (state, curved) = equilibrium(model, op, base);
-    outputs_of(model, &state, op, curved)
+    outputs_of(model, &state, op, curved, None)
 }
 
 /// The steady force (N) with the effects at `op`: [`steady`]'s `force_n` bit for bit,
@@ -672,7 +691,7 @@ pub fn steady_force(model: &Model, op: &Operating) -> f64 {
     if op.load_n <= 0.0 {
         0.0
     } else {
-        curve_n + extras(model, &state, op, slip, &p)
+        curve_n + extras(model, &state, op, slip, &p, None)
     }
 }
 
