@@ -482,7 +482,9 @@ pub fn least_cost_delay(runs: &[&Run], preds: Vec<Vec<f64>>, weights: &HashMap<S
 /// recorded forces of `runs` against the model forces `preds` (N, one per run, each of two
 /// or more samples) moved `delay_s` (s) later (as [`shifted`] moves a channel).
 pub fn delayed_cost(runs: &[&Run], preds: Vec<Vec<f64>>, weights: &HashMap<String, RunWeights>, delay_s: f64) -> f64 {
-    runs.iter().zip(preds).map(|(run, pred)| DelayProbe::of(run, pred, weights, 1).cost(delay_s)).sum()
+    // Per run in parallel, summed in run order (as a serial sum).
+    let costs: Vec<f64> = runs.par_iter().zip(preds).map(|(run, pred)| DelayProbe::of(run, pred, weights, 1).cost(delay_s)).collect();
+    costs.iter().sum()
 }
 
 /// One calibration run prepared for the delay search of [`least_cost_delay`]: its sample

@@ -23,6 +23,8 @@
 
 use std::collections::HashMap;
 
+use rayon::prelude::*;
+
 use qualityrail_campaign::rig::filter;
 use qualityrail_campaign::Run;
 use qualityrail_model::Model;
@@ -109,15 +111,17 @@ pub fn in_transients(force: &[f64], cutoff_hz: f64, dt_s: f64, weights: Option<&
 pub fn fit_cutoff(model: &Model, runs: &[&Run], weights: &HashMap<String, RunWeights>) -> Option<f64> {
     let runs: Vec<&Run> = runs.iter().copied().filter(|r| r.len() >= 2).collect();
     let dt = sample_step(runs.first()?);
-    let preds: Vec<Vec<f64>> = runs.iter().map(|run| predict(model, run).smooth_n).collect();
+    let preds: Vec<Vec<f64>> = runs.par_iter().map(|run| predict(model, run).smooth_n).collect();
     let (delay, _) = candidates::least_cost_delay(&runs, preds.clone(), weights, candidates::RESIDUAL_STRIDE).ok()?;
     let noise_cost: f64 = runs.iter().map(|run| weights.get(&run.name).map_or(0.0, |w| w.sigma_n * w.sigma_n * run.len() as f64)).sum();
     let cost_at = |cutoff_hz: Option<f64>| -> f64 {
-        let recorded: Vec<Vec<f64>> = runs.iter().zip(&preds).map(|(run, p)| recorded(p.clone(), cutoff_hz, run, weights.get(&run.name))).collect();
+        let recorded: Vec<Vec<f64>> = runs.par_iter().zip(&preds).map(|(run, p)| recorded(p.clone(), cutoff_hz, run, weights.get(&run.name))).collect();
         candidates::delayed_cost(&runs, recorded, weights, delay)
     };
     let unfiltered = cost_at(None);
-    let (best, best_cost) = CUTOFF_FRACTIONS.iter().map(|f| (f / dt, cost_at(Some(f / dt)))).min_by(|a, b| a.1.total_cmp(&b.1))?;
+    // Costed in parallel, chosen in order (the first on a tie), as a serial loop would.
+    let costs: Vec<(f64, f64)> = CUTOFF_FRACTIONS.par_iter().map(|f| (f / dt, cost_at(Some(f / dt)))).collect();
+    let (best, best_cost) = costs.into_iter().min_by(|a, b| a.1.total_cmp(&b.1))?;
     let gain = unfiltered - best_cost;
     let excess = unfiltered - noise_cost;
     (gain > 0.0 && gain >= MIN_COST_GAIN * unfiltered && gain >= MIN_EXCESS_SHARE * excess).then_some(best)
