@@ -166,6 +166,16 @@ impl TyreFmu {
     /// Every output's value now, computed once per change.
     #[inline]
     fn output_values(&self) -> &[f64; N_OUTPUTS] {
+        match self.derived.outputs.get() {
+            Some(values) => values,
+            None => self.computed_output_values(),
+        }
+    }
+
+    /// [`TyreFmu::output_values`] where they are not kept yet: computed and kept. Out of
+    /// line, so that a get of kept values stays a few instructions.
+    #[inline(never)]
+    fn computed_output_values(&self) -> &[f64; N_OUTPUTS] {
         self.derived.outputs.get_or_init(|| {
             let op = &self.effective_op();
             let fresh;
@@ -309,6 +319,45 @@ impl TyreFmu {
         Ok(())
     }
 
+    /// [`CoSimModel::get_real`] of a variable with role `role` other than an output
+    /// (an input, coefficient or parameter; NaN for none).
+    #[inline(never)]
+    fn get_other(&self, role: Option<Role>) -> f64 {
+        match role {
+            Some(Role::Input(i)) => match i {
+                Input::Slip => self.op.slip,
+                Input::Load => self.op.load_n,
+                Input::Speed => self.op.speed_mps,
+                Input::Wetness => self.op.wetness,
+                Input::WheelSpeed => self.kin.wheel_speed,
+            },
+            Some(Role::Output(o)) => self.output_value(o),
+            Some(Role::Coefficient(i)) => (COEFFICIENTS[i].get)(&self.params),
+            Some(Role::Parameter(p)) => self.parameter(p),
+            None => f64::NAN,
+        }
+    }
+
+    /// [`CoSimModel::set_real`] of a variable with role `role` other than an input (a
+    /// coefficient or parameter; an output or none is not settable).
+    #[inline(never)]
+    fn set_other(&mut self, role: Option<Role>, value: f64) -> Result<(), String> {
+        match role {
+            Some(Role::Input(i)) => {
+                *self.input_mut(i) = value;
+                self.outputs_changed();
+                Ok(())
+            }
+            Some(Role::Coefficient(i)) => self.set_coefficient(i, value),
+            Some(Role::Parameter(p)) => {
+                self.set_parameter(p, value)?;
+                self.outputs_changed();
+                Ok(())
+            }
+            Some(Role::Output(_)) | None => Err("not settable".to_string()),
+        }
+    }
+
     #[inline]
     fn input_mut(&mut self, which: Input) -> &mut f64 {
         match which {
@@ -347,39 +396,29 @@ impl CoSimModel for TyreFmu {
         TyreFmu::new(params)
     }
 
+    #[inline]
     fn get_real(&self, vr: u32) -> f64 {
+        // An output, the usual request, inline; the rest out of line.
         match variables::role_of(vr) {
-            Some(Role::Input(i)) => match i {
-                Input::Slip => self.op.slip,
-                Input::Load => self.op.load_n,
-                Input::Speed => self.op.speed_mps,
-                Input::Wetness => self.op.wetness,
-                Input::WheelSpeed => self.kin.wheel_speed,
-            },
             Some(Role::Output(o)) => self.output_value(o),
-            Some(Role::Coefficient(i)) => (COEFFICIENTS[i].get)(&self.params),
-            Some(Role::Parameter(p)) => self.parameter(p),
-            None => f64::NAN,
+            role => self.get_other(role),
         }
     }
 
+    #[inline]
     fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
+        // An input, the usual request, inline; the rest out of line.
         match variables::role_of(vr) {
             Some(Role::Input(i)) => {
                 *self.input_mut(i) = value;
                 self.outputs_changed();
                 Ok(())
             }
-            Some(Role::Coefficient(i)) => self.set_coefficient(i, value),
-            Some(Role::Parameter(p)) => {
-                self.set_parameter(p, value)?;
-                self.outputs_changed();
-                Ok(())
-            }
-            Some(Role::Output(_)) | None => Err("not settable".to_string()),
+            role => self.set_other(role, value),
         }
     }
 
+    #[inline]
     fn set_real_can_fail(vr: u32) -> bool {
         // Inputs are stored as given (the layer has checked them); only a coefficient
         // can be refused (it must leave a valid parameter set once initialised).
