@@ -335,13 +335,22 @@ impl Model {
     pub(crate) fn base_step(&self, state: &mut TyreState, op: &Operating, curve: &Curve, approach: f64) -> Outputs {
         let [force_n, mu, slip_stiffness_n, x1, y1, y2, x0] = base_outputs(op, curve);
         let out = self.lagged(Outputs { force_n, mu, slip_stiffness_n, x1, y1, y2, x0 }, state, op);
+        self.relax_by(state, op, force_n, approach);
+        out
+    }
+
+    /// The base model's force lag over a step at bounded `op` towards the steady force
+    /// `steady_n` (N), with the step's `approach` ([`crate::state::approach`]; not read
+    /// without a lag): the state becomes the steady force without a lag, with the wheel
+    /// lifted or from a non-finite state.
+    #[inline(always)]
+    fn relax_by(&self, state: &mut TyreState, op: &Operating, steady_n: f64, approach: f64) {
         let sigma = self.relaxation_length_m();
         state.force_n = if sigma <= 0.0 || op.load_n <= 0.0 || !state.force_n.is_finite() {
-            force_n
+            steady_n
         } else {
-            crate::state::relax_by(state.force_n, force_n, approach)
+            crate::state::relax_by(state.force_n, steady_n, approach)
         };
-        out
     }
 
     /// [`Model::advance`] with the points `at` computed beforehand
@@ -378,9 +387,8 @@ impl Model {
         let load = if op.load_n > 0.0 { op.load_n } else { 0.0 };
         let mu = if load > 0.0 { mu } else { 0.0 };
         let force_n = mu * load;
-        let sigma = self.relaxation_length_m();
         // As `lagged`: the force is the state's (before the step) where there is a lag.
-        let out = if sigma > 0.0 {
+        let out = if self.relaxation_length_m() > 0.0 {
             if op.load_n > 0.0 {
                 state.force_n
             } else {
@@ -389,11 +397,7 @@ impl Model {
         } else {
             force_n
         };
-        state.force_n = if sigma <= 0.0 || op.load_n <= 0.0 || !state.force_n.is_finite() {
-            force_n
-        } else {
-            crate::state::relax_by(state.force_n, force_n, approach)
-        };
+        self.relax_by(state, op, force_n, approach);
         (out, curve.points.x1)
     }
 

@@ -175,6 +175,30 @@ proptest! {
     }
 }
 
+/// Stretches of held load, speed and wetness (each with its slips), as the stepper tests
+/// draw them.
+type Stretches = Vec<(f64, f64, f64, Vec<f64>)>;
+
+/// The run of `stretches` sample by sample, the steps taken from `steps` in turn: each
+/// sample's inputs and the time step after it (s).
+fn samples(stretches: &Stretches, steps: &[f64]) -> Vec<(Operating, f64)> {
+    let ops = stretches.iter().flat_map(|(load_n, speed_mps, wetness, slips)| {
+        slips.iter().map(move |&slip| Operating { slip, load_n: *load_n, speed_mps: *speed_mps, wetness: *wetness })
+    });
+    ops.enumerate().map(|(k, op)| (op, steps[k % steps.len()])).collect()
+}
+
+/// The equilibrium state of `model` at the first stretch's inputs in free rolling, with a
+/// non-finite lagged slip if `broken_lag`.
+fn first_state(model: &Model, stretches: &Stretches, broken_lag: bool) -> TyreState {
+    let (load_n, speed_mps, wetness, _) = stretches[0];
+    let mut state = model.initial_state(&Operating { slip: 0.0, load_n, speed_mps, wetness });
+    if broken_lag {
+        state.slip_lag = f64::NAN;
+    }
+    state
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 600, ..ProptestConfig::default() })]
 
@@ -190,32 +214,17 @@ proptest! {
         broken_lag in any::<bool>(),
     ) {
         let model = &models()[m];
-        let (l0, v0, w0, _) = &stretches[0];
-        let first = Operating { slip: 0.0, load_n: *l0, speed_mps: *v0, wetness: *w0 };
-        let mut plain = model.initial_state(&first);
-        if broken_lag {
-            plain.slip_lag = f64::NAN;
-        }
+        let mut plain = first_state(model, &stretches, broken_lag);
         let mut stepped = plain.clone();
         let mut stepper = Stepper::new(model);
-        let mut k = 0;
-        for (load_n, speed_mps, wetness, slips) in &stretches {
-            for &slip in slips {
-                let op = Operating { slip, load_n: *load_n, speed_mps: *speed_mps, wetness: *wetness };
-                let h = steps[k % steps.len()];
-                k += 1;
-                let expected = model.output(&plain, &op);
-                model.advance(&mut plain, &op, h);
-                let got = stepper.output_and_advance(&mut stepped, &op, h);
-                prop_assert_eq!(bits(&got), bits(&expected));
-                prop_assert_eq!(state_bits(&stepped), state_bits(&plain));
-            }
+        for (op, h) in samples(&stretches, &steps) {
+            let expected = model.output(&plain, &op);
+            model.advance(&mut plain, &op, h);
+            let got = stepper.output_and_advance(&mut stepped, &op, h);
+            prop_assert_eq!(bits(&got), bits(&expected));
+            prop_assert_eq!(state_bits(&stepped), state_bits(&plain));
         }
     }
-}
-
-proptest! {
-    #![proptest_config(ProptestConfig { cases: 600, ..ProptestConfig::default() })]
 
     /// The force-only step of a stepper gives the force and peak slip of the full step
     /// and the same states, bit for bit, along stretches of held and changing inputs,
@@ -228,27 +237,16 @@ proptest! {
         broken_lag in any::<bool>(),
     ) {
         let model = &models()[m];
-        let (l0, v0, w0, _) = &stretches[0];
-        let first = Operating { slip: 0.0, load_n: *l0, speed_mps: *v0, wetness: *w0 };
-        let mut full_state = model.initial_state(&first);
-        if broken_lag {
-            full_state.slip_lag = f64::NAN;
-        }
+        let mut full_state = first_state(model, &stretches, broken_lag);
         let mut force_state = full_state.clone();
         let mut full = Stepper::new(model);
         let mut force = Stepper::new(model);
-        let mut k = 0;
-        for (load_n, speed_mps, wetness, slips) in &stretches {
-            for &slip in slips {
-                let op = Operating { slip, load_n: *load_n, speed_mps: *speed_mps, wetness: *wetness };
-                let h = steps[k % steps.len()];
-                k += 1;
-                let expected = full.output_and_advance(&mut full_state, &op, h);
-                let got = force.force_and_advance(&mut force_state, &op, h);
-                prop_assert_eq!(got.force_n.to_bits(), expected.force_n.to_bits());
-                prop_assert_eq!(got.x1.to_bits(), expected.x1.to_bits());
-                prop_assert_eq!(state_bits(&force_state), state_bits(&full_state));
-            }
+        for (op, h) in samples(&stretches, &steps) {
+            let expected = full.output_and_advance(&mut full_state, &op, h);
+            let got = force.force_and_advance(&mut force_state, &op, h);
+            prop_assert_eq!(got.force_n.to_bits(), expected.force_n.to_bits());
+            prop_assert_eq!(got.x1.to_bits(), expected.x1.to_bits());
+            prop_assert_eq!(state_bits(&force_state), state_bits(&full_state));
         }
     }
 }
