@@ -1233,10 +1233,42 @@ fn verdict_notes(verdict: &str, results: &[CandidateResult], named_pair: Option<
             1e3 * d
         ));
     }
+    if verdict == "unexplained" {
+        notes.push(unexplained_note(results));
+    }
     if candidates.contains(&Candidate::SlidingVelocity) && verdict != Candidate::SlidingVelocity.name() {
         notes.extend(sliding_region_note(runs));
     }
     notes
+}
+
+/// What an `unexplained` verdict leaves an engineer to go on (`results` ranked best
+/// first): the significant candidates and how much of the gap each removes, or, with none
+/// significant, the one that removes most.
+fn unexplained_note(results: &[CandidateResult]) -> String {
+    let significant: Vec<String> = results
+        .iter()
+        .filter(|r| r.significant)
+        .take(2)
+        .map(|r| format!("{} (t {:.1} over the base, {:.1} over the refit) removes {:.0} %", r.effect.name(), r.t_statistic, r.t_over_refit, 100.0 * r.shrink))
+        .collect();
+    let lead = if significant.is_empty() {
+        match results.iter().max_by(|a, b| a.shrink.total_cmp(&b.shrink)) {
+            Some(r) => format!(
+                "no candidate's gain is significant (t ≥ {T_SIGNIFICANT} over the base and over the refit); the largest share is {}'s, {:.0} % (t {:.1})",
+                r.effect.name(),
+                100.0 * r.shrink,
+                r.t_statistic
+            ),
+            None => "no candidate was tested".to_string(),
+        }
+    } else {
+        format!("{} of it, significant but short of an explanation", significant.join("; "))
+    };
+    format!(
+        "unexplained: the held-out gap is above the verdict's floor and no library effect explains it (an effect is named where it removes at least {:.0} % of the gap's excess over the noise floor, or takes the gap within the floor); {lead} — an effect outside the library, or one too weak in this campaign to tell",
+        100.0 * EXPLAINED_SHRINK
+    )
 }
 
 /// Diagnoses `campaign`. `progress(stage, done, total)` is called as work proceeds.
@@ -1427,6 +1459,26 @@ mod tests {
     use super::*;
 
     /// A candidate's result with held-out gap `gap_n` (N) and units' gap² `units_sq` (N²).
+    /// An `unexplained` verdict's note names the significant candidates with their
+    /// shares, or the largest share when none is significant.
+    #[test]
+    fn an_unexplained_verdict_says_what_came_closest() {
+        let judder = CandidateResult { shrink: 0.474, t_statistic: 4.69, t_over_refit: 4.58, ..result(Candidate::Judder, 10.0, vec![1.0; 3], true) };
+        let delay = CandidateResult { shrink: 0.012, t_statistic: 1.9, ..result(Candidate::ChannelDelay, 10.0, vec![1.0; 3], false) };
+        let note = unexplained_note(&[judder.clone(), delay.clone()]);
+        assert!(note.starts_with("unexplained: "), "{note}");
+        assert!(note.contains("judder (t 4.7 over the base, 4.6 over the refit) removes 47 %"), "{note}");
+        assert!(!note.contains("channel_delay"), "{note}");
+        let weak = CandidateResult { significant: false, ..judder };
+        let note = unexplained_note(&[delay, weak]);
+        assert!(note.contains("no candidate's gain is significant"), "{note}");
+        assert!(note.contains("the largest share is judder's, 47 % (t 4.7)"), "{note}");
+        assert!(unexplained_note(&[]).contains("no candidate was tested"));
+        let notes = verdict_notes("unexplained", &[], None, &[], &[]);
+        assert_eq!(notes.len(), 1, "{notes:?}");
+        assert!(verdict_notes("none", &[], None, &[], &[]).is_empty());
+    }
+
     fn result(effect: Candidate, gap_n: f64, units_sq: Vec<f64>, significant: bool) -> CandidateResult {
         CandidateResult {
             effect,

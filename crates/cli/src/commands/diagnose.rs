@@ -97,6 +97,10 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
         100.0 * d.shrink,
         d.holdout.join(", ")
     );
+    // An unexplained gap: what came closest (the JSON's note of it).
+    if let Some(note) = d.notes.iter().find(|n| d.verdict == "unexplained" && n.starts_with("unexplained: ")) {
+        println!("{note}");
+    }
     Ok(())
 }
 
