@@ -319,8 +319,8 @@ impl TyreFmu {
         Ok(())
     }
 
-    /// [`CoSimModel::get_real`] of a variable with role `role` other than an output
-    /// (an input, coefficient or parameter; NaN for none).
+    /// [`CoSimModel::get_real`] of a variable with role `role`, any role (NaN for none):
+    /// out of line; `get_real` reads an output, the usual request, before calling it.
     #[inline(never)]
     fn get_other(&self, role: Option<Role>) -> f64 {
         match role {
@@ -338,14 +338,14 @@ impl TyreFmu {
         }
     }
 
-    /// [`CoSimModel::set_real`] of a variable with role `role` other than an input (a
-    /// coefficient or parameter; an output or none is not settable).
+    /// [`CoSimModel::set_real`] of a variable with role `role`, any role (an output or
+    /// none is not settable): out of line; `set_real` sets an input, the usual request,
+    /// before calling it.
     #[inline(never)]
     fn set_other(&mut self, role: Option<Role>, value: f64) -> Result<(), String> {
         match role {
             Some(Role::Input(i)) => {
-                *self.input_mut(i) = value;
-                self.outputs_changed();
+                self.set_input(i, value);
                 Ok(())
             }
             Some(Role::Coefficient(i)) => self.set_coefficient(i, value),
@@ -356,6 +356,13 @@ impl TyreFmu {
             }
             Some(Role::Output(_)) | None => Err("not settable".to_string()),
         }
+    }
+
+    /// Input `which` set to `value` (the outputs then change).
+    #[inline]
+    fn set_input(&mut self, which: Input, value: f64) {
+        *self.input_mut(which) = value;
+        self.outputs_changed();
     }
 
     #[inline]
@@ -410,8 +417,7 @@ impl CoSimModel for TyreFmu {
         // An input, the usual request, inline; the rest out of line.
         match variables::role_of(vr) {
             Some(Role::Input(i)) => {
-                *self.input_mut(i) = value;
-                self.outputs_changed();
+                self.set_input(i, value);
                 Ok(())
             }
             role => self.set_other(role, value),
