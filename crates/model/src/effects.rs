@@ -444,8 +444,9 @@ fn curve(model: &Model, state: &TyreState, op: &Operating, base: DefiningPoints)
 }
 
 /// [`curve`] with `base_curve`, if given, the curve through `base` sanitized
-/// (`Curve::new(base.sanitized())`): used instead of a fresh one where the effects leave
-/// the points as they are (bit for bit), as without thermal effect on a braking.
+/// (`Curve::new(base.sanitized())`): used instead of a fresh one where the asymmetry
+/// leaves the points as they are (bit for bit), as on a braking; the thermal factor
+/// scales the curve's force and slope, not the points it is evaluated from.
 #[inline(always)]
 fn curve_reusing(
     model: &Model,
@@ -457,16 +458,21 @@ fn curve_reusing(
     let e = &model.params().effects;
     let slip = if e.relaxation_lag.is_off() { op.slip } else { state.slip_lag };
     let mut p = e.asymmetry.points(base, slip);
-    let k = e.thermal.factor(state.sliding_work_j);
-    p.y1 *= k;
-    p.y2 *= k;
+    // The thermal factor k scales y1 and y2, so it scales the whole curve: x0 depends on
+    // y2/y1 only, and μ and its slope are linear in (y1, y2) at a fixed x0. So the curve
+    // of the unscaled points is evaluated (the held one where the asymmetry leaves the
+    // points as they are) and its force times k; along a run, only k and that product
+    // wait for the stored work, not the curve's divisions and square root.
     let (mu, slope) = match base_curve {
         Some(c) if same_bits(&p, &base) => c.mu_and_slope(slip),
         _ => p.mu_and_slope(slip),
     };
     let g = e.sliding_velocity.factor(slip, p.x1, op.speed_mps, op.wetness);
     let load = op.load_n.max(0.0);
-    (mu * g * load, slope * g * load, p, slip)
+    let k = e.thermal.factor(state.sliding_work_j);
+    p.y1 *= k;
+    p.y2 *= k;
+    ((mu * g * load) * k, (slope * g * load) * k, p, slip)
 }
 
 /// Whether two point sets are equal bit for bit.

@@ -1,6 +1,6 @@
 //! Model-side effects: off = bit-identical to the base model; on = the intended physics.
 
-use qualityrail_model::{Model, Operating, Params};
+use qualityrail_model::{Model, Operating, Params, TyreState};
 
 fn op(slip: f64, speed: f64, wet: f64) -> Operating {
     Operating { slip, load_n: 25_000.0, speed_mps: speed, wetness: wet }
@@ -175,6 +175,36 @@ fn negative_thermal_sensitivity_raises_friction_as_its_mirror() {
     let mut p = Params::default_tyre();
     p.effects.thermal.sensitivity_per_mj = -101.0;
     assert!(Model::new(p).is_err());
+}
+
+#[test]
+fn thermal_scales_the_whole_curve_by_its_factor() {
+    // Scaling y1 and y2 by k leaves x0 where it is (it depends on y2/y1), so the curve is
+    // k times the unscaled one: the model evaluates the unscaled curve and multiplies its
+    // force and slope by k, exactly. The points it reports are the scaled ones.
+    for k in [3.0, -3.0] {
+        for saturation in [1.0, 0.3] {
+            let m = with(|p| {
+                p.effects.thermal.sensitivity_per_mj = k;
+                p.effects.thermal.cooling_time_s = 20.0;
+                p.effects.thermal.saturation = saturation;
+            });
+            for slip in [-1.5, -1.0, -0.6, -0.17, -0.05, 0.0, 0.02, 0.3, 1.0] {
+                for wet in [0.0, 1.0] {
+                    let o = op(slip, 4.0, wet);
+                    let cold = m.initial_state(&o);
+                    let warm = TyreState { sliding_work_j: 40_000.0, ..cold.clone() };
+                    let factor = m.params().effects.thermal.factor(warm.sliding_work_j);
+                    assert!((factor - 1.0).abs() > 0.05, "the work must change the friction: {factor}");
+                    let (a, b) = (m.output(&cold, &o), m.output(&warm, &o));
+                    assert_eq!(b.force_n, a.force_n * factor, "force at slip {slip}, k {k}, S {saturation}");
+                    assert_eq!(b.slip_stiffness_n, a.slip_stiffness_n * factor, "slope at slip {slip}");
+                    assert_eq!((b.y1, b.y2, b.x1), (a.y1 * factor, a.y2 * factor, a.x1));
+                    assert!((b.x0 - a.x0).abs() <= 1e-12, "x0 {} vs {}", b.x0, a.x0);
+                }
+            }
+        }
+    }
 }
 
 #[test]
