@@ -19,9 +19,9 @@
 //! predictions of the calibration runs, whatever the number of law coefficients (up to 30).
 
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
-use std::thread;
+
+use rayon::prelude::*;
 
 use qualityrail_campaign::Run;
 use qualityrail_fit::lm::{self, Normal, Problem};
@@ -190,30 +190,14 @@ impl Joint<'_> {
     }
 
     /// The residuals of every run for every model of `models` (`None` = invalid set),
-    /// on two threads, a run (all models) at a time: `[model][run] → residuals`.
+    /// a run (all models) at a time on rayon's pool, whose workers the other candidates'
+    /// fits share: `[model][run] → residuals`.
     fn residuals(&self, models: &[Option<Model>]) -> Vec<Vec<Vec<f64>>> {
-        let next = AtomicUsize::new(0);
-        let work = || {
-            let mut done = Vec::new();
-            loop {
-                let r = next.fetch_add(1, Ordering::Relaxed);
-                if r >= self.members.len() {
-                    break;
-                }
-                done.push((r, self.run_residuals_of_each(models, r)));
-            }
-            done
-        };
-        let mut out: Vec<Vec<Vec<f64>>> = models.iter().map(|_| vec![Vec::new(); self.members.len()]).collect();
-        let parts = thread::scope(|scope| {
-            let other = scope.spawn(work);
-            let mut mine = work();
-            mine.extend(other.join().expect("residual thread"));
-            mine
-        });
-        for (r, per_model) in parts {
+        let per_run: Vec<Vec<Vec<f64>>> = (0..self.members.len()).into_par_iter().map(|r| self.run_residuals_of_each(models, r)).collect();
+        let mut out: Vec<Vec<Vec<f64>>> = models.iter().map(|_| Vec::with_capacity(self.members.len())).collect();
+        for per_model in per_run {
             for (m, v) in per_model.into_iter().enumerate() {
-                out[m][r] = v;
+                out[m].push(v);
             }
         }
         out
