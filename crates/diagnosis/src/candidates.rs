@@ -229,6 +229,10 @@ impl EffectVariables for Candidate {
     /// 0 crawled along the bound. A step that crosses 0 is mispredicted by the linearisation
     /// (the cost rises where it predicted a fall), so λ still grows there; the other
     /// variables' part of the step carries the fit on, which a bound's rejection did not.
+    /// Where the optimum is at 0 (no speed term), that left the variable oscillating about
+    /// 0 until the iterations ran out; so the steps are also projected onto x ≥ 0
+    /// ([`EffectVariables::nonnegative`]): a step across 0 stops there, and at 0 a step
+    /// pointing below holds the variable while the others move.
     fn apply(&self, p: &mut Params, x: &[f64]) {
         let e = &mut p.effects;
         match self {
@@ -263,6 +267,15 @@ impl EffectVariables for Candidate {
 
     fn has_state(&self) -> bool {
         matches!(self, Candidate::RelaxationLag | Candidate::Thermal | Candidate::Judder)
+    }
+
+    /// The rolling resistance's c0 and c1 and the sliding velocity's two drops: see
+    /// [`EffectVariables::apply`] here.
+    fn nonnegative(&self) -> Vec<usize> {
+        match self {
+            Candidate::RollingResistance | Candidate::SlidingVelocity => vec![0, 1],
+            _ => Vec::new(),
+        }
     }
 }
 
@@ -343,6 +356,13 @@ impl EffectVariables for Pair {
 
     fn has_state(&self) -> bool {
         self.0.has_state() || self.1.has_state()
+    }
+
+    fn nonnegative(&self) -> Vec<usize> {
+        let k = self.0.start().len();
+        let mut bounded = self.0.nonnegative();
+        bounded.extend(self.1.nonnegative().into_iter().map(|i| i + k));
+        bounded
     }
 }
 

@@ -53,6 +53,11 @@ pub trait EffectVariables: Sync {
     fn apply(&self, p: &mut Params, x: &[f64]);
     /// Whether the effect needs the model integrated in time (a state).
     fn has_state(&self) -> bool;
+    /// The effect variables bounded below by 0 (indices into [`EffectVariables::start`]'s
+    /// vector; none by default): the fit's steps stop at 0 ([`Problem::nonnegative`]).
+    fn nonnegative(&self) -> Vec<usize> {
+        Vec::new()
+    }
 }
 
 /// No effect: the laws alone (the base refitted in the time domain).
@@ -388,6 +393,11 @@ impl Problem for Joint<'_> {
     /// normal equations; evaluations do not depend on earlier ones.
     fn cost_first(&self) -> bool {
         true
+    }
+
+    /// The effect's variables bounded below by 0 (the law variables are free).
+    fn nonnegative(&self) -> Vec<usize> {
+        self.effect.nonnegative()
     }
 }
 

@@ -78,6 +78,16 @@ pub trait Problem {
     fn cost_first(&self) -> bool {
         false
     }
+
+    /// The variables bounded below by 0 (indices; default none). [`minimize`] projects
+    /// its steps onto them: a variable at 0 whose step points below stays at 0 while the
+    /// others take the step solved without it, and a step that would carry one below 0
+    /// stops it at 0. (A variable whose cost is even in it, such as a magnitude |x|,
+    /// otherwise oscillates about 0 where its optimum lies there, every step across 0
+    /// mispredicted by the linearisation.)
+    fn nonnegative(&self) -> Vec<usize> {
+        Vec::new()
+    }
 }
 
 /// Solver settings.
@@ -154,10 +164,47 @@ pub fn solve_spd(a: &[f64], b: &[f64]) -> Option<Vec<f64>> {
     Some(x)
 }
 
+/// The step `a·δ = b` from `x` projected onto the `nonnegative` variables' bound at 0: a
+/// variable at (or below) 0 whose step points below is held (its row and column of `a`
+/// replaced by the identity's, its part of `b` by 0) and the others solved again, until
+/// none is; then a step that would carry a variable below 0 ends at 0. Without such
+/// variables, [`solve_spd`]'s step as it is. `None` if a system is not positive definite.
+fn bounded_step(a: &[f64], b: &[f64], x: &[f64], nonnegative: &[usize]) -> Option<Vec<f64>> {
+    let n = b.len();
+    let mut held = vec![false; n];
+    loop {
+        let mut step = if held.iter().any(|&h| h) {
+            let (mut a_held, mut b_held) = (a.to_vec(), b.to_vec());
+            for i in (0..n).filter(|&i| held[i]) {
+                for j in 0..n {
+                    a_held[i * n + j] = 0.0;
+                    a_held[j * n + i] = 0.0;
+                }
+                a_held[i * n + i] = 1.0;
+                b_held[i] = 0.0;
+            }
+            solve_spd(&a_held, &b_held)?
+        } else {
+            solve_spd(a, b)?
+        };
+        let pointing_below: Vec<usize> = nonnegative.iter().copied().filter(|&i| !held[i] && x[i] <= 0.0 && step[i] < 0.0).collect();
+        if pointing_below.is_empty() {
+            for &i in nonnegative {
+                if x[i] + step[i] < 0.0 {
+                    step[i] = -x[i];
+                }
+            }
+            return Some(step);
+        }
+        pointing_below.into_iter().for_each(|i| held[i] = true);
+    }
+}
+
 /// Minimises `problem` from `x0` (which must be feasible with a finite cost).
 pub fn minimize(problem: &dyn Problem, x0: &[f64], options: &Options) -> Outcome {
     let n = problem.parameters();
     let cost_first = problem.cost_first();
+    let nonnegative = problem.nonnegative();
     let mut x = x0.to_vec();
     let mut normal = Normal::zeros(n);
     let mut cost = problem.evaluate(&x, Some(&mut normal));
@@ -189,7 +236,7 @@ pub fn minimize(problem: &dyn Problem, x0: &[f64], options: &Options) -> Outcome
             a[i * n + i] = d + lambda * if d > 0.0 { d } else { 1e-12 };
         }
         let minus_g: Vec<f64> = normal.jtr.iter().map(|g| -g).collect();
-        let Some(step) = solve_spd(&a, &minus_g) else {
+        let Some(step) = bounded_step(&a, &minus_g, &x, &nonnegative) else {
             lambda *= 10.0;
             continue;
         };
@@ -374,6 +421,76 @@ mod tests {
         assert_eq!(lazy.cost.to_bits(), eager.cost.to_bits());
         assert_eq!((lazy.iterations, lazy.converged), (eager.iterations, eager.converged));
         assert!(lazy_normals < eager_normals, "{lazy_normals} normal equations costing first, {eager_normals} without");
+    }
+
+    /// A problem with the variables `bounded` bounded below by 0.
+    struct Bounded<P: Problem> {
+        inner: P,
+        bounded: Vec<usize>,
+    }
+
+    impl<P: Problem> Problem for Bounded<P> {
+        fn parameters(&self) -> usize {
+            self.inner.parameters()
+        }
+        fn evaluate(&self, x: &[f64], normal: Option<&mut Normal>) -> f64 {
+            self.inner.evaluate(x, normal)
+        }
+        fn nonnegative(&self) -> Vec<usize> {
+            self.bounded.clone()
+        }
+    }
+
+    /// A magnitude |x0| whose optimum is at 0 (the cost falls towards negative x0, where
+    /// |x0| cannot follow), coupled to x1: residuals |x0| + 0.5 and x1 − 2 + 0.3·|x0|.
+    fn magnitude_at_zero() -> impl Problem {
+        Dense {
+            parameters: 2,
+            residuals: 2,
+            f: |x: &[f64], r: &mut [f64], j: Option<&mut [f64]>| {
+                let sign = if x[0] < 0.0 { -1.0 } else { 1.0 };
+                r[0] = x[0].abs() + 0.5;
+                r[1] = x[1] - 2.0 + 0.3 * x[0].abs();
+                if let Some(j) = j {
+                    j.copy_from_slice(&[sign, 0.0, 0.3 * sign, 1.0]);
+                }
+            },
+            feasible: anywhere,
+        }
+    }
+
+    #[test]
+    fn a_bounded_variable_stops_at_zero_and_the_others_converge() {
+        // The joint fits' settings.
+        let options = Options { max_iterations: 25, relative_tolerance: 1e-6, initial_lambda: 1e-3 };
+        let bounded = Bounded { inner: magnitude_at_zero(), bounded: vec![0] };
+        for start in [[0.8, 0.0], [0.0, 5.0]] {
+            let out = minimize(&bounded, &start, &options);
+            assert!(out.converged, "from {start:?}: {out:?}");
+            assert_eq!(out.x[0], 0.0, "from {start:?}: {out:?}");
+            assert!((out.x[1] - 2.0).abs() < 1e-6, "from {start:?}: {out:?}");
+            assert!(out.iterations <= 6, "from {start:?}: {out:?}");
+        }
+        // Unbounded, the steps across 0 are mispredicted (the premise of the bound): the
+        // magnitude is left oscillating about 0 rather than at it.
+        let free = minimize(&magnitude_at_zero(), &[0.8, 0.0], &options);
+        assert!(free.x[0] != 0.0 && free.iterations > 6, "{free:?}");
+    }
+
+    #[test]
+    fn without_bounded_variables_the_step_is_the_plain_solve() {
+        let a = [4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0];
+        let b = [1.0, -2.0, 0.5];
+        let plain = solve_spd(&a, &b).unwrap();
+        assert_eq!(bounded_step(&a, &b, &[0.0; 3], &[]).unwrap(), plain);
+        // x1 at 0 with its step pointing below: held there, the others solved without it.
+        let held = bounded_step(&a, &b, &[0.0; 3], &[1]).unwrap();
+        let without = solve_spd(&[4.0, 0.5, 0.5, 2.0], &[1.0, 0.5]).unwrap();
+        assert_eq!(held, vec![without[0], 0.0, without[1]]);
+        // x1 above 0 by less than its step down: the step ends at 0.
+        let stopped = bounded_step(&a, &b, &[0.0, 0.1, 0.0], &[1]).unwrap();
+        assert!(plain[1] < -0.1);
+        assert_eq!(stopped, vec![plain[0], -0.1, plain[2]]);
     }
 
     #[test]
