@@ -606,44 +606,50 @@ fn force_of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f64,
 /// at a sample, then the state carried to the next one).
 #[inline]
 pub fn output_and_advance_with(model: &Model, state: &mut TyreState, op: &Operating, h_s: f64, base: DefiningPoints) -> Outputs {
-    step_reusing(model, state, op, h_s, base, None, &Decays::of(model, op, h_s))
+    step::<AllOutputs>(model, state, op, h_s, base, None, &Decays::of(model, op, h_s))
+}
+
+/// What a step ([`step`]) returns of the curve at the state before it: every output, or
+/// the force alone. A trait rather than a closure, so that its `#[inline(always)]` holds
+/// wherever the step is inlined (a closure called from two loops was left out of line:
+/// one call per sample).
+pub(crate) trait StepOutput {
+    /// The result: [`Outputs`], or (force N, x1 1).
+    type Out;
+    /// The result at `state` and `op` from the curve there (`curved`, as [`curve`]
+    /// returns it) with the step's `decays`.
+    fn of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f64, DefiningPoints, f64), decays: &Decays) -> Self::Out;
+}
+
+/// Every output ([`output_with`]'s).
+pub(crate) struct AllOutputs;
+
+impl StepOutput for AllOutputs {
+    type Out = Outputs;
+    #[inline(always)]
+    fn of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f64, DefiningPoints, f64), decays: &Decays) -> Outputs {
+        outputs_of(model, state, op, curved, Some(decays.speed_sign))
+    }
+}
+
+/// The force output (N) and the peak slip x1 (1), bit for bit [`AllOutputs`]' `force_n` and
+/// `x1`, without the other outputs (μ's division and x0's square root are not computed).
+pub(crate) struct ForceOnly;
+
+impl StepOutput for ForceOnly {
+    type Out = (f64, f64);
+    #[inline(always)]
+    fn of(model: &Model, state: &TyreState, op: &Operating, curved: (f64, f64, DefiningPoints, f64), decays: &Decays) -> (f64, f64) {
+        (force_of(model, state, op, curved, Some(decays.speed_sign)), curved.2.x1)
+    }
 }
 
 /// [`output_and_advance_with`] with, if given, the sanitized curve through `base` (see
-/// [`curve_reusing`]) and the step's `decays` ([`Decays::of`] for `op` and `h_s`) known.
-#[inline(always)]
-pub(crate) fn step_reusing(
-    model: &Model,
-    state: &mut TyreState,
-    op: &Operating,
-    h_s: f64,
-    base: DefiningPoints,
-    base_curve: Option<&Curve>,
-    decays: &Decays,
-) -> Outputs {
-    step_then(model, state, op, h_s, base, base_curve, decays, |state, curved| outputs_of(model, state, op, curved, Some(decays.speed_sign)))
-}
-
-/// [`step_reusing`]'s force output (N) and peak slip x1 (1), bit for bit, without the
-/// other outputs (μ's division and x0's square root are not computed).
-#[inline(always)]
-pub(crate) fn step_force_reusing(
-    model: &Model,
-    state: &mut TyreState,
-    op: &Operating,
-    h_s: f64,
-    base: DefiningPoints,
-    base_curve: Option<&Curve>,
-    decays: &Decays,
-) -> (f64, f64) {
-    step_then(model, state, op, h_s, base, base_curve, decays, |state, curved| (force_of(model, state, op, curved, Some(decays.speed_sign)), curved.2.x1))
-}
-
-/// The step of [`step_reusing`]: the curve at `state` and `op`, what `output` makes of
+/// [`curve_reusing`]) and the step's `decays` ([`Decays::of`] for `op` and `h_s`) known,
+/// returning `O`'s part of the outputs: the curve at `state` and `op`, what `O` makes of
 /// it (at the state before the step), then the state carried over `h_s` (s).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn step_then<T>(
+pub(crate) fn step<O: StepOutput>(
     model: &Model,
     state: &mut TyreState,
     op: &Operating,
@@ -651,10 +657,9 @@ fn step_then<T>(
     base: DefiningPoints,
     base_curve: Option<&Curve>,
     decays: &Decays,
-    output: impl FnOnce(&TyreState, (f64, f64, DefiningPoints, f64)) -> T,
-) -> T {
+) -> O::Out {
     let curved = curve_reusing(model, state, op, base, base_curve);
-    let out = output(state, curved);
+    let out = O::of(model, state, op, curved, decays);
     let curve_n = if state.slip_lag.is_finite() {
         curved.0
     } else {

@@ -53,7 +53,7 @@ impl<'m> Stepper<'m> {
         let model = self.model;
         let held = held_at(model, &mut self.held, op);
         if model.effects_on() {
-            effects::step_reusing(model, state, op, h_s, held.points, Some(&held.curve), &decays)
+            effects::step::<effects::AllOutputs>(model, state, op, h_s, held.points, Some(&held.curve), &decays)
         } else {
             model.base_step(state, op, &held.curve, decays.force)
         }
@@ -69,7 +69,7 @@ impl<'m> Stepper<'m> {
         let model = self.model;
         let held = held_at(model, &mut self.held, op);
         let (force_n, x1) = if model.effects_on() {
-            effects::step_force_reusing(model, state, op, h_s, held.points, Some(&held.curve), &decays)
+            effects::step::<effects::ForceOnly>(model, state, op, h_s, held.points, Some(&held.curve), &decays)
         } else {
             model.base_force_step(state, op, &held.curve, decays.force)
         };
