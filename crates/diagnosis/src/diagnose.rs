@@ -419,7 +419,7 @@ fn score(model: &Model, runs: &[&Run], rec: Recording, weights: &HashMap<String,
     let mut all: Vec<Unit> = Vec::new();
     let (mut sq, mut n) = (0.0, 0usize);
     let mut preds: Vec<Prediction> = runs
-        .iter()
+        .par_iter()
         .map(|run| {
             let mut pred = predict(model, run);
             pred.smooth_n = recorder::recorded(std::mem::take(&mut pred.smooth_n), rec.cutoff_hz, run, weights.get(&run.name));
@@ -1047,7 +1047,7 @@ impl Baseline {
     /// weights), the weights of every run of `runs` from `noise`; a note when too few
     /// held-out units are left for a paired t.
     fn of(model: Model, runs: &[&Run], calib: &[&Run], held: &[&Run], noise: &NoiseModel, notes: &mut Vec<String>) -> Baseline {
-        let weights: HashMap<String, RunWeights> = runs.iter().map(|r| (r.name.clone(), noise.weights(r, &model))).collect();
+        let weights: HashMap<String, RunWeights> = runs.par_iter().map(|r| (r.name.clone(), noise.weights(r, &model))).collect::<Vec<_>>().into_iter().collect();
         let repeat = RepeatScatter::estimate(runs, &model, &weights);
         let held_weights: Vec<RunWeights> = held.iter().map(|r| weights[&r.name].clone()).collect();
         let (floor_n, noise_cells) = noise_floor_cells(held, &held_weights);

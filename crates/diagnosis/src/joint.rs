@@ -31,7 +31,7 @@ use qualityrail_fit::surface::Axes;
 use qualityrail_model::{Model, Params};
 
 use crate::noise::RunWeights;
-use crate::series::{self, predict};
+use crate::series;
 
 /// Residual stride of the least-squares fits (1 = every sample).
 pub const RESIDUAL_STRIDE: usize = 4;
@@ -165,33 +165,28 @@ impl Joint<'_> {
         p
     }
 
-    /// The residuals (data − model) of one run at the strided samples.
-    fn run_residuals(&self, model: &Model, run: &Run) -> Vec<f64> {
-        let out = if self.stateless {
-            (0..run.len())
-                .step_by(RESIDUAL_STRIDE)
-                .map(|i| run.force_n[i] - model.steady_force(&series::operating(run, i)))
-                .collect()
-        } else {
-            strided_residuals(run, &predict(model, run))
-        };
-        self.weighted(run, out)
-    }
-
-    /// `residuals` of `run` (at the strided samples) times the run's gains, if it has any.
-    fn weighted(&self, run: &Run, residuals: Vec<f64>) -> Vec<f64> {
-        match self.members.iter().find(|m| std::ptr::eq(m.run, run)).and_then(|m| m.gain) {
-            Some(gain) => residuals.iter().zip((0..run.len()).step_by(RESIDUAL_STRIDE)).map(|(r, i)| r * gain[i]).collect(),
-            None => residuals,
+    /// The residuals (data − model) of `member`'s run at the strided samples, times the
+    /// run's gains if it has any.
+    fn run_residuals(&self, model: &Model, member: &Member) -> Vec<f64> {
+        let (run, gain) = (member.run, member.gain);
+        if !self.stateless {
+            return series::strided_residuals(model, run, RESIDUAL_STRIDE, gain);
         }
+        (0..run.len())
+            .step_by(RESIDUAL_STRIDE)
+            .map(|i| {
+                let r = run.force_n[i] - model.steady_force(&series::operating(run, i));
+                gain.map_or(r, |g| r * g[i])
+            })
+            .collect()
     }
 
     /// The residuals of member `r`'s run for every model of `models` (`None` = invalid
     /// set: no residuals), one model after the other (stepping them side by side along
     /// the run was slower: one model's step and state stay in registers).
     fn run_residuals_of_each(&self, models: &[Option<Model>], r: usize) -> Vec<Vec<f64>> {
-        let run = self.members[r].run;
-        models.iter().map(|m| m.as_ref().map_or_else(Vec::new, |m| self.run_residuals(m, run))).collect()
+        let member = &self.members[r];
+        models.iter().map(|m| m.as_ref().map_or_else(Vec::new, |m| self.run_residuals(m, member))).collect()
     }
 
     /// The residuals of every run for every model of `models` (`None` = invalid set),
@@ -399,11 +394,6 @@ impl Problem for Joint<'_> {
     fn nonnegative(&self) -> Vec<usize> {
         self.effect.nonnegative()
     }
-}
-
-/// The residuals (data − prediction) of `run` at every [`RESIDUAL_STRIDE`]-th sample (N).
-fn strided_residuals(run: &Run, pred: &series::Prediction) -> Vec<f64> {
-    (0..run.len()).step_by(RESIDUAL_STRIDE).map(|i| run.force_n[i] - pred.smooth_n[i]).collect()
 }
 
 /// Whether `a` and `b` are the same point bit for bit.

@@ -34,18 +34,50 @@ pub fn operating(run: &Run, i: usize) -> Operating {
 /// Integrates `model` along `run` exactly as `qualityrail eval` does (initial state at
 /// the first sample, zero-order hold of the previous sample's inputs over each step).
 pub fn predict(model: &Model, run: &Run) -> Prediction {
+    let mut out = empty_prediction(run.len());
+    integrate(model, run, |i, smooth_n, oscillation_n| {
+        out.smooth_n.push(smooth_n);
+        out.oscillation_n[i] = oscillation_n;
+    });
+    out
+}
+
+/// The residuals (measured − [`predict`]'s smooth force, N) of `run` at every `stride`-th
+/// sample (from the first), each times `gain[i]` where `gain` is given (one per sample):
+/// the same numbers as taken from a prediction, without keeping one (a joint fit's
+/// residuals, N).
+pub fn strided_residuals(model: &Model, run: &Run, stride: usize, gain: Option<&[f64]>) -> Vec<f64> {
+    let stride = stride.max(1);
+    let mut out = Vec::with_capacity(run.len().div_ceil(stride));
+    let mut next = 0;
+    integrate(model, run, |i, smooth_n, _| {
+        if i == next {
+            let r = run.force_n[i] - smooth_n;
+            out.push(match gain {
+                Some(g) => r * g[i],
+                None => r,
+            });
+            next += stride;
+        }
+    });
+    out
+}
+
+/// The model along `run` as [`predict`] describes it, each sample's index, smooth force
+/// (N) and oscillatory part (N) handed to `each` in order.
+#[inline(always)]
+fn integrate(model: &Model, run: &Run, mut each: impl FnMut(usize, f64, f64)) {
     let n = run.len();
-    let mut out = empty_prediction(n);
     if n == 0 {
-        return out;
+        return;
     }
     let mut state = model.initial_state(&operating(run, 0));
     let mut stepper = Stepper::new(model);
     for i in 0..n {
         let op = operating(run, i);
-        step_sample(model, &mut stepper, &mut state, &op, step_after(run, i), i, &mut out);
+        let (smooth_n, oscillation_n) = step_sample(model, &mut stepper, &mut state, &op, step_after(run, i));
+        each(i, smooth_n, oscillation_n);
     }
-    out
 }
 
 /// A prediction of `n` samples with nothing pushed yet.
@@ -66,11 +98,11 @@ fn step_after(run: &Run, i: usize) -> f64 {
     }
 }
 
-/// One sample `i` of a prediction: the output at `op` (pushed to `out`, the judder's
-/// oscillation apart) and, where a time step `h` (s) > 0 follows, the state carried to
-/// the next sample (zero-order hold of `op`).
+/// One sample of a prediction: the smooth force (N) and the judder's oscillation (N) at
+/// `op`, and, where a time step `h` (s) > 0 follows, the state carried to the next sample
+/// (zero-order hold of `op`).
 #[inline(always)]
-fn step_sample(model: &Model, stepper: &mut Stepper, state: &mut TyreState, op: &Operating, h: f64, i: usize, out: &mut Prediction) {
+fn step_sample(model: &Model, stepper: &mut Stepper, state: &mut TyreState, op: &Operating, h: f64) -> (f64, f64) {
     let judder = &model.params().effects.judder;
     // The state the output at sample i sees (the judder's phase and lagged slip).
     let (slip_lag, phase) = (state.slip_lag, state.judder_phase_rad);
@@ -85,8 +117,7 @@ fn step_sample(model: &Model, stepper: &mut Stepper, state: &mut TyreState, op: 
         let slip = if model.params().effects.relaxation_lag.is_off() { op.slip } else { slip_lag };
         osc = judder.amplitude * op.load_n * judder.weight(slip, o.x1, op.wetness) * phase.sin();
     }
-    out.smooth_n.push(o.force_n - osc);
-    out.oscillation_n[i] = osc;
+    (o.force_n - osc, osc)
 }
 
 /// Centred moving average of `x` over `w` samples (shrinking at the ends): the fit's
@@ -136,4 +167,57 @@ pub fn sample_step(run: &Run) -> f64 {
     }
     d.sort_by(f64::total_cmp);
     d[d.len() / 2]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use qualityrail_campaign::Sample;
+    use qualityrail_model::Params;
+
+    /// A braking of `n` samples at 500 Hz with a load that steps and a slip that ramps to lock.
+    fn braking(n: usize) -> Run {
+        let mut run = Run::new("dry/brake1", "dry");
+        for i in 0..n {
+            let t = i as f64 * 0.002;
+            run.push(Sample {
+                time_s: t,
+                slip: -(t * 0.8).min(1.0),
+                load_n: if i < n / 2 { 25_000.0 } else { 25_300.0 },
+                speed_mps: 2.3,
+                wetness: 0.0,
+                force_n: -9_000.0 * (t * 3.0).min(1.0) + 40.0 * (i as f64 * 0.7).sin(),
+            });
+        }
+        run
+    }
+
+    #[test]
+    fn strided_residuals_are_the_predictions_residuals() {
+        let run = braking(1_203);
+        let gain: Vec<f64> = (0..run.len()).map(|i| 0.5 + (i % 7) as f64 * 0.1).collect();
+        let mut lagged = Params::default_tyre();
+        lagged.dynamics.relaxation_length_m = 0.05;
+        lagged.effects.relaxation_lag.length_m = 0.02;
+        lagged.effects.thermal.sensitivity_per_mj = 0.5;
+        lagged.effects.judder.amplitude = 0.02;
+        lagged.effects.judder.frequency_hz = 15.0;
+        for params in [Params::default_tyre(), lagged] {
+            let model = Model::new(params).unwrap();
+            let pred = predict(&model, &run);
+            for stride in [1, 4, 7] {
+                for g in [None, Some(gain.as_slice())] {
+                    let expected: Vec<u64> = (0..run.len())
+                        .step_by(stride)
+                        .map(|i| {
+                            let r = run.force_n[i] - pred.smooth_n[i];
+                            g.map_or(r, |g| r * g[i]).to_bits()
+                        })
+                        .collect();
+                    let got: Vec<u64> = strided_residuals(&model, &run, stride, g).iter().map(|v| v.to_bits()).collect();
+                    assert_eq!(got, expected, "stride {stride}, gain {}", g.is_some());
+                }
+            }
+        }
+    }
 }
