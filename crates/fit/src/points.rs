@@ -78,6 +78,7 @@ impl Problem for CurveProblem<'_> {
             y1: x[1],
             y2: x[2],
         });
+        let partials = curve.mu_partials();
         let mut cost = 0.0;
         if let Some(eiv) = &self.eiv {
             let mut latent = eiv.latent.borrow_mut();
@@ -87,7 +88,7 @@ impl Problem for CurveProblem<'_> {
                 let w = self.weight[i];
                 cost += 0.5 * w * l.cost;
                 if let Some(n) = normal.as_deref_mut() {
-                    n.add(&curve.sensitivity(l.slip).mu, l.residual, w * l.weight);
+                    n.add(&partials.at(l.slip), l.residual, w * l.weight);
                 }
             }
             return cost;
@@ -98,7 +99,7 @@ impl Problem for CurveProblem<'_> {
             let w = self.weight[i];
             cost += 0.5 * w * r * r;
             if let Some(n) = normal.as_deref_mut() {
-                n.add(&curve.sensitivity(s).mu, r, w);
+                n.add(&partials.at(s), r, w);
             }
         }
         cost

@@ -91,6 +91,7 @@ impl Problem for RawProblem {
         for g in &self.groups {
             let p = Self::points(&laws, g);
             let curve = Curve::new(p);
+            let partials = curve.mu_partials();
             let mut h = [[0.0; 3]; 3];
             let mut b = [0.0; 3];
             if self.eiv {
@@ -101,7 +102,7 @@ impl Problem for RawProblem {
                     latent[i] = l.slip;
                     cost += 0.5 * l.cost;
                     if normal.is_some() {
-                        let j = curve.sensitivity(l.slip).mu.map(|d| d * load);
+                        let j = partials.at(l.slip).map(|d| d * load);
                         for a in 0..3 {
                             b[a] += l.weight * j[a] * l.residual;
                             for c in 0..3 {
@@ -115,7 +116,7 @@ impl Problem for RawProblem {
                 let r = load * curve.mu_and_slope(s).0 - f;
                 cost += 0.5 * r * r;
                 if normal.is_some() {
-                    let j = curve.sensitivity(s).mu.map(|d| d * load);
+                    let j = partials.at(s).map(|d| d * load);
                     for a in 0..3 {
                         b[a] += j[a] * r;
                         for c in 0..3 {

@@ -176,6 +176,33 @@ impl Curve {
         (m.copysign(s), slope)
     }
 
+    /// The per-curve part of ∂μ/∂(x1, y1, y2) ([`Curve::sensitivity`]'s `mu`), for a
+    /// caller that needs only those at many slips of one curve: [`MuPartials::at`] equals
+    /// `self.sensitivity(s).mu` bit for bit.
+    pub fn mu_partials(&self) -> MuPartials {
+        let DefiningPoints { x1, y1, y2 } = self.points;
+        let x1_sq = x1 * x1;
+        let x1_cu = x1_sq * x1;
+        let r = self.discriminant;
+        let x0 = self.x0;
+        // As in `sensitivity`: ∂x0/∂(x1, y1, y2) where R is not clamped, and the tangent's
+        // ∂k/∂(x1, y1, y2).
+        let dx0 = if r > 0.0 && r <= 1.0 {
+            let dr = [-2.0 * (1.0 - x1) + 2.0 * x1 * (y2 - y1) / y1, -x1_sq * y2 / (y1 * y1), x1_sq / y1];
+            let f = -0.5 / r.sqrt();
+            [f * dr[0], f * dr[1], f * dr[2]]
+        } else {
+            [0.0; 3]
+        };
+        let dk_dx0 = -2.0 * y1 / x1_sq;
+        let dk = [
+            2.0 * y1 * (2.0 * x0 - x1) / x1_cu + dk_dx0 * dx0[0],
+            2.0 * (x1 - x0) / x1_sq + dk_dx0 * dx0[1],
+            dk_dx0 * dx0[2],
+        ];
+        MuPartials { x1, y1, x1_sq, x1_cu, x0, chord: r > 1.0, dk }
+    }
+
     /// Partial derivatives at slip s (1) with respect to the points and to s.
     ///
     /// Analytic (chain rule through the parabola and the x0 formula). At the kinks
@@ -246,5 +273,38 @@ impl Curve {
             slope_ds,
             x0: dx0,
         }
+    }
+}
+
+/// The constants of one curve's ∂μ/∂(x1, y1, y2) ([`Curve::mu_partials`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MuPartials {
+    x1: f64,
+    y1: f64,
+    x1_sq: f64,
+    x1_cu: f64,
+    x0: f64,
+    /// R > 1: the straight part is the chord μ = y2·s.
+    chord: bool,
+    /// The tangent's ∂k/∂(x1, y1, y2) (1).
+    dk: [f64; 3],
+}
+
+impl MuPartials {
+    /// ∂μ/∂(x1, y1, y2) (1) at slip `s` (1): [`Curve::sensitivity`]'s `mu`, bit for bit.
+    #[inline]
+    pub fn at(&self, s: f64) -> [f64; 3] {
+        let MuPartials { x1, y1, x1_sq, x1_cu, x0, chord, dk } = *self;
+        let sign = if s < 0.0 { -1.0 } else { 1.0 };
+        let t = s.abs();
+        let t = if t > 1.0 { 1.0 } else { t };
+        let dmu = if t <= x0 {
+            [2.0 * y1 * t * (t - x1) / x1_cu, t * (2.0 * x1 - t) / x1_sq, 0.0]
+        } else if chord {
+            [0.0, 0.0, t]
+        } else {
+            [(t - 1.0) * dk[0], (t - 1.0) * dk[1], 1.0 + (t - 1.0) * dk[2]]
+        };
+        [sign * dmu[0], sign * dmu[1], sign * dmu[2]]
     }
 }

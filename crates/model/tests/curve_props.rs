@@ -107,6 +107,18 @@ proptest! {
     }
 
     #[test]
+    fn mu_partials_are_the_sensitivitys_bit_for_bit(x1 in -0.5f64..1.5, y1 in -0.5f64..3.0, y2 in -0.5f64..20.0, s in -3.0f64..3.0) {
+        // Any points the run time builds curves from (sanitized), every branch: parabola,
+        // tangent, chord (R > 1), clamped R < 0, held beyond |s| = 1.
+        let c = Curve::new(DefiningPoints { x1, y1, y2 }.sanitized());
+        let partials = c.mu_partials();
+        for s in [s, -s, 0.0, c.x0, -c.x0, 1.0, f64::NAN] {
+            let (got, want) = (partials.at(s), c.sensitivity(s).mu);
+            prop_assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "at {} : {:?} vs {:?}", s, got, want);
+        }
+    }
+
+    #[test]
     fn curve_constants_match_the_defining_points(p in valid_points()) {
         // Exactly: the evaluation, the validation and the effects use the same x0.
         let c = Curve::new(p);
