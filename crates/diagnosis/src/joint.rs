@@ -28,7 +28,7 @@ use qualityrail_fit::lm::{self, Normal, Problem};
 use qualityrail_fit::data::Condition;
 use qualityrail_fit::params::{law, set_law, Coordinate};
 use qualityrail_fit::surface::Axes;
-use qualityrail_model::{Model, Params};
+use qualityrail_model::{Model, Params, Stepper};
 
 use crate::noise::RunWeights;
 use crate::series;
@@ -172,10 +172,11 @@ impl Joint<'_> {
         if !self.stateless {
             return series::strided_residuals(model, run, RESIDUAL_STRIDE, gain);
         }
+        let mut stepper = Stepper::new(model);
         (0..run.len())
             .step_by(RESIDUAL_STRIDE)
             .map(|i| {
-                let r = run.force_n[i] - model.steady_force(&series::operating(run, i));
+                let r = run.force_n[i] - stepper.steady_force(&series::operating(run, i));
                 gain.map_or(r, |g| r * g[i])
             })
             .collect()

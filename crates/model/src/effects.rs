@@ -696,7 +696,14 @@ pub fn steady_with(model: &Model, op: &Operating, base: DefiningPoints) -> Outpu
 /// The steady force (N) with the effects at `op`: [`steady`]'s `force_n` bit for bit,
 /// without the outputs besides.
 pub fn steady_force(model: &Model, op: &Operating) -> f64 {
-    let (state, curved) = equilibrium(model, op, base_points(model, op));
+    steady_force_with(model, op, base_points(model, op), None)
+}
+
+/// [`steady_force`] with the defining points `base` at `op` given and, if given, the
+/// sanitized curve through them (see [`curve_reusing`]).
+#[inline(always)]
+pub(crate) fn steady_force_with(model: &Model, op: &Operating, base: DefiningPoints, base_curve: Option<&Curve>) -> f64 {
+    let (state, curved) = equilibrium_reusing(model, op, base, base_curve);
     let (curve_n, _, p, slip) = curved;
     // As `outputs_of` with the state's force the curve's (lagged or not).
     if op.load_n <= 0.0 {
@@ -711,13 +718,19 @@ pub fn steady_force(model: &Model, op: &Operating) -> f64 {
 /// state the curve's force sets.
 #[inline(always)]
 fn equilibrium(model: &Model, op: &Operating, base: DefiningPoints) -> (TyreState, (f64, f64, DefiningPoints, f64)) {
+    equilibrium_reusing(model, op, base, None)
+}
+
+/// [`equilibrium`] with, if given, the sanitized curve through `base` (see [`curve_reusing`]).
+#[inline(always)]
+fn equilibrium_reusing(model: &Model, op: &Operating, base: DefiningPoints, base_curve: Option<&Curve>) -> (TyreState, (f64, f64, DefiningPoints, f64)) {
     let mut state = TyreState {
         force_n: 0.0,
         slip_lag: op.slip,
         sliding_work_j: 0.0,
         judder_phase_rad: 0.0,
     };
-    let curved = curve(model, &state, op, base);
+    let curved = curve_reusing(model, &state, op, base, base_curve);
     state.force_n = curved.0;
     (state, curved)
 }

@@ -144,7 +144,7 @@ impl PointsAt {
 /// The base model's outputs (force N, μ 1, slip stiffness N, x1, y1, y2, x0) at bounded
 /// `op` from the curve through its defining points.
 #[inline(always)]
-fn base_outputs(op: &Operating, curve: &Curve) -> [f64; 7] {
+pub(crate) fn base_outputs(op: &Operating, curve: &Curve) -> [f64; 7] {
     let points = curve.points;
     let (mu, slope) = curve.mu_and_slope(op.slip);
     let load = if op.load_n > 0.0 { op.load_n } else { 0.0 };

@@ -76,6 +76,20 @@ impl<'m> Stepper<'m> {
         StepForce { force_n, x1 }
     }
 
+    /// [`Model::steady_force`] at `op`, bit for bit, with the points and the curve held
+    /// while load, speed and wetness hold (the steady force along a run's samples).
+    #[inline(always)]
+    pub fn steady_force(&mut self, op: &Operating) -> f64 {
+        let op = &op.bounded();
+        let model = self.model;
+        let held = held_at(model, &mut self.held, op);
+        if model.effects_on() {
+            effects::steady_force_with(model, op, held.points, Some(&held.curve))
+        } else {
+            crate::model::base_outputs(op, &held.curve)[0]
+        }
+    }
+
     /// The decay factors of a step of `h_s` (s) at bounded `op`'s speed: from the table,
     /// or computed (then kept in the slot of their key).
     #[inline(always)]

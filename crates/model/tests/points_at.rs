@@ -226,6 +226,20 @@ proptest! {
         }
     }
 
+    /// A stepper's steady force is the model's, bit for bit, along stretches of held and
+    /// changing inputs.
+    #[test]
+    fn a_steppers_steady_force_is_the_models(
+        m in 0..models().len(),
+        stretches in prop::collection::vec((load(), speed(), wetness(), prop::collection::vec(slip(), 1..12)), 1..6),
+    ) {
+        let model = &models()[m];
+        let mut stepper = Stepper::new(model);
+        for (op, _) in samples(&stretches, &[1e-3]) {
+            prop_assert_eq!(stepper.steady_force(&op).to_bits(), model.steady_force(&op).to_bits());
+        }
+    }
+
     /// The force-only step of a stepper gives the force and peak slip of the full step
     /// and the same states, bit for bit, along stretches of held and changing inputs,
     /// also from a non-finite lagged slip; a second stepper shares nothing with the first.
