@@ -379,6 +379,7 @@ pub const MAX_DELAY_S: f64 = 0.03;
 
 /// `v` read at the fractional sample position `pos` (samples) by linear interpolation,
 /// held at the first and last samples.
+#[inline]
 pub(crate) fn read_at(v: &[f64], pos: f64) -> f64 {
     let last = v.len() - 1;
     if pos <= 0.0 {
@@ -387,7 +388,8 @@ pub(crate) fn read_at(v: &[f64], pos: f64) -> f64 {
     if pos >= last as f64 {
         return v[last];
     }
-    let k = pos.floor() as usize;
+    // pos > 0 here, where truncation is the floor (without a call to libm's floor).
+    let k = pos as usize;
     let f = pos - k as f64;
     if f == 0.0 {
         v[k]

@@ -320,9 +320,10 @@ impl Problem for Joint<'_> {
                             u[k + slot(v.coordinate)] * self.chain(member.condition, dl, dv, v, x[g], &p)
                         };
                     }
+                    // The upper triangle: the lower one is the same products (mirrored below).
                     for a in 0..m {
                         local_b[a] += row[a] * rs;
-                        for bb in 0..m {
+                        for bb in a..m {
                             local_h[a * m + bb] += row[a] * row[bb];
                         }
                     }
@@ -330,11 +331,15 @@ impl Problem for Joint<'_> {
                 }
                 for a in 0..u_len {
                     b[a] += u[a] * rs;
-                    for bb in 0..u_len {
+                    for bb in a..u_len {
                         h[a * u_len + bb] += u[a] * u[bb];
                     }
                 }
             }
+            // x·y = y·x exactly, so each mirrored sum is the one the full square would
+            // have accumulated, bit for bit.
+            mirror_upper(&mut local_h, m);
+            mirror_upper(&mut h, u_len);
             if !member.constant {
                 for (a, &ga) in touched.iter().enumerate() {
                     normal.jtr[ga] += local_b[a];
@@ -394,6 +399,15 @@ impl Problem for Joint<'_> {
     /// The effect's variables bounded below by 0 (the law variables are free).
     fn nonnegative(&self) -> Vec<usize> {
         self.effect.nonnegative()
+    }
+}
+
+/// Copies the upper triangle of the row-major `n` × `n` matrix `a` onto its lower one.
+fn mirror_upper(a: &mut [f64], n: usize) {
+    for i in 0..n {
+        for j in 0..i {
+            a[i * n + j] = a[j * n + i];
+        }
     }
 }
 
