@@ -220,19 +220,14 @@ impl EffectVariables for Candidate {
     }
 
     /// Writes the effect variables `x` into `p`. The rolling resistance's c0 and c1 and the
-    /// sliding velocity's drops must be ≥ 0 ([`qualityrail_model::Params::validate`]): they
-    /// are the magnitudes |x|, so that a step past 0 reflects instead of leaving the valid
-    /// sets. A bound at 0 would reject every step whose part in such a variable points
-    /// below it: from the rolling resistance's start c1 = 0, a campaign whose speed term
-    /// wants to fall had every step rejected and the fit ended at its start (c0 = 0.004 on
-    /// clean campaigns, candidate shrinks down to −3.2 on our `realistic` bench), and a drop at
-    /// 0 crawled along the bound. A step that crosses 0 is mispredicted by the linearisation
-    /// (the cost rises where it predicted a fall), so λ still grows there; the other
-    /// variables' part of the step carries the fit on, which a bound's rejection did not.
-    /// Where the optimum is at 0 (no speed term), that left the variable oscillating about
-    /// 0 until the iterations ran out; so the steps are also projected onto x ≥ 0
-    /// ([`EffectVariables::nonnegative`]): a step across 0 stops there, and at 0 a step
-    /// pointing below holds the variable while the others move.
+    /// sliding velocity's drops must be ≥ 0 ([`qualityrail_model::Params::validate`]). The
+    /// fit keeps those variables at or above 0 ([`EffectVariables::nonnegative`]): a step
+    /// that would take one below is held at 0 while the others are solved again. (A bound
+    /// that rejected such steps instead ended the fit at its start wherever c1 wanted to
+    /// fall below 0: c0 = 0.004 on clean campaigns, candidate shrinks down to −3.2 on our
+    /// `realistic` bench; the magnitudes |x| that replaced it left c1 oscillating about 0
+    /// until the iterations ran out where its optimum is 0.) The magnitudes are still
+    /// taken here, so that no point of the fit can be an invalid set.
     fn apply(&self, p: &mut Params, x: &[f64]) {
         let e = &mut p.effects;
         match self {
@@ -652,6 +647,19 @@ mod tests {
     /// so the steps below 0 that a bound would reject reflect (with a bound every step was
     /// rejected and the fit ended at its start). (The sliding velocity's drops are magnitudes
     /// too; from their start of 0.05 a clean campaign's fit ends near 0 either way.)
+    #[test]
+    fn a_pairs_bounded_variables_are_its_effects_at_their_offsets() {
+        assert_eq!(Candidate::RollingResistance.nonnegative(), vec![0, 1]);
+        assert_eq!(Candidate::Thermal.nonnegative(), Vec::<usize>::new());
+        assert_eq!(Pair(Candidate::RollingResistance, Candidate::SlidingVelocity).nonnegative(), vec![0, 1, 2, 3]);
+        // The lag's three variables first, then the rolling resistance's c0, c1.
+        assert_eq!(Pair(Candidate::RelaxationLag, Candidate::RollingResistance).nonnegative(), vec![3, 4]);
+        // The indices are those `apply` writes as magnitudes.
+        let mut p = Params::default_tyre();
+        Pair(Candidate::RelaxationLag, Candidate::RollingResistance).apply(&mut p, &[-3.0, -3.0, 0.0, -0.01, -0.002]);
+        assert_eq!((p.effects.rolling_resistance.coefficient, p.effects.rolling_resistance.speed_coefficient_spm), (0.01, 0.002));
+    }
+
     #[test]
     fn effects_at_their_bound_fit_from_their_starts() {
         use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};

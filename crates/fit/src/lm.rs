@@ -9,7 +9,9 @@
 //! region ([`Problem::feasible`]) or to a non-finite cost counts as a failed step.
 //! A problem whose cost alone is cheaper than its normal equations can say so
 //! ([`Problem::cost_first`]): its trial points are then costed alone, and the normal
-//! equations formed only at accepted points that the next iteration needs.
+//! equations formed only at accepted points that the next iteration needs. Variables a
+//! problem bounds below by 0 ([`Problem::nonnegative`]) take steps that keep them there
+//! (active sets on the step's quadratic model).
 
 /// Normal equations of a least-squares problem at one point.
 #[derive(Clone, Debug, PartialEq)]
@@ -79,12 +81,12 @@ pub trait Problem {
         false
     }
 
-    /// The variables bounded below by 0 (indices; default none). [`minimize`] projects
-    /// its steps onto them: a variable at 0 whose step points below stays at 0 while the
-    /// others take the step solved without it, and a step that would carry one below 0
-    /// stops it at 0. (A variable whose cost is even in it, such as a magnitude |x|,
-    /// otherwise oscillates about 0 where its optimum lies there, every step across 0
-    /// mispredicted by the linearisation.)
+    /// The variables bounded below by 0 (indices below [`Problem::parameters`]; default
+    /// none). [`minimize`]'s steps keep them at or above 0: a variable whose step would take
+    /// it below is held at 0 while the others are solved again, and let go where the step's
+    /// model says the cost falls as it rises. (A variable whose cost is even in it, such as
+    /// a magnitude |x|, otherwise oscillates about 0 where its optimum lies there, every
+    /// step across 0 mispredicted by the linearisation.)
     fn nonnegative(&self) -> Vec<usize> {
         Vec::new()
     }
@@ -164,40 +166,69 @@ pub fn solve_spd(a: &[f64], b: &[f64]) -> Option<Vec<f64>> {
     Some(x)
 }
 
-/// The step `a·δ = b` from `x` projected onto the `nonnegative` variables' bound at 0: a
-/// variable at (or below) 0 whose step points below is held (its row and column of `a`
-/// replaced by the identity's, its part of `b` by 0) and the others solved again, until
-/// none is; then a step that would carry a variable below 0 ends at 0. Without such
-/// variables, [`solve_spd`]'s step as it is. `None` if a system is not positive definite.
+/// The step `a·δ = b` from `x` with the `nonnegative` variables kept at or above 0: the
+/// minimum of the step's quadratic model ½·δᵀ·a·δ − bᵀ·δ over x + δ ≥ 0 in those variables,
+/// by active sets. A variable whose step would take it below 0 is held at its bound (δ =
+/// −x, so at 0; the one going furthest below first) and the others solved again; a held
+/// variable whose model gradient (a·δ − b) is negative (the cost falls as it rises) is let
+/// go again. Without such variables, [`solve_spd`]'s step as it is. `None` if a system is
+/// not positive definite.
 fn bounded_step(a: &[f64], b: &[f64], x: &[f64], nonnegative: &[usize]) -> Option<Vec<f64>> {
     let n = b.len();
-    let mut held = vec![false; n];
-    loop {
-        let mut step = if held.iter().any(|&h| h) {
-            let (mut a_held, mut b_held) = (a.to_vec(), b.to_vec());
-            for i in (0..n).filter(|&i| held[i]) {
-                for j in 0..n {
-                    a_held[i * n + j] = 0.0;
-                    a_held[j * n + i] = 0.0;
-                }
-                a_held[i * n + i] = 1.0;
-                b_held[i] = 0.0;
-            }
-            solve_spd(&a_held, &b_held)?
-        } else {
-            solve_spd(a, b)?
-        };
-        let pointing_below: Vec<usize> = nonnegative.iter().copied().filter(|&i| !held[i] && x[i] <= 0.0 && step[i] < 0.0).collect();
-        if pointing_below.is_empty() {
-            for &i in nonnegative {
-                if x[i] + step[i] < 0.0 {
-                    step[i] = -x[i];
-                }
-            }
-            return Some(step);
+    let mut held: Vec<Option<f64>> = vec![None; n];
+    let mut step = solve_spd(a, b)?;
+    // Each pass holds or lets go one variable; a few passes per bounded variable end any
+    // real case (the last step, clipped at the bounds, if not).
+    for _ in 0..4 * nonnegative.len() + 4 {
+        let gradient = |i: usize| (0..n).map(|j| a[i * n + j] * step[j]).sum::<f64>() - b[i];
+        let let_go = nonnegative
+            .iter()
+            .copied()
+            .filter(|&i| held[i].is_some())
+            .map(|i| (i, gradient(i)))
+            .filter(|&(_, g)| g < 0.0)
+            .min_by(|p, q| p.1.total_cmp(&q.1));
+        let below = nonnegative
+            .iter()
+            .copied()
+            .filter(|&i| held[i].is_none() && x[i] + step[i] < 0.0)
+            .min_by(|&i, &j| (x[i] + step[i]).total_cmp(&(x[j] + step[j])));
+        match (let_go, below) {
+            (Some((i, _)), _) => held[i] = None,
+            (None, Some(i)) => held[i] = Some(-x[i]),
+            (None, None) => return Some(step),
         }
-        pointing_below.into_iter().for_each(|i| held[i] = true);
+        step = solve_held(a, b, &held)?;
     }
+    for &i in nonnegative {
+        if x[i] + step[i] < 0.0 {
+            step[i] = -x[i];
+        }
+    }
+    Some(step)
+}
+
+/// `a·δ = b` with the variables `held` at their given δ: their rows and columns of `a`
+/// replaced by the identity's and the others' right-hand sides less their part.
+fn solve_held(a: &[f64], b: &[f64], held: &[Option<f64>]) -> Option<Vec<f64>> {
+    if held.iter().all(Option::is_none) {
+        return solve_spd(a, b);
+    }
+    let n = b.len();
+    let (mut a_held, mut b_held) = (a.to_vec(), b.to_vec());
+    for (i, d) in held.iter().enumerate() {
+        let Some(d) = *d else { continue };
+        for j in 0..n {
+            if held[j].is_none() {
+                b_held[j] -= a[j * n + i] * d;
+            }
+            a_held[i * n + j] = 0.0;
+            a_held[j * n + i] = 0.0;
+        }
+        a_held[i * n + i] = 1.0;
+        b_held[i] = d;
+    }
+    solve_spd(&a_held, &b_held)
 }
 
 /// Minimises `problem` from `x0` (which must be feasible with a finite cost).
@@ -205,6 +236,7 @@ pub fn minimize(problem: &dyn Problem, x0: &[f64], options: &Options) -> Outcome
     let n = problem.parameters();
     let cost_first = problem.cost_first();
     let nonnegative = problem.nonnegative();
+    assert!(nonnegative.iter().all(|&i| i < n), "Problem::nonnegative names a variable beyond the {n} parameters: {nonnegative:?}");
     let mut x = x0.to_vec();
     let mut normal = Normal::zeros(n);
     let mut cost = problem.evaluate(&x, Some(&mut normal));
@@ -478,19 +510,34 @@ mod tests {
     }
 
     #[test]
-    fn without_bounded_variables_the_step_is_the_plain_solve() {
+    fn bounded_steps_keep_the_bounded_variables_at_or_above_zero() {
         let a = [4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0];
         let b = [1.0, -2.0, 0.5];
         let plain = solve_spd(&a, &b).unwrap();
-        assert_eq!(bounded_step(&a, &b, &[0.0; 3], &[]).unwrap(), plain);
+        let close = |u: &[f64], v: &[f64]| u.iter().zip(v).all(|(p, q)| (p - q).abs() <= 1e-15 * (1.0 + q.abs()));
         // x1 at 0 with its step pointing below: held there, the others solved without it.
         let held = bounded_step(&a, &b, &[0.0; 3], &[1]).unwrap();
         let without = solve_spd(&[4.0, 0.5, 0.5, 2.0], &[1.0, 0.5]).unwrap();
-        assert_eq!(held, vec![without[0], 0.0, without[1]]);
-        // x1 above 0 by less than its step down: the step ends at 0.
-        let stopped = bounded_step(&a, &b, &[0.0, 0.1, 0.0], &[1]).unwrap();
+        assert_eq!(held[1], 0.0);
+        assert!(close(&held, &[without[0], 0.0, without[1]]), "{held:?}");
+        // x1 above 0 by less than its step down: it stops at 0 and the others are solved
+        // with it there.
         assert!(plain[1] < -0.1);
-        assert_eq!(stopped, vec![plain[0], -0.1, plain[2]]);
+        let stopped = bounded_step(&a, &b, &[0.0, 0.1, 0.0], &[1]).unwrap();
+        let rest = solve_spd(&[4.0, 0.5, 0.5, 2.0], &[1.0 + 0.1, 0.5 + 0.2 * 0.1]).unwrap();
+        assert_eq!(stopped[1], -0.1);
+        assert!(close(&stopped, &[rest[0], -0.1, rest[1]]), "{stopped:?}");
+        // Two coupled bounded variables at 0, both pointing below unconstrained: holding
+        // the one going furthest below lets the other rise (the model's minimum over the
+        // bounds is [0, 0.5, 1]; holding both at once gave [0, 0, 1]).
+        let a = [1.0, -0.9, 0.0, -0.9, 1.0, 0.0, 0.0, 0.0, 1.0];
+        let b = [-1.0, 0.5, 1.0];
+        let free = solve_spd(&a, &b).unwrap();
+        assert!(free[0] < 0.0 && free[1] < 0.0, "{free:?}");
+        let both = bounded_step(&a, &b, &[0.0; 3], &[0, 1]).unwrap();
+        assert!(close(&both, &[0.0, 0.5, 1.0]), "{both:?}");
+        // An unbounded variable is never held.
+        assert!(bounded_step(&a, &b, &[0.0; 3], &[]).unwrap()[0] < 0.0);
     }
 
     #[test]
