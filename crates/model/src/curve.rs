@@ -180,46 +180,22 @@ impl Curve {
     /// caller that needs only those at many slips of one curve: [`MuPartials::at`] equals
     /// `self.sensitivity(s).mu` bit for bit.
     pub fn mu_partials(&self) -> MuPartials {
-        let DefiningPoints { x1, y1, y2 } = self.points;
+        let DefiningPoints { x1, y1, .. } = self.points;
         let x1_sq = x1 * x1;
-        let x1_cu = x1_sq * x1;
-        let r = self.discriminant;
-        let x0 = self.x0;
-        // As in `sensitivity`: ∂x0/∂(x1, y1, y2) where R is not clamped, and the tangent's
-        // ∂k/∂(x1, y1, y2).
-        let dx0 = if r > 0.0 && r <= 1.0 {
-            let dr = [-2.0 * (1.0 - x1) + 2.0 * x1 * (y2 - y1) / y1, -x1_sq * y2 / (y1 * y1), x1_sq / y1];
-            let f = -0.5 / r.sqrt();
-            [f * dr[0], f * dr[1], f * dr[2]]
-        } else {
-            [0.0; 3]
-        };
-        let dk_dx0 = -2.0 * y1 / x1_sq;
-        let dk = [
-            2.0 * y1 * (2.0 * x0 - x1) / x1_cu + dk_dx0 * dx0[0],
-            2.0 * (x1 - x0) / x1_sq + dk_dx0 * dx0[1],
-            dk_dx0 * dx0[2],
-        ];
-        MuPartials { x1, y1, x1_sq, x1_cu, x0, chord: r > 1.0, dk }
+        let (_, dk) = self.tangent_partials();
+        MuPartials { x1, y1, x1_sq, x1_cu: x1_sq * x1, x0: self.x0, chord: self.discriminant > 1.0, dk }
     }
 
-    /// Partial derivatives at slip s (1) with respect to the points and to s.
-    ///
-    /// Analytic (chain rule through the parabola and the x0 formula). At the kinks
-    /// (s = x0, |s| = 1, R at 0 or 1) the one-sided value of the branch taken is
-    /// returned. Where R is clamped, x0 is constant and its partials are 0.
-    pub fn sensitivity(&self, s: f64) -> CurveSensitivity {
+    /// ∂x0/∂(x1, y1, y2) (0 where R is clamped) and the tangent's slope's
+    /// ∂k/∂(x1, y1, y2), k = 2·y1·(x1 − x0)/x1² (1): what [`Curve::sensitivity`] and
+    /// [`Curve::mu_partials`] share.
+    #[inline]
+    fn tangent_partials(&self) -> ([f64; 3], [f64; 3]) {
         let DefiningPoints { x1, y1, y2 } = self.points;
-        let sign = if s < 0.0 { -1.0 } else { 1.0 };
-        let t = s.abs();
-        let held = t > 1.0;
-        let t = if held { 1.0 } else { t };
         let r = self.discriminant;
         let x0 = self.x0;
         let x1_sq = x1 * x1;
         let x1_cu = x1_sq * x1;
-
-        // ∂x0/∂(x1, y1, y2), only where R is not clamped.
         let dx0 = if r > 0.0 && r <= 1.0 {
             let dr = [
                 -2.0 * (1.0 - x1) + 2.0 * x1 * (y2 - y1) / y1,
@@ -231,6 +207,33 @@ impl Curve {
         } else {
             [0.0; 3]
         };
+        let dk_dx0 = -2.0 * y1 / x1_sq;
+        let dk = [
+            2.0 * y1 * (2.0 * x0 - x1) / x1_cu + dk_dx0 * dx0[0],
+            2.0 * (x1 - x0) / x1_sq + dk_dx0 * dx0[1],
+            dk_dx0 * dx0[2],
+        ];
+        (dx0, dk)
+    }
+
+    /// Partial derivatives at slip s (1) with respect to the points and to s.
+    ///
+    /// Analytic (chain rule through the parabola and the x0 formula). At the kinks
+    /// (s = x0, |s| = 1, R at 0 or 1) the one-sided value of the branch taken is
+    /// returned. Where R is clamped, x0 is constant and its partials are 0.
+    pub fn sensitivity(&self, s: f64) -> CurveSensitivity {
+        let DefiningPoints { x1, y1, .. } = self.points;
+        let sign = if s < 0.0 { -1.0 } else { 1.0 };
+        let t = s.abs();
+        let held = t > 1.0;
+        let t = if held { 1.0 } else { t };
+        let r = self.discriminant;
+        let x0 = self.x0;
+        let x1_sq = x1 * x1;
+        let x1_cu = x1_sq * x1;
+
+        // ∂x0/∂(x1, y1, y2), only where R is not clamped, and the tangent's ∂k.
+        let (dx0, dk) = self.tangent_partials();
 
         let (dmu, dslope, slope_ds) = if t <= x0 {
             let dmu = [
@@ -249,12 +252,6 @@ impl Curve {
             ([0.0, 0.0, t], [0.0, 0.0, 1.0], 0.0)
         } else {
             // Tangent line μ = y2 + k·(t − 1), k = 2·y1·(x1 − x0)/x1².
-            let dk_dx0 = -2.0 * y1 / x1_sq;
-            let dk = [
-                2.0 * y1 * (2.0 * x0 - x1) / x1_cu + dk_dx0 * dx0[0],
-                2.0 * (x1 - x0) / x1_sq + dk_dx0 * dx0[1],
-                dk_dx0 * dx0[2],
-            ];
             let dmu = [
                 (t - 1.0) * dk[0],
                 (t - 1.0) * dk[1],

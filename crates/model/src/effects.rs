@@ -434,8 +434,9 @@ pub fn validate(p: &Params) -> Result<(), ParamError> {
     Ok(())
 }
 
-/// The curve force with the effects at `state` and `op`: (force N, slip stiffness N, points).
-/// `base` are the model's defining points at `op`'s load, speed and wetness
+/// The curve force with the effects at `state` and `op`: (force N, slip stiffness N, the
+/// points as the effects make them (thermal's scaled y1 and y2 included, which the outputs
+/// report), the slip the curve sees 1). `base` are the model's defining points at `op`'s load, speed and wetness
 /// (`model.points(op.load_n, op.speed_mps, op.wetness)`): they depend on nothing else
 /// (no state), so a caller evaluating several slips or states there computes them once.
 #[inline]
@@ -469,7 +470,8 @@ fn curve_reusing(
     };
     let g = e.sliding_velocity.factor(slip, p.x1, op.speed_mps, op.wetness);
     let load = op.load_n.max(0.0);
-    let k = e.thermal.factor(state.sliding_work_j);
+    // Off, the factor is 1 whatever the stored work (`factor` gives NaN for +∞ work).
+    let k = if e.thermal.is_off() { 1.0 } else { e.thermal.factor(state.sliding_work_j) };
     p.y1 *= k;
     p.y2 *= k;
     ((mu * g * load) * k, (slope * g * load) * k, p, slip)

@@ -104,9 +104,9 @@ pub struct Outputs {
 /// parameter set needs new points). It is keyed on the bit patterns of the
 /// [`Operating::bounded`] load, speed and wetness; an evaluation given points for
 /// other inputs computes fresh ones, so a stale value costs time, never accuracy.
-/// None of the effects makes the points depend on a state: the thermal factor, the
-/// asymmetry and the sliding-velocity factor act on a copy of them inside each
-/// evaluation.
+/// None of the effects makes the points depend on a state: the asymmetry acts on a copy
+/// of them inside each evaluation, and the thermal and sliding-velocity factors on the
+/// force of the curve through them.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PointsAt {
     /// Bit patterns of the bounded load (N), speed (m/s) and wetness (1).

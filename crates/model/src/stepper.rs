@@ -76,7 +76,7 @@ impl<'m> Stepper<'m> {
         StepForce { force_n, x1 }
     }
 
-    /// [`Model::steady_force`] at `op`, bit for bit, with the points and the curve held
+    /// [`Model::steady_force`] (N) at `op`, bit for bit, with the points and the curve held
     /// while load, speed and wetness hold (the steady force along a run's samples).
     #[inline(always)]
     pub fn steady_force(&mut self, op: &Operating) -> f64 {

@@ -1,6 +1,6 @@
 //! Model-side effects: off = bit-identical to the base model; on = the intended physics.
 
-use qualityrail_model::{Model, Operating, Params, TyreState};
+use qualityrail_model::{DefiningPoints, Model, Operating, Params, TyreState};
 
 fn op(slip: f64, speed: f64, wet: f64) -> Operating {
     Operating { slip, load_n: 25_000.0, speed_mps: speed, wetness: wet }
@@ -178,6 +178,23 @@ fn negative_thermal_sensitivity_raises_friction_as_its_mirror() {
 }
 
 #[test]
+fn thermal_off_ignores_any_stored_work() {
+    let m = Model::new(Params::default_tyre()).unwrap();
+    let with_rr = with(|p| p.effects.rolling_resistance.coefficient = 0.01);
+    for model in [&m, &with_rr] {
+        for slip in [-1.0, -0.1, 0.05] {
+            let o = op(slip, 4.0, 0.0);
+            let cold = model.initial_state(&o);
+            for work in [1e6, f64::INFINITY] {
+                let warm = TyreState { sliding_work_j: work, ..cold.clone() };
+                let (a, b) = (model.output(&cold, &o), model.output(&warm, &o));
+                assert_eq!(a.force_n.to_bits(), b.force_n.to_bits(), "slip {slip}, work {work}");
+            }
+        }
+    }
+}
+
+#[test]
 fn thermal_scales_the_whole_curve_by_its_factor() {
     // Scaling y1 and y2 by k leaves x0 where it is (it depends on y2/y1), so the curve is
     // k times the unscaled one: the model evaluates the unscaled curve and multiplies its
@@ -201,6 +218,11 @@ fn thermal_scales_the_whole_curve_by_its_factor() {
                     assert_eq!(b.slip_stiffness_n, a.slip_stiffness_n * factor, "slope at slip {slip}");
                     assert_eq!((b.y1, b.y2, b.x1), (a.y1 * factor, a.y2 * factor, a.x1));
                     assert!((b.x0 - a.x0).abs() <= 1e-12, "x0 {} vs {}", b.x0, a.x0);
+                    // The curve of the scaled points it reports, to rounding.
+                    let scaled = DefiningPoints { x1: b.x1, y1: b.y1, y2: b.y2 }.mu_and_slope(slip);
+                    let near = |u: f64, v: f64| (u - v).abs() <= 1e-12 * v.abs().max(1.0);
+                    assert!(near(b.force_n, scaled.0 * o.load_n), "force {} vs the scaled points' {}", b.force_n, scaled.0 * o.load_n);
+                    assert!(near(b.slip_stiffness_n, scaled.1 * o.load_n), "slope {} vs {}", b.slip_stiffness_n, scaled.1 * o.load_n);
                 }
             }
         }
