@@ -1047,6 +1047,7 @@ impl Baseline {
     /// weights), the weights of every run of `runs` from `noise`; a note when too few
     /// held-out units are left for a paired t.
     fn of(model: Model, runs: &[&Run], calib: &[&Run], held: &[&Run], noise: &NoiseModel, notes: &mut Vec<String>) -> Baseline {
+        // Computed in parallel, then inserted in run order (as the serial map was built).
         let weights: HashMap<String, RunWeights> = runs.par_iter().map(|r| (r.name.clone(), noise.weights(r, &model))).collect::<Vec<_>>().into_iter().collect();
         let repeat = RepeatScatter::estimate(runs, &model, &weights);
         let held_weights: Vec<RunWeights> = held.iter().map(|r| weights[&r.name].clone()).collect();

@@ -338,9 +338,8 @@ impl Problem for Joint<'_> {
             }
             // x·y = y·x exactly, so each mirrored sum is the one the full square would
             // have accumulated, bit for bit.
-            mirror_upper(&mut local_h, m);
-            mirror_upper(&mut h, u_len);
             if !member.constant {
+                mirror_upper(&mut local_h, m);
                 for (a, &ga) in touched.iter().enumerate() {
                     normal.jtr[ga] += local_b[a];
                     for (bb, &gb) in touched.iter().enumerate() {
@@ -349,6 +348,7 @@ impl Problem for Joint<'_> {
                 }
                 continue;
             }
+            mirror_upper(&mut h, u_len);
             // Chain C (u_len × n): effect variables map to themselves, points to laws.
             c.iter_mut().for_each(|v| *v = 0.0);
             for j in 0..k {

@@ -43,9 +43,9 @@ pub fn predict(model: &Model, run: &Run) -> Prediction {
 }
 
 /// The residuals (measured − [`predict`]'s smooth force, N) of `run` at every `stride`-th
-/// sample (from the first), each times `gain[i]` where `gain` is given (one per sample):
-/// the same numbers as taken from a prediction, without keeping one (a joint fit's
-/// residuals, N).
+/// sample (from the first; a stride of 0 counts as 1), each times `gain[i]` where `gain`
+/// is given (one per sample): the same numbers as taken from a prediction, without
+/// keeping one (a joint fit's residuals, N).
 pub fn strided_residuals(model: &Model, run: &Run, stride: usize, gain: Option<&[f64]>) -> Vec<f64> {
     let stride = stride.max(1);
     let mut out = Vec::with_capacity(run.len().div_ceil(stride));
