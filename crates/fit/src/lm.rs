@@ -5,7 +5,13 @@
 //! not store their Jacobian. Each iteration solves
 //! `(JᵀWJ + λ·diag(JᵀWJ))·δ = −JᵀWr` (Marquardt's scaling, so the units of the
 //! parameters do not matter) by Cholesky factorisation; a step that lowers the cost is
-//! accepted and λ shrinks tenfold, otherwise λ grows tenfold. A step into an infeasible
+//! accepted, otherwise λ grows tenfold. After an accepted step λ follows its gain ratio
+//! (the actual decrease over the Gauss–Newton model's prediction; Fletcher's rule with
+//! Moré's bounds): a tenth where the model held (≥ 0.75), twice where it overstated the
+//! decrease (< 0.25), unchanged between. A large-residual fit (a model far from its data,
+//! whose residuals' curvature the model leaves out) otherwise keeps λ at its floor while
+//! its Gauss–Newton steps overshoot along one direction, each accepted, each removing a
+//! small share of what is left. A step into an infeasible
 //! region ([`Problem::feasible`]) or to a non-finite cost counts as a failed step.
 //! A problem whose cost alone is cheaper than its normal equations can say so
 //! ([`Problem::cost_first`]): its trial points are then costed alone, and the normal
@@ -272,6 +278,7 @@ pub fn minimize(problem: &dyn Problem, x0: &[f64], options: &Options) -> Outcome
             lambda *= 10.0;
             continue;
         };
+        let predicted = predicted_decrease(&normal, &step);
         let trial: Vec<f64> = x.iter().zip(&step).map(|(a, b)| a + b).collect();
         let trial_cost = if !problem.feasible(&trial) {
             f64::INFINITY
@@ -283,6 +290,7 @@ pub fn minimize(problem: &dyn Problem, x0: &[f64], options: &Options) -> Outcome
         };
         if trial_cost.is_finite() && trial_cost < cost {
             let decrease = (cost - trial_cost) / cost;
+            let gain = (cost - trial_cost) / predicted;
             x = trial;
             cost = trial_cost;
             if cost_first {
@@ -290,7 +298,7 @@ pub fn minimize(problem: &dyn Problem, x0: &[f64], options: &Options) -> Outcome
             } else {
                 std::mem::swap(&mut normal, &mut trial_normal);
             }
-            lambda = (lambda * 0.1).max(1e-12);
+            lambda = damping_after(lambda, gain);
             if decrease < options.relative_tolerance {
                 converged = true;
                 break;
@@ -309,6 +317,39 @@ pub fn minimize(problem: &dyn Problem, x0: &[f64], options: &Options) -> Outcome
         cost,
         iterations,
         converged,
+    }
+}
+
+/// The decrease of the cost that the Gauss–Newton model at `normal`'s point predicts for
+/// `step`: −(gᵀδ + ½·δᵀ(JᵀWJ)δ), g = JᵀWr.
+fn predicted_decrease(normal: &Normal, step: &[f64]) -> f64 {
+    let n = normal.n;
+    let mut linear = 0.0;
+    let mut quadratic = 0.0;
+    for i in 0..n {
+        linear += normal.jtr[i] * step[i];
+        let row = &normal.jtj[i * n..(i + 1) * n];
+        quadratic += step[i] * row.iter().zip(step).map(|(a, d)| a * d).sum::<f64>();
+    }
+    -(linear + 0.5 * quadratic)
+}
+
+/// Gain ratios at or above which the model held, and below which it overstated the
+/// decrease ([`damping_after`]).
+const GOOD_GAIN: f64 = 0.75;
+const POOR_GAIN: f64 = 0.25;
+
+/// λ after an accepted step whose actual decrease was `gain` times the predicted one: a
+/// tenth of it (at least 10⁻¹²) where the model held — or where the prediction was no
+/// decrease, so that the gain says nothing —, twice it where the model overstated the
+/// decrease, unchanged between.
+fn damping_after(lambda: f64, gain: f64) -> f64 {
+    if !(gain < GOOD_GAIN) {
+        (lambda * 0.1).max(1e-12)
+    } else if gain < POOR_GAIN {
+        lambda * 2.0
+    } else {
+        lambda
     }
 }
 
@@ -400,6 +441,40 @@ mod tests {
             (out.x[0] - 1.0).abs() < 1e-6 && (out.x[1] - 1.0).abs() < 1e-6,
             "{out:?}"
         );
+    }
+
+    #[test]
+    fn a_large_residual_fit_whose_steps_overshoot_converges_in_few_iterations() {
+        // r = (x, x²/2 + 0.9): minimum ½·0.81 at x = 0, where the second residual's
+        // curvature (1 × 0.9) makes the cost's curvature 1.9 against JᵀJ's 1, so every
+        // Gauss–Newton step overshoots by 0.9 of the error: each is accepted and leaves
+        // 0.81 of the excess cost. With λ shrunk after every accepted step that took 90
+        // iterations to the tolerance; λ grown by the gain ratio damps the overshoot (33).
+        let p = Dense {
+            parameters: 1,
+            residuals: 2,
+            f: |x: &[f64], r: &mut [f64], j: Option<&mut [f64]>| {
+                r[0] = x[0];
+                r[1] = 0.5 * x[0] * x[0] + 0.9;
+                if let Some(j) = j {
+                    j.copy_from_slice(&[1.0, x[0]]);
+                }
+            },
+            feasible: anywhere,
+        };
+        let out = minimize(&p, &[1.0], &Options::default());
+        assert!(out.converged && out.x[0].abs() < 1e-4, "{out:?}");
+        assert!(out.iterations <= 45, "{out:?}");
+    }
+
+    #[test]
+    fn the_damping_follows_the_gain_ratio() {
+        assert_eq!(damping_after(1e-3, 0.9), 1e-3 * 0.1);
+        assert_eq!(damping_after(1e-3, f64::INFINITY), 1e-3 * 0.1);
+        assert_eq!(damping_after(1e-3, f64::NAN), 1e-3 * 0.1);
+        assert_eq!(damping_after(1e-12, 1.0), 1e-12);
+        assert_eq!(damping_after(1e-3, 0.5), 1e-3);
+        assert_eq!(damping_after(1e-3, 0.1), 2e-3);
     }
 
     /// A problem that counts the normal equations formed, costing trials alone or not.
