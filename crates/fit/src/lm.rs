@@ -290,7 +290,9 @@ pub fn minimize(problem: &dyn Problem, x0: &[f64], options: &Options) -> Outcome
         };
         if trial_cost.is_finite() && trial_cost < cost {
             let decrease = (cost - trial_cost) / cost;
-            let gain = (cost - trial_cost) / predicted;
+            // A prediction that is no decrease says nothing of the model (an active set's
+            // step can, in principle, give one): counted as a model that held.
+            let gain = if predicted > 0.0 { (cost - trial_cost) / predicted } else { f64::INFINITY };
             x = trial;
             cost = trial_cost;
             if cost_first {
@@ -340,9 +342,9 @@ const GOOD_GAIN: f64 = 0.75;
 const POOR_GAIN: f64 = 0.25;
 
 /// λ after an accepted step whose actual decrease was `gain` times the predicted one: a
-/// tenth of it (at least 10⁻¹²) where the model held — or where the prediction was no
-/// decrease, so that the gain says nothing —, twice it where the model overstated the
-/// decrease, unchanged between.
+/// tenth of it (at least 10⁻¹²) where the model held (a gain of at least [`GOOD_GAIN`], +∞
+/// or NaN), twice it where the model overstated the decrease (below [`POOR_GAIN`]),
+/// unchanged between.
 fn damping_after(lambda: f64, gain: f64) -> f64 {
     if !(gain < GOOD_GAIN) {
         (lambda * 0.1).max(1e-12)
