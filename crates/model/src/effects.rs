@@ -436,9 +436,10 @@ pub fn validate(p: &Params) -> Result<(), ParamError> {
 
 /// The curve force with the effects at `state` and `op`: (force N, slip stiffness N, the
 /// points as the effects make them (thermal's scaled y1 and y2 included, which the outputs
-/// report), the slip the curve sees 1). `base` are the model's defining points at `op`'s load, speed and wetness
-/// (`model.points(op.load_n, op.speed_mps, op.wetness)`): they depend on nothing else
-/// (no state), so a caller evaluating several slips or states there computes them once.
+/// report), the slip the curve sees 1). `base` are the model's defining points at `op`'s
+/// load, speed and wetness (`model.points(op.load_n, op.speed_mps, op.wetness)`): they
+/// depend on nothing else (no state), so a caller evaluating several slips or states there
+/// computes them once.
 #[inline]
 fn curve(model: &Model, state: &TyreState, op: &Operating, base: DefiningPoints) -> (f64, f64, DefiningPoints, f64) {
     curve_reusing(model, state, op, base, None)
