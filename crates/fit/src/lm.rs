@@ -6,12 +6,16 @@
 //! `(JᵀWJ + λ·diag(JᵀWJ))·δ = −JᵀWr` (Marquardt's scaling, so the units of the
 //! parameters do not matter) by Cholesky factorisation; a step that lowers the cost is
 //! accepted, otherwise λ grows tenfold. After an accepted step λ follows its gain ratio
-//! (the actual decrease over the Gauss–Newton model's prediction; Fletcher's rule with
-//! Moré's bounds): a tenth where the model held (≥ 0.75), twice where it overstated the
-//! decrease (< 0.25), unchanged between. A large-residual fit (a model far from its data,
-//! whose residuals' curvature the model leaves out) otherwise keeps λ at its floor while
-//! its Gauss–Newton steps overshoot along one direction, each accepted, each removing a
-//! small share of what is left. A step into an infeasible
+//! (the actual decrease over the Gauss–Newton model's prediction; the thresholds 0.25 and
+//! 0.75 of Fletcher's 1971 rule): a tenth where the model held (≥ 0.75), twice where it
+//! overstated the decrease (< 0.25), unchanged between. With λ shrunk after every accepted
+//! step, a large-residual fit (a model far from its data, whose residuals' curvature the
+//! Gauss–Newton model leaves out) kept λ at its floor while its steps overshot along one
+//! direction, each accepted, each removing a small share of what was left. The fit ends
+//! when an accepted step, one after which the model held at least fairly (gain ≥ 0.25),
+//! lowers the cost by less than the relative tolerance, or when λ passes 10¹⁴ after a
+//! rejected step (no step lowers the cost any more; converged only if the last accepted
+//! step's gain was not poor). A step into an infeasible
 //! region ([`Problem::feasible`]) or to a non-finite cost counts as a failed step.
 //! A problem whose cost alone is cheaper than its normal equations can say so
 //! ([`Problem::cost_first`]): its trial points are then costed alone, and the normal
@@ -128,7 +132,10 @@ pub struct Outcome {
     pub cost: f64,
     /// Iterations used.
     pub iterations: usize,
-    /// Whether the relative tolerance was met (otherwise the iteration or damping limit).
+    /// Whether the fit ended at a minimum: the relative tolerance met, a zero cost or
+    /// gradient, or no step lowering the cost any more (λ past 10¹⁴) after a last accepted
+    /// step whose gain was not poor; false when the iterations ran out or the steps' gains
+    /// stayed poor (derivatives that do not describe the cost).
     pub converged: bool,
 }
 
@@ -253,6 +260,8 @@ pub fn minimize(problem: &dyn Problem, x0: &[f64], options: &Options) -> Outcome
     let mut lambda = options.initial_lambda;
     let mut converged = false;
     let mut iterations = 0;
+    // The gain ratio of the last accepted step (+∞ before any).
+    let mut last_gain = f64::INFINITY;
     while iterations < options.max_iterations {
         iterations += 1;
         if cost == 0.0 {
@@ -301,15 +310,20 @@ pub fn minimize(problem: &dyn Problem, x0: &[f64], options: &Options) -> Outcome
                 std::mem::swap(&mut normal, &mut trial_normal);
             }
             lambda = damping_after(lambda, gain);
-            if decrease < options.relative_tolerance {
+            last_gain = gain;
+            // After a step whose gain was poor the decrease is small because the model
+            // overstated it (and λ has grown), not because the cost is at its minimum.
+            if decrease < options.relative_tolerance && !(gain < POOR_GAIN) {
                 converged = true;
                 break;
             }
         } else {
             lambda *= 10.0;
             if lambda > 1e14 {
-                // No step lowers the cost any more: a (local) minimum to working precision.
-                converged = true;
+                // No step lowers the cost any more: a (local) minimum to working precision,
+                // if the model held at the last accepted step; after a poor one (λ may
+                // have grown there) the derivatives do not describe the cost.
+                converged = !(last_gain < POOR_GAIN);
                 break;
             }
         }
@@ -323,7 +337,9 @@ pub fn minimize(problem: &dyn Problem, x0: &[f64], options: &Options) -> Outcome
 }
 
 /// The decrease of the cost that the Gauss–Newton model at `normal`'s point predicts for
-/// `step`: −(gᵀδ + ½·δᵀ(JᵀWJ)δ), g = JᵀWr.
+/// `step` (every variable's, a held one's included): −(gᵀδ + ½·δᵀ(JᵀWJ)δ), g = JᵀWr, with
+/// the undamped JᵀWJ — the model of the cost itself, not of the damped system the step
+/// solved.
 fn predicted_decrease(normal: &Normal, step: &[f64]) -> f64 {
     let n = normal.n;
     let mut linear = 0.0;
@@ -336,9 +352,10 @@ fn predicted_decrease(normal: &Normal, step: &[f64]) -> f64 {
     -(linear + 0.5 * quadratic)
 }
 
-/// Gain ratios at or above which the model held, and below which it overstated the
-/// decrease ([`damping_after`]).
+/// Gain ratio at or above which the model held ([`damping_after`]).
 const GOOD_GAIN: f64 = 0.75;
+/// Gain ratio below which the model overstated the decrease ([`damping_after`]; such a
+/// step does not end the fit by the relative tolerance).
 const POOR_GAIN: f64 = 0.25;
 
 /// λ after an accepted step whose actual decrease was `gain` times the predicted one: a
@@ -470,7 +487,51 @@ mod tests {
     }
 
     #[test]
+    fn wrong_derivatives_do_not_end_in_a_converged_fit_away_from_the_minimum() {
+        // r = x (minimum 0 at 0), its Jacobian reported rotated by 80°: every step is a weak
+        // descent that the model overstates (gain < 0.25), so λ doubles and the decreases
+        // fall; those small decreases must not be taken for convergence.
+        let (c, s) = (80f64.to_radians().cos(), 80f64.to_radians().sin());
+        let p = Dense {
+            parameters: 2,
+            residuals: 2,
+            f: move |x: &[f64], r: &mut [f64], j: Option<&mut [f64]>| {
+                r.copy_from_slice(x);
+                if let Some(j) = j {
+                    j.copy_from_slice(&[c, -s, s, c]);
+                }
+            },
+            feasible: anywhere,
+        };
+        // (Within 40 iterations λ stays far from where the decreases drown in rounding;
+        // without the guard on the tolerance the fit ended, "converged", at iteration 21.)
+        let options = Options { max_iterations: 40, relative_tolerance: 1e-6, initial_lambda: 1e-3 };
+        let out = minimize(&p, &[1.0, 2.0], &options);
+        assert!(!out.converged && out.iterations == 40, "{out:?}");
+    }
+
+    #[test]
+    fn a_linear_problems_prediction_is_its_decrease() {
+        // r = A·x − y: the Gauss–Newton model is the cost itself, for any step.
+        let a = [[1.0, 2.0], [3.0, -1.0], [0.5, 4.0]];
+        let y = [1.0, -2.0, 0.5];
+        let cost = |x: &[f64]| -> f64 { (0..3).map(|i| (a[i][0] * x[0] + a[i][1] * x[1] - y[i]).powi(2)).sum::<f64>() * 0.5 };
+        let x = [0.3, -0.7];
+        let mut normal = Normal::zeros(2);
+        for i in 0..3 {
+            normal.add(&a[i], a[i][0] * x[0] + a[i][1] * x[1] - y[i], 1.0);
+        }
+        for step in [[0.1, 0.2], [-1.0, 0.5], [2.0, -3.0]] {
+            let moved = [x[0] + step[0], x[1] + step[1]];
+            let actual = cost(&x) - cost(&moved);
+            assert!((predicted_decrease(&normal, &step) - actual).abs() < 1e-12 * cost(&x).max(1.0), "{step:?}");
+        }
+    }
+
+    #[test]
     fn the_damping_follows_the_gain_ratio() {
+        assert_eq!(damping_after(1e-3, 0.75), 1e-3 * 0.1);
+        assert_eq!(damping_after(1e-3, 0.25), 1e-3);
         assert_eq!(damping_after(1e-3, 0.9), 1e-3 * 0.1);
         assert_eq!(damping_after(1e-3, f64::INFINITY), 1e-3 * 0.1);
         assert_eq!(damping_after(1e-3, f64::NAN), 1e-3 * 0.1);
