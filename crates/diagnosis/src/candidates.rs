@@ -640,13 +640,8 @@ const WET_FACTOR_MAX: f64 = 4.0;
 mod tests {
     use super::*;
 
-    /// A drag the rolling resistance can carry only at the bound c1 = 0 (the data's falls
-    /// with speed, −Fz·(0.02 − 0.006 s/m·V) added to the rig's exact runs, the base the
-    /// truth): its fit leaves the start (c0 = 0.004, c1 = 0 at the bound) for c1 = 0 and the
-    /// c0 of least cost; without the drag c0 and c1 go to 0. The variables are magnitudes,
-    /// so the steps below 0 that a bound would reject reflect (with a bound every step was
-    /// rejected and the fit ended at its start). (The sliding velocity's drops are magnitudes
-    /// too; from their start of 0.05 a clean campaign's fit ends near 0 either way.)
+    /// A pair's bounded variables are each effect's own, at that effect's offset in the
+    /// pair's vector, and they are the ones `apply` writes as magnitudes.
     #[test]
     fn a_pairs_bounded_variables_are_its_effects_at_their_offsets() {
         assert_eq!(Candidate::RollingResistance.nonnegative(), vec![0, 1]);
@@ -660,6 +655,14 @@ mod tests {
         assert_eq!((p.effects.rolling_resistance.coefficient, p.effects.rolling_resistance.speed_coefficient_spm), (0.01, 0.002));
     }
 
+    /// A drag the rolling resistance can carry only at the bound c1 = 0 (the data's falls
+    /// with speed, −Fz·(0.02 − 0.006 s/m·V) added to the rig's exact runs, the base the
+    /// truth): its fit leaves the start (c0 = 0.004, c1 = 0 at the bound) for c1 = 0 and the
+    /// c0 of least cost; without the drag c0 and c1 go to 0. The fit's steps keep those
+    /// variables at or above 0 ([`EffectVariables::nonnegative`]); with a bound that
+    /// rejected the steps below 0, every step was rejected and the fit ended at its start.
+    /// (The sliding velocity's drops are bounded the same way; from their start of 0.05 a
+    /// clean campaign's fit ends near 0 either way.)
     #[test]
     fn effects_at_their_bound_fit_from_their_starts() {
         use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
