@@ -313,7 +313,7 @@ pub fn minimize(problem: &dyn Problem, x0: &[f64], options: &Options) -> Outcome
             last_gain = gain;
             // After a step whose gain was poor the decrease is small because the model
             // overstated it (and λ has grown), not because the cost is at its minimum.
-            if decrease < options.relative_tolerance && !(gain < POOR_GAIN) {
+            if decrease < options.relative_tolerance && !poor(gain) {
                 converged = true;
                 break;
             }
@@ -323,7 +323,7 @@ pub fn minimize(problem: &dyn Problem, x0: &[f64], options: &Options) -> Outcome
                 // No step lowers the cost any more: a (local) minimum to working precision,
                 // if the model held at the last accepted step; after a poor one (λ may
                 // have grown there) the derivatives do not describe the cost.
-                converged = !(last_gain < POOR_GAIN);
+                converged = !poor(last_gain);
                 break;
             }
         }
@@ -358,14 +358,20 @@ const GOOD_GAIN: f64 = 0.75;
 /// step does not end the fit by the relative tolerance).
 const POOR_GAIN: f64 = 0.25;
 
+/// Whether an accepted step's gain ratio says the model overstated the decrease (below
+/// [`POOR_GAIN`]; NaN is not).
+fn poor(gain: f64) -> bool {
+    gain < POOR_GAIN
+}
+
 /// λ after an accepted step whose actual decrease was `gain` times the predicted one: a
 /// tenth of it (at least 10⁻¹²) where the model held (a gain of at least [`GOOD_GAIN`], +∞
 /// or NaN), twice it where the model overstated the decrease (below [`POOR_GAIN`]),
 /// unchanged between.
 fn damping_after(lambda: f64, gain: f64) -> f64 {
-    if !(gain < GOOD_GAIN) {
+    if gain >= GOOD_GAIN || gain.is_nan() {
         (lambda * 0.1).max(1e-12)
-    } else if gain < POOR_GAIN {
+    } else if poor(gain) {
         lambda * 2.0
     } else {
         lambda
