@@ -201,6 +201,24 @@ pub struct SkippedRows {
     pub first: Option<SkippedRow>,
 }
 
+/// The rows of one run whose time did not increase from the run's row before them in
+/// the file: the reader sorts them into time order, and a report says so.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TimeOrder {
+    /// The run's name.
+    pub run: String,
+    /// Rows with a time below that of the run's row before them (sorted into place).
+    pub earlier: usize,
+    /// Rows with the same time as the run's row before them (kept in file order).
+    pub repeated: usize,
+    /// 1-based file line of the first such row.
+    pub first_line: u64,
+    /// That row's time (s).
+    pub first_time_s: f64,
+    /// The time of the run's row before it (s).
+    pub previous_time_s: f64,
+}
+
 /// A whole campaign: its runs in order of first appearance.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Campaign {
@@ -212,6 +230,9 @@ pub struct Campaign {
     pub scenario_column: bool,
     /// Rows left out on purpose by the reader.
     pub skipped: SkippedRows,
+    /// The runs whose rows were not in time order in the file (none in a run made in
+    /// memory), in order of their first row.
+    pub time_order: Vec<TimeOrder>,
 }
 
 impl Campaign {

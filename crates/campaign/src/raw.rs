@@ -189,7 +189,7 @@ pub fn to_campaign(raw: &RawCampaign, radii_m: &[f64]) -> Campaign {
             .map(|(run, &r)| run.to_run(r))
             .collect(),
         scenario_column: raw.scenario_column,
-        skipped: Default::default(),
+        ..Default::default()
     }
 }
 

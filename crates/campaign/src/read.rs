@@ -10,14 +10,16 @@
 //! on purpose and counted in [`Campaign::skipped`].
 //!
 //! Rows of different runs may be interleaved; each run's rows are sorted by `time_s`
-//! (stable). Without a `scenario` column, every run is assigned the name of its nominal
+//! (stable), and a run whose rows were not in time order in the file (a row earlier
+//! than the run's row before it, or at the same time) is listed in
+//! [`Campaign::time_order`] for the report. Without a `scenario` column, every run is assigned the name of its nominal
 //! conditions ([`crate::scenario::scenario_name`]).
 
 use std::collections::HashMap;
 use std::path::Path;
 
 use crate::error::CampaignError;
-use crate::format::{self, Campaign, Run, Sample, SkippedRow, SkippedRows, NUMERIC_COLUMNS};
+use crate::format::{self, Campaign, Run, Sample, SkippedRow, SkippedRows, TimeOrder, NUMERIC_COLUMNS};
 use crate::scenario::scenario_name;
 
 /// UTF-8 byte order mark, ignored at the start of the file.
@@ -201,6 +203,8 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
     let mut runs: Vec<Run> = Vec::new();
     let mut run_index: HashMap<String, usize> = HashMap::new();
     let mut skipped = SkippedRows::default();
+    // Per run (index as in `runs`): its rows out of time order so far, if any.
+    let mut time_order: Vec<Option<TimeOrder>> = Vec::new();
     let mut record = csv::ByteRecord::new();
     let mut rows = 0usize;
     while reader
@@ -270,6 +274,7 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
                 run.first_line = line;
                 runs.push(run);
                 run_index.insert(run_name.to_string(), runs.len() - 1);
+                time_order.push(None);
                 runs.len() - 1
             }
         };
@@ -287,6 +292,9 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
                     ),
                 ));
             }
+        }
+        if let Some(&previous) = run.time_s.last() {
+            note_time_order(&mut time_order[r], &run.name, line, sample.time_s, previous);
         }
         run.push(sample);
     }
@@ -318,9 +326,31 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
         runs,
         scenario_column: layout.scenario.is_some(),
         skipped,
+        time_order: time_order.into_iter().flatten().collect(),
     };
     crate::units::check_units(&campaign)?;
     Ok(campaign)
+}
+
+/// Counts the row at `line` of run `run` in `order` if its time `time_s` (s) does not
+/// increase from `previous_s` (s), the time of the run's row before it in the file.
+fn note_time_order(order: &mut Option<TimeOrder>, run: &str, line: u64, time_s: f64, previous_s: f64) {
+    if time_s > previous_s {
+        return;
+    }
+    let o = order.get_or_insert_with(|| TimeOrder {
+        run: run.to_string(),
+        earlier: 0,
+        repeated: 0,
+        first_line: line,
+        first_time_s: time_s,
+        previous_time_s: previous_s,
+    });
+    if time_s < previous_s {
+        o.earlier += 1;
+    } else {
+        o.repeated += 1;
+    }
 }
 
 #[cfg(test)]
@@ -345,6 +375,25 @@ mod tests {
         assert_eq!(c.runs[0].force_n, vec![1.0, -50.0]);
         assert_eq!(c.runs[0].first_line, 2);
         assert!(c.scenario_column);
+    }
+
+    #[test]
+    fn rows_out_of_time_order_are_listed_per_run_with_the_first_line() {
+        let c = read(&format!(
+            "{HEADER}a,s,0,0,1000,1,0,0\nb,s,0,0,1000,1,0,0\na,s,0.2,0,1000,1,0,0\nb,s,0.1,0,1000,1,0,0\n\
+             a,s,0.1,0,1000,1,0,0\na,s,0.1,0,1000,1,0,7\nc,s,0,0,1000,1,0,0\nc,s,0.1,0,1000,1,0,0\na,s,0.05,0,1000,1,0,0\n"
+        ))
+        .unwrap();
+        // Run a: line 6 earlier than line 4, line 7 at line 6's time, line 10 earlier
+        // again; b and c in order (interleaving with other runs does not count).
+        assert_eq!(
+            c.time_order,
+            vec![TimeOrder { run: "a".into(), earlier: 2, repeated: 1, first_line: 6, first_time_s: 0.1, previous_time_s: 0.2 }]
+        );
+        assert_eq!(c.runs[0].time_s, vec![0.0, 0.05, 0.1, 0.1, 0.2]);
+        assert_eq!(c.runs[0].force_n, vec![0.0, 0.0, 0.0, 7.0, 0.0], "equal times keep their file order");
+        let in_order = read(&format!("{HEADER}a,s,0,0,1000,1,0,0\na,s,0.1,0,1000,1,0,0\n")).unwrap();
+        assert!(in_order.time_order.is_empty());
     }
 
     #[test]

@@ -60,7 +60,7 @@ mod tests {
             source: "mem".into(),
             runs: vec![run],
             scenario_column: true,
-            skipped: Default::default(),
+            ..Default::default()
         };
         let mut out = Vec::new();
         write_campaign(&mut out, &campaign).unwrap();

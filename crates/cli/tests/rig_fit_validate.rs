@@ -266,6 +266,33 @@ fn skipped_rows_are_reported() {
     );
 }
 
+#[test]
+fn rows_out_of_time_order_are_reported() {
+    let dir = scratch("time_order");
+    let data = dir.join("campaign.csv");
+    assert!(small_rig(&data, "2", &[]).status.success());
+    // A second recording appended under a run's name, its time base from 0 again.
+    let mut text = std::fs::read_to_string(&data).unwrap();
+    let lines = text.lines().count() as u64;
+    text.push_str("dry_18.5kN_4kmh/brake1,dry_18.5kN_4kmh,0,0,18500,1.1111111111111112,0,0\n");
+    std::fs::write(&data, text).unwrap();
+    let params = dir.join("p.toml");
+    let out = run(&[
+        "fit".as_ref(),
+        "--data".as_ref(),
+        data.as_os_str(),
+        "--out".as_ref(),
+        params.as_os_str(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let expected = format!(
+        "1 run is not in time order in the file: 'dry_18.5kN_4kmh/brake1' (1 row earlier than the run's row before); \
+         the first at line {}",
+        lines + 1
+    );
+    assert!(stderr(&out).contains(&expected), "{expected:?} not in {}", stderr(&out));
+}
+
 /// `text` with the slip column (4th) of every row of run `run` (or of every run for
 /// `None`) set to 0: a dead slip sensor.
 fn zero_slip(text: &str, run: Option<&str>) -> String {

@@ -1562,7 +1562,7 @@ mod tests {
                 r
             })
             .collect();
-        Campaign { source: "c.csv".into(), runs, scenario_column: true, skipped: Default::default() }
+        Campaign { source: "c.csv".into(), runs, scenario_column: true, ..Default::default() }
     }
 
     #[test]

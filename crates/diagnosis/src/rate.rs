@@ -79,6 +79,7 @@ pub fn with_block(campaign: &Campaign, m: usize) -> Cow<'_, Campaign> {
         runs: campaign.runs.iter().map(|r| block_means(r, m)).collect(),
         scenario_column: campaign.scenario_column,
         skipped: campaign.skipped.clone(),
+        time_order: campaign.time_order.clone(),
     })
 }
 

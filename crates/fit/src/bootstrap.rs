@@ -117,6 +117,7 @@ pub fn resample_runs(campaign: &Campaign, seed: u64, index: usize) -> Campaign {
         runs,
         scenario_column: campaign.scenario_column,
         skipped: campaign.skipped.clone(),
+        time_order: campaign.time_order.clone(),
     }
 }
 

@@ -684,7 +684,7 @@ pub fn simulate_with_raw(
             source: source.clone(),
             runs,
             scenario_column: true,
-            skipped: Default::default(),
+            ..Default::default()
         },
         RawCampaign {
             source,
@@ -709,6 +709,6 @@ pub fn simulate(
         source: format!("virtual rig (seed {})", config.seed),
         runs,
         scenario_column: true,
-        skipped: Default::default(),
+        ..Default::default()
     })
 }

@@ -381,7 +381,7 @@ pub fn run(args: &RigArgs) -> Result<()> {
         source: first.display().to_string(),
         runs,
         scenario_column: true,
-        skipped: Default::default(),
+        ..Default::default()
     };
     let spinner = progress::spinner("writing campaign");
     if let Some(out) = &args.out {
@@ -686,7 +686,7 @@ mod tests {
             source: "c.csv".into(),
             runs: vec![],
             scenario_column: true,
-            skipped: Default::default(),
+            ..Default::default()
         };
         let c = config(&args(&[
             "--effect",

@@ -8,8 +8,9 @@ use crate::progress;
 
 /// Reads the campaign at `path` and leaves out its runs with a dead channel
 /// ([`qualityrail_campaign::dead`]); prints a note on standard error for rows left out
-/// on purpose (non-finite values) and for each run left out. The notes are returned
-/// too, for a command's report. Every run dead is an error.
+/// on purpose (non-finite values), for runs whose rows were not in time order in the
+/// file, and for each run left out. The notes are returned too, for a command's report.
+/// Every run dead is an error.
 pub fn load_campaign(path: &Path) -> Result<(Campaign, Vec<String>)> {
     let spinner = progress::spinner("reading campaign");
     let campaign = read_path(path);
@@ -18,6 +19,9 @@ pub fn load_campaign(path: &Path) -> Result<(Campaign, Vec<String>)> {
     let mut notes = Vec::new();
     if let Some(first) = &campaign.skipped.first {
         notes.push(skipped_note(&campaign, first));
+    }
+    if let Some(note) = time_order_note(&campaign) {
+        notes.push(note);
     }
     let runs = campaign.runs.len();
     let (campaign, dead) = campaign.without_dead_channels();
@@ -47,4 +51,45 @@ pub fn skipped_note(campaign: &Campaign, first: &qualityrail_campaign::SkippedRo
         first.name,
         first.text
     )
+}
+
+/// Most runs a [`time_order_note`] names one by one.
+const TIME_ORDER_RUNS_NAMED: usize = 3;
+
+/// The sentence reporting the runs of `campaign` whose rows were not in time order in
+/// the file (sorted by the reader: two recordings under one run name, a time base reset
+/// within a run, or a logger's repeated time stamps); `None` if every run's were.
+pub fn time_order_note(campaign: &Campaign) -> Option<String> {
+    let order = &campaign.time_order;
+    let first = order.first()?;
+    let rows = |n: usize| format!("{n} row{}", if n == 1 { "" } else { "s" });
+    let runs: Vec<String> = order
+        .iter()
+        .take(TIME_ORDER_RUNS_NAMED)
+        .map(|o| {
+            let mut what = Vec::new();
+            if o.earlier > 0 {
+                what.push(format!("{} earlier than the run's row before", rows(o.earlier)));
+            }
+            if o.repeated > 0 {
+                what.push(format!("{} at the time of the run's row before", rows(o.repeated)));
+            }
+            format!("'{}' ({})", o.run, what.join(", "))
+        })
+        .collect();
+    let more = order.len().saturating_sub(TIME_ORDER_RUNS_NAMED);
+    Some(format!(
+        "{}: {} run{} not in time order in the file: {}{}; the first at line {} (time_s {} after {}); \
+         each run's rows are used sorted by time (equal times in file order) — if a run name \
+         holds two recordings or the time base restarts within a run, give each recording \
+         its own run name",
+        campaign.source,
+        order.len(),
+        if order.len() == 1 { " is" } else { "s are" },
+        runs.join(", "),
+        if more > 0 { format!(" and {more} more") } else { String::new() },
+        first.first_line,
+        first.first_time_s,
+        first.previous_time_s,
+    ))
 }
