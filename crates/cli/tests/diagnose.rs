@@ -96,3 +96,28 @@ fn loop_closes_for_relaxation_lag() {
 fn loop_closes_for_sliding_velocity() {
     close_loop(Effect::SlidingVelocity, 13);
 }
+
+/// A campaign with the speeds in km/h in the m/s column: the diagnosis's note on the
+/// scenarios outside the validity ranges reaches the terminal (standard error), not
+/// only the JSON, beside the verdict.
+#[test]
+fn the_diagnosis_notes_are_printed() {
+    let dir = common::scratch("diagnose_notes");
+    let mut campaign = simulate(&Params::default_tyre(), &RigConfig { seed: 1, ..RigConfig::default() }, &test_matrix()).unwrap();
+    for run in &mut campaign.runs {
+        run.speed_mps.iter_mut().for_each(|v| *v *= 3.6);
+    }
+    let data = dir.join("campaign.csv");
+    std::fs::write(&data, csv_text(&campaign)).unwrap();
+    let json = dir.join("d.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_qualityrail"))
+        .args(["diagnose", "--data", data.to_str().unwrap(), "--json", json.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let d: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let range = d["notes"].as_array().unwrap().iter().filter_map(|n| n.as_str()).find(|n| n.contains("outside the validity ranges")).expect("a range note in the JSON");
+    assert!(stderr.contains(&format!("note: {range}\n")), "{stderr}");
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("verdict: "));
+}

@@ -75,6 +75,12 @@ pub fn run(args: &DiagnoseArgs) -> Result<()> {
     .map_err(|e| anyhow!(e))?;
     bar.finish_and_clear();
     let mut d = d;
+    // The diagnosis's own notes (a unit or range warning, a single load level, what the
+    // noise model found) on standard error, as `fit` prints its notes; the reader's were
+    // printed as it read. The unexplained verdict's note follows the verdict below.
+    for note in d.notes.iter().filter(|n| !n.starts_with("unexplained: ")) {
+        eprintln!("note: {note}");
+    }
     d.notes.splice(0..0, load_notes);
     let json = serde_json::to_string_pretty(&d)?;
     write_atomically(&args.json, |out| Ok(out.write_all(json.as_bytes())?))?;
