@@ -361,10 +361,11 @@ pub fn read_raw_bytes(
             format!(
                 "missing column{} {} (the header has: {}; required: time_s, wheel_speed_radps, \
                  speed_mps, load_N, force_N and wetness (or --wetness); optional: run, scenario; \
-                 other names via --map CHANNEL=COLUMN)",
+                 other names via --map CHANNEL=COLUMN){}",
                 if missing.len() > 1 { "s" } else { "" },
                 missing.join(", "),
-                names.join(", ")
+                names.join(", "),
+                crate::read::separator_hint(&names)
             ),
         ));
     }
@@ -626,6 +627,8 @@ mod tests {
             ),
             "{e}"
         );
+        let e = read("time_s;wheel_speed_radps;speed_mps;load_N;wetness;force_N\n0;1;1;1;0;0\n").unwrap_err();
+        assert!(e.to_string().contains("the header is one field separated by semicolons"), "{e}");
         let options = RawOptions {
             map: ColumnMap::parse("wheel_speed_radps=omega").unwrap(),
             ..RawOptions::default()

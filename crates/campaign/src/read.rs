@@ -78,10 +78,11 @@ fn layout(headers: &csv::ByteRecord, source: &str) -> Result<Layout, CampaignErr
             1,
             format!(
                 "missing column{} {} (the header has: {}; required: run, time_s, slip, load_N, \
-                 speed_mps, wetness, force_N; optional: scenario)",
+                 speed_mps, wetness, force_N; optional: scenario){}",
                 if missing.len() > 1 { "s" } else { "" },
                 missing.join(", "),
-                names.join(", ")
+                names.join(", "),
+                separator_hint(&names)
             ),
         ));
     }
@@ -90,6 +91,22 @@ fn layout(headers: &csv::ByteRecord, source: &str) -> Result<Layout, CampaignErr
         scenario: find(format::SCENARIO)?,
         numeric,
     })
+}
+
+/// For a header read as one field that holds a semicolon or a tab (a file written with
+/// another separator, e.g. by a spreadsheet set to a decimal comma): what to change;
+/// empty otherwise.
+pub(crate) fn separator_hint(names: &[String]) -> String {
+    let [only] = names else {
+        return String::new();
+    };
+    match [(';', "semicolons"), ('\t', "tabs")].iter().find(|(c, _)| only.contains(*c)) {
+        Some((_, what)) => format!(
+            "; the header is one field separated by {what}: the format is comma-separated with a \
+             decimal point — write the file with commas between the fields"
+        ),
+        None => String::new(),
+    }
 }
 
 /// Turns a csv error into a located message.
@@ -394,6 +411,18 @@ mod tests {
         assert_eq!(c.runs[0].force_n, vec![0.0, 0.0, 0.0, 7.0, 0.0], "equal times keep their file order");
         let in_order = read(&format!("{HEADER}a,s,0,0,1000,1,0,0\na,s,0.1,0,1000,1,0,0\n")).unwrap();
         assert!(in_order.time_order.is_empty());
+    }
+
+    #[test]
+    fn a_file_with_another_separator_is_told_so() {
+        for (separator, what) in [(";", "semicolons"), ("\t", "tabs")] {
+            let text = format!("{HEADER}a,s,0,0,1000,1,0,0\n").replace(',', separator);
+            let e = read(&text).unwrap_err().to_string();
+            assert!(e.starts_with("c.csv:1: missing columns 'run'"), "{e}");
+            assert!(e.ends_with(&format!("the header is one field separated by {what}: the format is comma-separated with a decimal point — write the file with commas between the fields")), "{e}");
+        }
+        let e = read("run,time_s\na,0\n").unwrap_err().to_string();
+        assert!(!e.contains("separated by"), "{e}");
     }
 
     #[test]
