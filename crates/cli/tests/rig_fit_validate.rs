@@ -237,13 +237,15 @@ fn malformed_campaigns_give_located_errors() {
     }
 }
 
-#[test]
-fn skipped_rows_are_reported() {
-    let dir = scratch("skipped");
+/// `fit` of a small rig campaign (seed 2) with `row` appended to its file (in scratch
+/// folder `name`): the output, and the appended row's line number.
+fn fit_with_row_appended(name: &str, row: &str) -> (std::process::Output, u64) {
+    let dir = scratch(name);
     let data = dir.join("campaign.csv");
     assert!(small_rig(&data, "2", &[]).status.success());
     let mut text = std::fs::read_to_string(&data).unwrap();
-    text.push_str("dry_18.5kN_4kmh/brake1,dry_18.5kN_4kmh,99,NaN,18500,1.1111111111111112,0,0\n");
+    let line = text.lines().count() as u64 + 1;
+    text.push_str(row);
     std::fs::write(&data, text).unwrap();
     let params = dir.join("p.toml");
     let out = run(&[
@@ -254,6 +256,12 @@ fn skipped_rows_are_reported() {
         params.as_os_str(),
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
+    (out, line)
+}
+
+#[test]
+fn skipped_rows_are_reported() {
+    let (out, _) = fit_with_row_appended("skipped", "dry_18.5kN_4kmh/brake1,dry_18.5kN_4kmh,99,NaN,18500,1.1111111111111112,0,0\n");
     assert!(
         stderr(&out).contains("1 row left out on purpose (non-finite values), the first at line"),
         "{}",
@@ -268,27 +276,11 @@ fn skipped_rows_are_reported() {
 
 #[test]
 fn rows_out_of_time_order_are_reported() {
-    let dir = scratch("time_order");
-    let data = dir.join("campaign.csv");
-    assert!(small_rig(&data, "2", &[]).status.success());
     // A second recording appended under a run's name, its time base from 0 again.
-    let mut text = std::fs::read_to_string(&data).unwrap();
-    let lines = text.lines().count() as u64;
-    text.push_str("dry_18.5kN_4kmh/brake1,dry_18.5kN_4kmh,0,0,18500,1.1111111111111112,0,0\n");
-    std::fs::write(&data, text).unwrap();
-    let params = dir.join("p.toml");
-    let out = run(&[
-        "fit".as_ref(),
-        "--data".as_ref(),
-        data.as_os_str(),
-        "--out".as_ref(),
-        params.as_os_str(),
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
+    let (out, line) = fit_with_row_appended("time_order", "dry_18.5kN_4kmh/brake1,dry_18.5kN_4kmh,0,0,18500,1.1111111111111112,0,0\n");
     let expected = format!(
         "1 run is not in time order in the file: 'dry_18.5kN_4kmh/brake1' (1 row earlier than the run's row before); \
-         the first at line {}",
-        lines + 1
+         the first at line {line}"
     );
     assert!(stderr(&out).contains(&expected), "{expected:?} not in {}", stderr(&out));
 }
