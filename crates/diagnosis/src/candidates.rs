@@ -204,8 +204,10 @@ impl EffectVariables for Candidate {
 
     /// The relaxation lag also starts as a slip lag (force lag 5 mm, slip lag 0.1 m):
     /// from the force-lag start the fit stays in the force lag's minimum even on a
-    /// campaign whose tyre lags in slip. (A pair with the lag starts as a force lag only:
-    /// the second start in every pair cost more time than the diagnosis has.)
+    /// campaign whose tyre lags in slip. (A pair whose first effect is the lag starts from
+    /// the lag's own fit, in whichever basin that ended ([`fit_pair`]); one whose second
+    /// effect is the lag starts it as a force lag only: a second start in every pair cost
+    /// more time than the diagnosis has.)
     fn other_starts(&self) -> Vec<Vec<f64>> {
         match self {
             // A third start: a slip lag with tread damping (0.05 of the slip stiffness), whose
@@ -313,6 +315,12 @@ pub fn fit(candidate: Candidate, base: &Params, runs: &[&Run], sigma_n: f64, wei
 /// Two candidates fitted together, starting from `base`: jointly with the base laws
 /// ([`crate::joint`]) when neither is judder; with judder, the other effect first and
 /// judder's band-power fit on top (it keeps the laws). `weights` as for [`fit`].
+///
+/// `a_fitted`, if given, is `a`'s own fit ([`fit`] of `a` from `base` on `runs`): the
+/// joint fit then starts from it (its laws and `a`'s variables, `b` at its start), so
+/// that the pair begins where `a` alone ended — in `a`'s basin, which the pair's own
+/// start need not find — and a second judder takes it as it is instead of fitting `a`
+/// again.
 pub fn fit_pair(
     a: Candidate,
     b: Candidate,
@@ -320,44 +328,91 @@ pub fn fit_pair(
     runs: &[&Run],
     sigma_n: f64,
     weights: &HashMap<String, RunWeights>,
+    a_fitted: Option<&Params>,
 ) -> Result<Params, String> {
     if a == Candidate::ChannelDelay || b == Candidate::ChannelDelay {
         return Err("a channel delay is not fitted jointly: it is the recording's; the diagnosis aligns the channels by it and fits the other effect on the aligned runs".into());
     }
-    match (a == Candidate::Judder, b == Candidate::Judder) {
-        (true, true) => Err("a pair needs two different effects".into()),
-        (true, false) => fit_judder(&fit(b, base, runs, sigma_n, weights)?, runs, sigma_n),
-        (false, true) => fit_judder(&fit(a, base, runs, sigma_n, weights)?, runs, sigma_n),
-        (false, false) => joint::fit_weighted(&Pair(a, b), base, runs, weights, FIT_ITERATIONS)
+    match (a == Candidate::Judder, b == Candidate::Judder, a_fitted) {
+        (true, true, _) => Err("a pair needs two different effects".into()),
+        (true, false, _) => fit_judder(&fit(b, base, runs, sigma_n, weights)?, runs, sigma_n),
+        (false, true, Some(a_fitted)) => fit_judder(a_fitted, runs, sigma_n),
+        (false, true, None) => fit_judder(&fit(a, base, runs, sigma_n, weights)?, runs, sigma_n),
+        (false, false, Some(a_fitted)) => joint::fit_weighted(&Pair { a, b, a_start: a.variables_of(a_fitted) }, a_fitted, runs, weights, FIT_ITERATIONS)
+            .ok_or_else(|| "the pair's start values make the first effect's fitted set invalid; not fitted".to_string()),
+        (false, false, None) => joint::fit_weighted(&Pair::new(a, b), base, runs, weights, FIT_ITERATIONS)
             .ok_or_else(|| "the pair's start values make the base parameter set invalid; not fitted".to_string()),
     }
 }
 
-/// Two candidates' free variables side by side (the first's, then the second's).
-struct Pair(Candidate, Candidate);
+/// Two candidates' free variables side by side (the first's, then the second's), the
+/// first's starting at `a_start`.
+struct Pair {
+    a: Candidate,
+    b: Candidate,
+    a_start: Vec<f64>,
+}
+
+impl Pair {
+    /// The pair of `a` and `b`, each from its own start.
+    fn new(a: Candidate, b: Candidate) -> Pair {
+        Pair { a, b, a_start: a.start() }
+    }
+}
 
 impl EffectVariables for Pair {
     fn start(&self) -> Vec<f64> {
-        let mut x = self.0.start();
-        x.extend(self.1.start());
+        let mut x = self.a_start.clone();
+        x.extend(self.b.start());
         x
     }
 
     fn apply(&self, p: &mut Params, x: &[f64]) {
-        let k = self.0.start().len();
-        self.0.apply(p, &x[..k]);
-        self.1.apply(p, &x[k..]);
+        let k = self.a_start.len();
+        self.a.apply(p, &x[..k]);
+        self.b.apply(p, &x[k..]);
     }
 
     fn has_state(&self) -> bool {
-        self.0.has_state() || self.1.has_state()
+        self.a.has_state() || self.b.has_state()
     }
 
     fn nonnegative(&self) -> Vec<usize> {
-        let k = self.0.start().len();
-        let mut bounded = self.0.nonnegative();
-        bounded.extend(self.1.nonnegative().into_iter().map(|i| i + k));
+        let k = self.a_start.len();
+        let mut bounded = self.a.nonnegative();
+        bounded.extend(self.b.nonnegative().into_iter().map(|i| i + k));
         bounded
+    }
+}
+
+/// The value `x` of an extension variable whose [`dead_zoned`] value is `v` (0 for 0,
+/// else `v` moved out by the zone): `dead_zoned(undead_zoned(v))` is `v` up to rounding.
+fn undead_zoned(v: f64) -> f64 {
+    if v == 0.0 {
+        0.0
+    } else {
+        v + DEAD_ZONE.copysign(v)
+    }
+}
+
+impl Candidate {
+    /// The effect variables of this candidate in `p` (as [`EffectVariables::apply`] writes
+    /// them; log-scaled where positive-only): `apply` of them gives `p`'s values back up
+    /// to rounding. The start of a fit from a set this candidate was fitted in.
+    pub fn variables_of(&self, p: &Params) -> Vec<f64> {
+        let e = &p.effects;
+        match self {
+            Candidate::RollingResistance => vec![e.rolling_resistance.coefficient, e.rolling_resistance.speed_coefficient_spm],
+            Candidate::RelaxationLag => vec![
+                p.dynamics.relaxation_length_m.ln(),
+                e.relaxation_lag.length_m.ln(),
+                undead_zoned(e.relaxation_lag.damping),
+            ],
+            Candidate::Judder | Candidate::ChannelDelay => vec![],
+            Candidate::Thermal => vec![e.thermal.sensitivity_per_mj, e.thermal.cooling_time_s.ln(), undead_zoned(1.0 - e.thermal.saturation)],
+            Candidate::SlidingVelocity => vec![e.sliding_velocity.drop_dry, e.sliding_velocity.drop_wet, e.sliding_velocity.velocity_mps.ln()],
+            Candidate::Asymmetry => vec![e.asymmetry.peak_slip, e.asymmetry.peak_friction, e.asymmetry.locked_friction],
+        }
     }
 }
 
@@ -646,12 +701,12 @@ mod tests {
     fn a_pairs_bounded_variables_are_its_effects_at_their_offsets() {
         assert_eq!(Candidate::RollingResistance.nonnegative(), vec![0, 1]);
         assert_eq!(Candidate::Thermal.nonnegative(), Vec::<usize>::new());
-        assert_eq!(Pair(Candidate::RollingResistance, Candidate::SlidingVelocity).nonnegative(), vec![0, 1, 2, 3]);
+        assert_eq!(Pair::new(Candidate::RollingResistance, Candidate::SlidingVelocity).nonnegative(), vec![0, 1, 2, 3]);
         // The lag's three variables first, then the rolling resistance's c0, c1.
-        assert_eq!(Pair(Candidate::RelaxationLag, Candidate::RollingResistance).nonnegative(), vec![3, 4]);
+        assert_eq!(Pair::new(Candidate::RelaxationLag, Candidate::RollingResistance).nonnegative(), vec![3, 4]);
         // The indices are those `apply` writes as magnitudes.
         let mut p = Params::default_tyre();
-        Pair(Candidate::RelaxationLag, Candidate::RollingResistance).apply(&mut p, &[-3.0, -3.0, 0.0, -0.01, -0.002]);
+        Pair::new(Candidate::RelaxationLag, Candidate::RollingResistance).apply(&mut p, &[-3.0, -3.0, 0.0, -0.01, -0.002]);
         assert_eq!((p.effects.rolling_resistance.coefficient, p.effects.rolling_resistance.speed_coefficient_spm), (0.01, 0.002));
     }
 
@@ -710,6 +765,36 @@ mod tests {
             }
         }
         assert_eq!(moved(&v, 0.0, dt), v);
+    }
+
+    #[test]
+    fn the_variables_read_from_a_set_write_it_back() {
+        for c in Candidate::ALL {
+            let mut starts = vec![c.start()];
+            starts.extend(c.other_starts());
+            // Fitted-like values too: the extensions beyond their dead zone, of either sign.
+            let fitted = match c {
+                Candidate::RollingResistance => vec![0.0031, 0.0002],
+                Candidate::RelaxationLag => vec![(0.013f64).ln(), (0.14f64).ln(), 0.043],
+                Candidate::Thermal => vec![-3.2, (41.0f64).ln(), -0.3],
+                Candidate::SlidingVelocity => vec![0.12, 0.0, (1.7f64).ln()],
+                Candidate::Asymmetry => vec![0.01, -0.02, 0.005],
+                Candidate::Judder | Candidate::ChannelDelay => vec![],
+            };
+            starts.push(fitted);
+            for x in starts {
+                let mut p = Params::default_tyre();
+                c.apply(&mut p, &x);
+                let read = c.variables_of(&p);
+                assert_eq!(read.len(), x.len(), "{c:?}");
+                for (r, v) in read.iter().zip(&x) {
+                    assert!((r - v).abs() <= 1e-12 * v.abs().max(1.0), "{c:?}: {x:?} read back as {read:?}");
+                }
+                let mut q = Params::default_tyre();
+                c.apply(&mut q, &read);
+                assert_eq!(q.validate().is_ok(), p.validate().is_ok(), "{c:?}");
+            }
+        }
     }
 
     #[test]

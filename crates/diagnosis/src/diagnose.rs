@@ -677,7 +677,9 @@ fn pair_result(results: &[CandidateResult], s: &Scoring) -> Option<PairResult> {
             let tyre = if a == Candidate::ChannelDelay { b } else { a };
             return aligned_fit(&[tyre], delay?, s).ok();
         }
-        let fitted = candidates::fit_pair(a, b, s.refit, s.calib, s.sigma, s.weights).ok()?;
+        // From the first effect's own fit (`a` is the first: `best_pair`).
+        let a_fitted = results.iter().find(|r| r.effect == a).and_then(|r| r.fitted.as_ref());
+        let fitted = candidates::fit_pair(a, b, s.refit, s.calib, s.sigma, s.weights, a_fitted).ok()?;
         let model = Model::new(fitted.clone()).ok()?;
         Some((fitted, s.score(&model)))
     })?;
@@ -695,7 +697,8 @@ fn pair_result(results: &[CandidateResult], s: &Scoring) -> Option<PairResult> {
 /// The pair's first effect with the pair's fitted set, the second effect switched off (its
 /// coefficients as in the refit), in place of `first`'s own fit where that costs less on the
 /// calibration runs ([`joint::calibration_cost`]). The first's own fit starts from the
-/// refit's laws and can end in a local minimum the pair's start avoided; the pair would then
+/// refit's laws and can end in a local minimum the pair's fit (started from that fit)
+/// leaves with the second effect's help; the pair would then
 /// be credited with the better minimum's gain and name a second effect that is not there
 /// (issue10-like profile, force lag, seed 2: the lag's own fit cost 1.44·10⁹, the pair's set
 /// with thermal off 5.11·10⁸, and thermal was named beside the lag). Chosen on the
@@ -838,7 +841,7 @@ fn aligned_fit(tyre: &[Candidate], delay: f64, s: &Scoring) -> Result<(Params, S
     let fitted = match *tyre {
         [] => aligned.relaws.clone(),
         [a] => candidates::fit(a, &aligned.relaws, &aligned_calib, s.sigma, s.weights)?,
-        [a, b] => candidates::fit_pair(a, b, &aligned.relaws, &aligned_calib, s.sigma, s.weights)?,
+        [a, b] => candidates::fit_pair(a, b, &aligned.relaws, &aligned_calib, s.sigma, s.weights, None)?,
         _ => return Err("at most two tyre effects are fitted together".into()),
     };
     let model = Model::new(fitted.clone()).map_err(|_| match tyre {
