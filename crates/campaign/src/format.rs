@@ -219,6 +219,30 @@ pub struct TimeOrder {
     pub previous_time_s: f64,
 }
 
+impl TimeOrder {
+    /// Counts the row at `line` of run `run` in `order` (made at the run's first such row)
+    /// if its time `time_s` (s) does not increase from `previous_s` (s), the time of the
+    /// run's row before it in the file (a NaN time is not counted: it is no order).
+    pub fn count(order: &mut Option<TimeOrder>, run: &str, line: u64, time_s: f64, previous_s: f64) {
+        if time_s > previous_s || time_s.is_nan() || previous_s.is_nan() {
+            return;
+        }
+        let o = order.get_or_insert_with(|| TimeOrder {
+            run: run.to_string(),
+            earlier: 0,
+            repeated: 0,
+            first_line: line,
+            first_time_s: time_s,
+            previous_time_s: previous_s,
+        });
+        if time_s < previous_s {
+            o.earlier += 1;
+        } else {
+            o.repeated += 1;
+        }
+    }
+}
+
 /// A whole campaign: its runs in order of first appearance.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Campaign {

@@ -311,7 +311,7 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
             }
         }
         if let Some(&previous) = run.time_s.last() {
-            note_time_order(&mut time_order[r], &run.name, line, sample.time_s, previous);
+            TimeOrder::count(&mut time_order[r], &run.name, line, sample.time_s, previous);
         }
         run.push(sample);
     }
@@ -347,27 +347,6 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
     };
     crate::units::check_units(&campaign)?;
     Ok(campaign)
-}
-
-/// Counts the row at `line` of run `run` in `order` if its time `time_s` (s) does not
-/// increase from `previous_s` (s), the time of the run's row before it in the file.
-fn note_time_order(order: &mut Option<TimeOrder>, run: &str, line: u64, time_s: f64, previous_s: f64) {
-    if time_s > previous_s {
-        return;
-    }
-    let o = order.get_or_insert_with(|| TimeOrder {
-        run: run.to_string(),
-        earlier: 0,
-        repeated: 0,
-        first_line: line,
-        first_time_s: time_s,
-        previous_time_s: previous_s,
-    });
-    if time_s < previous_s {
-        o.earlier += 1;
-    } else {
-        o.repeated += 1;
-    }
 }
 
 #[cfg(test)]

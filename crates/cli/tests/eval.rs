@@ -224,6 +224,10 @@ fn transient_integrates_per_run_with_zero_order_hold() {
     write_transient_csv(&input, &rows);
     let out = run_eval(&params_path, &input, &output, &[]);
     assert!(out.status.success(), "eval failed: {}", stderr(&out));
+    // The shuffle is reported: runs in the order of their first row, the first line that
+    // is out of order named.
+    assert!(stderr(&out).contains("note: "), "{}", stderr(&out));
+    assert!(stderr(&out).contains("runs are not in time order in the file: "), "{}", stderr(&out));
 
     let expected = hand_rolled(&model, &rows);
     let (headers, out_rows) = read_csv(&output);
@@ -250,9 +254,14 @@ fn transient_integrates_per_run_with_zero_order_hold() {
         let single_in = dir.join(format!("{name}.csv"));
         let single_out = dir.join(format!("{name}-out.csv"));
         write_transient_csv(&single_in, &run_rows);
-        assert!(run_eval(&params_path, &single_in, &single_out, &[])
-            .status
-            .success());
+        let out = run_eval(&params_path, &single_in, &single_out, &[]);
+        assert!(out.status.success());
+        // In time order: no note for "a"; "b" repeats the time stamp 0.08 (line 5).
+        let note = "note: ".to_string() + &single_in.display().to_string() + ": 1 run is not in time order in the file: 'b' (1 row at the time of the run's row before); the first at line 5 (time_s 0.08 after 0.08)";
+        match name {
+            "a" => assert!(!stderr(&out).contains("time order"), "{}", stderr(&out)),
+            _ => assert!(stderr(&out).contains(&note), "{note:?} not in {}", stderr(&out)),
+        }
         let (h, r) = read_csv(&single_out);
         let single: Vec<f64> = r
             .iter()

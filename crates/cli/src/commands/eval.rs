@@ -17,7 +17,9 @@
 //!
 //! Rows are grouped by the text of `run` (surrounding whitespace ignored; rows of
 //! different runs may be interleaved). Within a run they are ordered by `time_s` with a
-//! stable sort, so rows with equal times keep their file order. For the rows
+//! stable sort, so rows with equal times keep their file order; a run whose rows are not
+//! in time order in the file (a row earlier than the run's row before it, or at its time)
+//! gets a note on standard error naming it and the first such line. For the rows
 //! r₀, r₁, … of one run in that order, with operating points opₖ (slip, load, speed,
 //! wetness of rₖ) and times tₖ:
 //!
@@ -41,11 +43,12 @@
 
 use anyhow::{bail, Result};
 use clap::Args;
+use qualityrail_campaign::TimeOrder;
 use qualityrail_model::{Model, Operating};
 use std::collections::HashMap;
 use std::path::PathBuf;
 
-use crate::io::{atomic::write_atomically, params::load_model, table::Column, table::Table};
+use crate::io::{atomic::write_atomically, campaign::time_order_note, params::load_model, table::Column, table::Table};
 
 /// Long help of `qualityrail eval` (shown by `qualityrail eval --help`).
 pub const LONG_ABOUT: &str = "\
@@ -62,7 +65,8 @@ independent steady state.
 TIME INTEGRATION: with columns `run` and `time_s`, the stateful terms (relaxation lag) are \
 integrated in time per run. Rows are grouped by the text of `run` (rows of different runs may \
 be interleaved) and ordered by time_s within a run (stable sort: equal times keep their file \
-order). For the rows r0, r1, ... of a run in that order, with operating points op_k and times \
+order; a run whose rows are not in time order in the file gets a note on standard error). \
+For the rows r0, r1, ... of a run in that order, with operating points op_k and times \
 t_k:
   k = 0: state = initial_state(op_0) (steady state at op_0); force_0 = output(state, op_0)
   k > 0: h = t_k - t_(k-1); if h > 0, advance(state, op_(k-1), h), i.e. the inputs of the \
@@ -217,16 +221,26 @@ fn integrate(
         .map(|row| table.number(row, time))
         .collect::<Result<Vec<f64>>>()?;
 
-    // Group row indices by run, runs in order of first appearance, rows in file order.
+    // Group row indices by run, runs in order of first appearance, rows in file order;
+    // the runs whose rows are not in time order in the file, for a note.
     let mut runs: Vec<Vec<usize>> = Vec::new();
+    let mut order: Vec<Option<TimeOrder>> = Vec::new();
     let mut run_of: HashMap<&[u8], usize> = HashMap::new();
     for (i, row) in table.rows.iter().enumerate() {
         let key = table.field(row, run).trim_ascii();
         let r = *run_of.entry(key).or_insert_with(|| {
             runs.push(Vec::new());
+            order.push(None);
             runs.len() - 1
         });
+        if let Some(&previous) = runs[r].last() {
+            TimeOrder::count(&mut order[r], &String::from_utf8_lossy(key), row.line, times[i], times[previous]);
+        }
         runs[r].push(i);
+    }
+    let order: Vec<TimeOrder> = order.into_iter().flatten().collect();
+    if let Some(note) = time_order_note(&table.source, &order, "each run is integrated in time order (equal times in file order), its forces written in the file's row order") {
+        eprintln!("note: {note}");
     }
 
     let mut forces = vec![f64::NAN; ops.len()];

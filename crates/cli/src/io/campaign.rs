@@ -1,7 +1,7 @@
 //! Loading a campaign file with a progress spinner and notes on what was left out.
 
 use anyhow::{bail, Result};
-use qualityrail_campaign::{read::read_path, Campaign};
+use qualityrail_campaign::{read::read_path, Campaign, TimeOrder};
 use std::path::Path;
 
 use crate::progress;
@@ -20,7 +20,7 @@ pub fn load_campaign(path: &Path) -> Result<(Campaign, Vec<String>)> {
     if let Some(first) = &campaign.skipped.first {
         notes.push(skipped_note(&campaign, first));
     }
-    if let Some(note) = time_order_note(&campaign) {
+    if let Some(note) = time_order_note(&campaign.source, &campaign.time_order, "each run's rows are used sorted by time (equal times in file order)") {
         notes.push(note);
     }
     let runs = campaign.runs.len();
@@ -56,11 +56,11 @@ pub fn skipped_note(campaign: &Campaign, first: &qualityrail_campaign::SkippedRo
 /// Most runs a [`time_order_note`] names one by one.
 const TIME_ORDER_RUNS_NAMED: usize = 3;
 
-/// The sentence reporting the runs of `campaign` whose rows were not in time order in
-/// the file (sorted by the reader: two recordings under one run name, a time base reset
-/// within a run, or a logger's repeated time stamps); `None` if every run's were.
-pub fn time_order_note(campaign: &Campaign) -> Option<String> {
-    let order = &campaign.time_order;
+/// The sentence reporting the runs `order` of the file `source` whose rows were not in
+/// time order (two recordings under one run name, a time base reset within a run, or a
+/// logger's repeated time stamps), `used` saying how the command uses them; `None` if
+/// every run's were.
+pub fn time_order_note(source: &str, order: &[TimeOrder], used: &str) -> Option<String> {
     let first = order.first()?;
     let rows = |n: usize| format!("{n} row{}", if n == 1 { "" } else { "s" });
     let runs: Vec<String> = order
@@ -80,10 +80,9 @@ pub fn time_order_note(campaign: &Campaign) -> Option<String> {
     let more = order.len().saturating_sub(TIME_ORDER_RUNS_NAMED);
     Some(format!(
         "{}: {} run{} not in time order in the file: {}{}; the first at line {} (time_s {} after {}); \
-         each run's rows are used sorted by time (equal times in file order) — if a run name \
-         holds two recordings or the time base restarts within a run, give each recording \
-         its own run name",
-        campaign.source,
+         {used} — if a run name holds two recordings or the time \
+         base restarts within a run, give each recording its own run name",
+        source,
         order.len(),
         if order.len() == 1 { " is" } else { "s are" },
         runs.join(", "),
