@@ -192,6 +192,26 @@ mod tests {
         run
     }
 
+    /// With no state anywhere (no relaxation length, lag, thermal or judder) but the
+    /// stateless effects on, the integrated residuals are the steady forces' bit for bit:
+    /// what lets a joint fit take every stride-th sample's steady force instead
+    /// (`joint`'s stateless path, also where the base carries a stateless effect).
+    #[test]
+    fn a_stateless_models_residuals_are_its_steady_forces() {
+        let run = braking(1_203);
+        let mut p = Params::default_tyre();
+        p.effects.rolling_resistance.coefficient = 0.004;
+        p.effects.rolling_resistance.speed_coefficient_spm = 0.001;
+        p.effects.sliding_velocity.drop_dry = 0.1;
+        p.effects.sliding_velocity.drop_wet = 0.2;
+        p.effects.asymmetry.peak_friction = 0.03;
+        let model = Model::new(p).unwrap();
+        let mut stepper = Stepper::new(&model);
+        let steady: Vec<u64> = (0..run.len()).step_by(4).map(|i| (run.force_n[i] - stepper.steady_force(&operating(&run, i))).to_bits()).collect();
+        let integrated: Vec<u64> = strided_residuals(&model, &run, 4, None).iter().map(|v| v.to_bits()).collect();
+        assert_eq!(integrated, steady);
+    }
+
     #[test]
     fn strided_residuals_are_the_predictions_residuals() {
         let run = braking(1_203);
