@@ -201,31 +201,37 @@ pub struct SkippedRows {
     pub first: Option<SkippedRow>,
 }
 
-/// The rows of one run whose time did not increase from the run's row before them in
-/// the file: the reader sorts them into time order, and a report says so.
+/// The rows of one run whose time did not increase beyond the latest time of the run's
+/// rows before them in the file: the reader sorts them into time order, and a report says
+/// so.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TimeOrder {
     /// The run's name.
     pub run: String,
-    /// Rows with a time below that of the run's row before them (sorted into place).
+    /// Rows with a time below the latest of the run's rows before them (sorted into place).
     pub earlier: usize,
-    /// Rows with the same time as the run's row before them (kept in file order).
+    /// Rows at the latest time of the run's rows before them (kept in file order).
     pub repeated: usize,
     /// 1-based file line of the first such row.
     pub first_line: u64,
     /// That row's time (s).
     pub first_time_s: f64,
-    /// The time of the run's row before it (s).
+    /// The latest time of the run's rows before it (s).
     pub previous_time_s: f64,
 }
 
 impl TimeOrder {
     /// Counts the row at `line` of run `run` in `order` (made at the run's first such row)
-    /// if its time `time_s` (s) does not increase from `previous_s` (s), the time of the
-    /// run's row before it in the file (a NaN time is not counted: it is no order).
-    pub fn count(order: &mut Option<TimeOrder>, run: &str, line: u64, time_s: f64, previous_s: f64) {
-        if time_s > previous_s || time_s.is_nan() || previous_s.is_nan() {
-            return;
+    /// if its time `time_s` (s) does not increase beyond `latest_s` (s), the latest time of
+    /// the run's rows before it in the file, and returns the latest time with this row's:
+    /// a second recording appended under one run name counts every row the sort moves (a
+    /// NaN time is not counted and leaves the latest as it was).
+    pub fn count(order: &mut Option<TimeOrder>, run: &str, line: u64, time_s: f64, latest_s: f64) -> f64 {
+        if time_s.is_nan() {
+            return latest_s;
+        }
+        if latest_s.is_nan() || time_s > latest_s {
+            return time_s;
         }
         let o = order.get_or_insert_with(|| TimeOrder {
             run: run.to_string(),
@@ -233,13 +239,14 @@ impl TimeOrder {
             repeated: 0,
             first_line: line,
             first_time_s: time_s,
-            previous_time_s: previous_s,
+            previous_time_s: latest_s,
         });
-        if time_s < previous_s {
+        if time_s < latest_s {
             o.earlier += 1;
         } else {
             o.repeated += 1;
         }
+        latest_s
     }
 }
 

@@ -11,7 +11,7 @@
 //!
 //! Rows of different runs may be interleaved; each run's rows are sorted by `time_s`
 //! (stable), and a run whose rows were not in time order in the file (a row earlier
-//! than the run's row before it, or at the same time) is listed in
+//! than one of the run's rows above it, or at their latest time) is listed in
 //! [`Campaign::time_order`] for the report. Without a `scenario` column, every run is assigned the name of its nominal
 //! conditions ([`crate::scenario::scenario_name`]).
 
@@ -220,8 +220,10 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
     let mut runs: Vec<Run> = Vec::new();
     let mut run_index: HashMap<String, usize> = HashMap::new();
     let mut skipped = SkippedRows::default();
-    // Per run (index as in `runs`): its rows out of time order so far, if any.
+    // Per run (index as in `runs`): its rows out of time order so far, if any, and the
+    // latest time of its rows so far (s).
     let mut time_order: Vec<Option<TimeOrder>> = Vec::new();
+    let mut latest: Vec<f64> = Vec::new();
     let mut record = csv::ByteRecord::new();
     let mut rows = 0usize;
     while reader
@@ -292,6 +294,7 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
                 runs.push(run);
                 run_index.insert(run_name.to_string(), runs.len() - 1);
                 time_order.push(None);
+                latest.push(f64::NAN);
                 runs.len() - 1
             }
         };
@@ -310,9 +313,7 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
                 ));
             }
         }
-        if let Some(&previous) = run.time_s.last() {
-            TimeOrder::count(&mut time_order[r], &run.name, line, sample.time_s, previous);
-        }
+        latest[r] = TimeOrder::count(&mut time_order[r], &run.name, line, sample.time_s, latest[r]);
         run.push(sample);
     }
     if rows == 0 {
@@ -380,16 +381,27 @@ mod tests {
              a,s,0.1,0,1000,1,0,0\na,s,0.1,0,1000,1,0,7\nc,s,0,0,1000,1,0,0\nc,s,0.1,0,1000,1,0,0\na,s,0.05,0,1000,1,0,0\n"
         ))
         .unwrap();
-        // Run a: line 6 earlier than line 4, line 7 at line 6's time, line 10 earlier
-        // again; b and c in order (interleaving with other runs does not count).
+        // Run a: lines 6, 7 and 10 earlier than its latest time before them (0.2, line
+        // 4; line 7 repeats line 6's time but not the latest); b and c in order
+        // (interleaving with other runs does not count).
         assert_eq!(
             c.time_order,
-            vec![TimeOrder { run: "a".into(), earlier: 2, repeated: 1, first_line: 6, first_time_s: 0.1, previous_time_s: 0.2 }]
+            vec![TimeOrder { run: "a".into(), earlier: 3, repeated: 0, first_line: 6, first_time_s: 0.1, previous_time_s: 0.2 }]
         );
         assert_eq!(c.runs[0].time_s, vec![0.0, 0.05, 0.1, 0.1, 0.2]);
         assert_eq!(c.runs[0].force_n, vec![0.0, 0.0, 0.0, 7.0, 0.0], "equal times keep their file order");
         let in_order = read(&format!("{HEADER}a,s,0,0,1000,1,0,0\na,s,0.1,0,1000,1,0,0\n")).unwrap();
         assert!(in_order.time_order.is_empty());
+        // A row at the latest time (line 5), then a second recording from 0 appended under
+        // the name: each of its rows is earlier than the latest before it, not only the first.
+        let appended = read(&format!(
+            "{HEADER}a,s,0,0,1000,1,0,0\na,s,0.1,0,1000,1,0,0\na,s,0.2,0,1000,1,0,0\na,s,0.2,0,1000,1,0,1\na,s,0,0,1000,1,0,0\na,s,0.1,0,1000,1,0,0\n"
+        ))
+        .unwrap();
+        assert_eq!(
+            appended.time_order,
+            vec![TimeOrder { run: "a".into(), earlier: 2, repeated: 1, first_line: 5, first_time_s: 0.2, previous_time_s: 0.2 }]
+        );
     }
 
     #[test]

@@ -224,8 +224,7 @@ fn transient_integrates_per_run_with_zero_order_hold() {
     write_transient_csv(&input, &rows);
     let out = run_eval(&params_path, &input, &output, &[]);
     assert!(out.status.success(), "eval failed: {}", stderr(&out));
-    // The shuffle is reported: runs in the order of their first row, the first line that
-    // is out of order named.
+    // The shuffle is reported (the sentence itself: the unit test of `time_order_note`).
     assert!(stderr(&out).contains("note: "), "{}", stderr(&out));
     assert!(stderr(&out).contains("runs are not in time order in the file: "), "{}", stderr(&out));
 
@@ -257,7 +256,7 @@ fn transient_integrates_per_run_with_zero_order_hold() {
         let out = run_eval(&params_path, &single_in, &single_out, &[]);
         assert!(out.status.success());
         // In time order: no note for "a"; "b" repeats the time stamp 0.08 (line 5).
-        let note = "note: ".to_string() + &single_in.display().to_string() + ": 1 run is not in time order in the file: 'b' (1 row at the time of the run's row before); the first at line 5 (time_s 0.08 after 0.08)";
+        let note = "note: ".to_string() + &single_in.display().to_string() + ": 1 run is not in time order in the file: 'b' (1 row at the latest time above); the first at line 5 (time_s 0.08 after 0.08 above)";
         match name {
             "a" => assert!(!stderr(&out).contains("time order"), "{}", stderr(&out)),
             _ => assert!(stderr(&out).contains(&note), "{note:?} not in {}", stderr(&out)),

@@ -279,7 +279,7 @@ fn rows_out_of_time_order_are_reported() {
     // A second recording appended under a run's name, its time base from 0 again.
     let (out, line) = fit_with_row_appended("time_order", "dry_18.5kN_4kmh/brake1,dry_18.5kN_4kmh,0,0,18500,1.1111111111111112,0,0\n");
     let expected = format!(
-        "1 run is not in time order in the file: 'dry_18.5kN_4kmh/brake1' (1 row earlier than the run's row before); \
+        "1 run is not in time order in the file: 'dry_18.5kN_4kmh/brake1' (1 row earlier than a row above); \
          the first at line {line}"
     );
     assert!(stderr(&out).contains(&expected), "{expected:?} not in {}", stderr(&out));

@@ -317,10 +317,10 @@ pub fn fit(candidate: Candidate, base: &Params, runs: &[&Run], sigma_n: f64, wei
 /// judder's band-power fit on top (it keeps the laws). `weights` as for [`fit`].
 ///
 /// `a_fitted`, if given, is `a`'s own fit ([`fit`] of `a` from `base` on `runs`): the
-/// joint fit then starts from it (its laws and `a`'s variables, `b` at its start), so
-/// that the pair begins where `a` alone ended — in `a`'s basin, which the pair's own
-/// start need not find — and a second judder takes it as it is instead of fitting `a`
-/// again.
+/// joint fit then starts from its laws and `a`'s variables there, with `b` at its start
+/// values (switched on: rolling resistance c0 0.004, thermal 0.2 per MJ, …), so that `a`
+/// begins in the basin its own fit found rather than having to find it again; a second
+/// judder takes `a_fitted` as it is instead of fitting `a` again.
 pub fn fit_pair(
     a: Candidate,
     b: Candidate,
@@ -765,6 +765,38 @@ mod tests {
             }
         }
         assert_eq!(moved(&v, 0.0, dt), v);
+    }
+
+    /// A pair started from its first effect's fit: with judder second that fit is taken
+    /// as it is (judder's band-power fit on top keeps every other coefficient), and the
+    /// joint fit starts at that fit's laws and variables with the second effect at its
+    /// start — shown by a pair with asymmetry, whose start is off and whose variables the
+    /// braking-only runs do not see: it ends at the first's calibration cost or below.
+    #[test]
+    fn a_pair_starts_from_its_first_effects_fit() {
+        use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
+        let base = Params::default_tyre();
+        let specs: Vec<_> = test_matrix().into_iter().filter(|s| s.wetness == 0.0 && s.load_n == 25_500.0 && !s.name.starts_with("val")).collect();
+        let mut campaign = simulate(&base, &RigConfig { repeats: 1, ..RigConfig::default() }, &specs).unwrap();
+        for run in campaign.runs.iter_mut() {
+            for i in 0..run.len() {
+                run.force_n[i] -= 0.005 * run.load_n[i];
+            }
+        }
+        let runs: Vec<&Run> = campaign.runs.iter().collect();
+        let none = HashMap::new();
+        // A first effect's set that its own fit from `base` would not give.
+        let mut first = base.clone();
+        first.effects.rolling_resistance.coefficient = 0.003;
+        let with_judder = fit_pair(Candidate::RollingResistance, Candidate::Judder, &base, &runs, 10.0, &none, Some(&first)).unwrap();
+        assert_eq!(with_judder.effects.rolling_resistance, first.effects.rolling_resistance);
+        assert_eq!((with_judder.dry.clone(), with_judder.wet.clone()), (first.dry.clone(), first.wet.clone()), "the laws as given");
+        let refitted = fit_pair(Candidate::RollingResistance, Candidate::Judder, &base, &runs, 10.0, &none, None).unwrap();
+        assert!((refitted.effects.rolling_resistance.coefficient - 0.005).abs() < 5e-4, "without a first fit given, the rolling resistance is fitted: {:?}", refitted.effects.rolling_resistance);
+        let own = fit(Candidate::RollingResistance, &base, &runs, 10.0, &none).unwrap();
+        let own_cost = joint::calibration_cost(&own, &runs, &none).unwrap();
+        let pair = fit_pair(Candidate::RollingResistance, Candidate::Asymmetry, &base, &runs, 10.0, &none, Some(&own)).unwrap();
+        assert!(joint::calibration_cost(&pair, &runs, &none).unwrap() <= own_cost, "the pair ends above its start");
     }
 
     #[test]

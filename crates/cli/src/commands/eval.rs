@@ -18,8 +18,8 @@
 //! Rows are grouped by the text of `run` (surrounding whitespace ignored; rows of
 //! different runs may be interleaved). Within a run they are ordered by `time_s` with a
 //! stable sort, so rows with equal times keep their file order; a run whose rows are not
-//! in time order in the file (a row earlier than the run's row before it, or at its time)
-//! gets a note on standard error naming it and the first such line. For the rows
+//! in time order in the file (a row earlier than one of the run's rows above it, or at
+//! their latest time) gets a note on standard error naming it and the first such line. For the rows
 //! r₀, r₁, … of one run in that order, with operating points opₖ (slip, load, speed,
 //! wetness of rₖ) and times tₖ:
 //!
@@ -225,17 +225,17 @@ fn integrate(
     // the runs whose rows are not in time order in the file, for a note.
     let mut runs: Vec<Vec<usize>> = Vec::new();
     let mut order: Vec<Option<TimeOrder>> = Vec::new();
+    let mut latest: Vec<f64> = Vec::new();
     let mut run_of: HashMap<&[u8], usize> = HashMap::new();
     for (i, row) in table.rows.iter().enumerate() {
         let key = table.field(row, run).trim_ascii();
         let r = *run_of.entry(key).or_insert_with(|| {
             runs.push(Vec::new());
             order.push(None);
+            latest.push(f64::NAN);
             runs.len() - 1
         });
-        if let Some(&previous) = runs[r].last() {
-            TimeOrder::count(&mut order[r], &String::from_utf8_lossy(key), row.line, times[i], times[previous]);
-        }
+        latest[r] = TimeOrder::count(&mut order[r], &String::from_utf8_lossy(key), row.line, times[i], latest[r]);
         runs[r].push(i);
     }
     let order: Vec<TimeOrder> = order.into_iter().flatten().collect();

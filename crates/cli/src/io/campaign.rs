@@ -61,7 +61,8 @@ const TIME_ORDER_RUNS_NAMED: usize = 3;
 /// logger's repeated time stamps), `used` saying how the command uses them; `None` if
 /// every run's were.
 pub fn time_order_note(source: &str, order: &[TimeOrder], used: &str) -> Option<String> {
-    let first = order.first()?;
+    // The file's first such line (the runs are in the order of their first row).
+    let first = order.iter().min_by_key(|o| o.first_line)?;
     let rows = |n: usize| format!("{n} row{}", if n == 1 { "" } else { "s" });
     let runs: Vec<String> = order
         .iter()
@@ -69,17 +70,17 @@ pub fn time_order_note(source: &str, order: &[TimeOrder], used: &str) -> Option<
         .map(|o| {
             let mut what = Vec::new();
             if o.earlier > 0 {
-                what.push(format!("{} earlier than the run's row before", rows(o.earlier)));
+                what.push(format!("{} earlier than a row above", rows(o.earlier)));
             }
             if o.repeated > 0 {
-                what.push(format!("{} at the time of the run's row before", rows(o.repeated)));
+                what.push(format!("{} at the latest time above", rows(o.repeated)));
             }
             format!("'{}' ({})", o.run, what.join(", "))
         })
         .collect();
     let more = order.len().saturating_sub(TIME_ORDER_RUNS_NAMED);
     Some(format!(
-        "{}: {} run{} not in time order in the file: {}{}; the first at line {} (time_s {} after {}); \
+        "{}: {} run{} not in time order in the file: {}{}; the first at line {} (time_s {} after {} above); \
          {used} — if a run name holds two recordings or the time \
          base restarts within a run, give each recording its own run name",
         source,
@@ -91,4 +92,26 @@ pub fn time_order_note(source: &str, order: &[TimeOrder], used: &str) -> Option<
         first.first_time_s,
         first.previous_time_s,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn order(run: &str, earlier: usize, repeated: usize, first_line: u64) -> TimeOrder {
+        TimeOrder { run: run.into(), earlier, repeated, first_line, first_time_s: 0.5, previous_time_s: 1.0 }
+    }
+
+    /// The runs in their order, the file's first such line quoted (not the first run's).
+    #[test]
+    fn the_note_quotes_the_files_first_line_out_of_order() {
+        let note = time_order_note("c.csv", &[order("a", 2, 0, 70), order("b", 1, 1, 50)], "used sorted").unwrap();
+        assert_eq!(
+            note,
+            "c.csv: 2 runs are not in time order in the file: 'a' (2 rows earlier than a row above), 'b' (1 row earlier than a row above, \
+             1 row at the latest time above); the first at line 50 (time_s 0.5 after 1 above); used sorted — if a run name holds two \
+             recordings or the time base restarts within a run, give each recording its own run name"
+        );
+        assert_eq!(time_order_note("c.csv", &[], "used sorted"), None);
+    }
 }
