@@ -316,11 +316,12 @@ pub fn fit(candidate: Candidate, base: &Params, runs: &[&Run], sigma_n: f64, wei
 /// ([`crate::joint`]) when neither is judder; with judder, the other effect first and
 /// judder's band-power fit on top (it keeps the laws). `weights` as for [`fit`].
 ///
-/// `a_fitted`, if given, is `a`'s own fit ([`fit`] of `a` from `base` on `runs`): the
-/// joint fit then starts from its laws and `a`'s variables there, with `b` at its start
-/// values (switched on: rolling resistance c0 0.004, thermal 0.2 per MJ, …), so that `a`
-/// begins in the basin its own fit found rather than having to find it again; a second
-/// judder takes `a_fitted` as it is instead of fitting `a` again.
+/// `own`, where given, are `a`'s and `b`'s own fits ([`fit`] of each from `base` on
+/// `runs`): the joint fit then starts from `a`'s — its laws and `a`'s variables there,
+/// with `b` at its start values (switched on: rolling resistance c0 0.004, thermal 0.2
+/// per MJ, …) — so that `a` begins in the basin its own fit found rather than having to
+/// find it again; with judder, the other effect's own fit is taken as it is instead of
+/// being fitted again.
 pub fn fit_pair(
     a: Candidate,
     b: Candidate,
@@ -328,16 +329,19 @@ pub fn fit_pair(
     runs: &[&Run],
     sigma_n: f64,
     weights: &HashMap<String, RunWeights>,
-    a_fitted: Option<&Params>,
+    own: [Option<&Params>; 2],
 ) -> Result<Params, String> {
     if a == Candidate::ChannelDelay || b == Candidate::ChannelDelay {
         return Err("a channel delay is not fitted jointly: it is the recording's; the diagnosis aligns the channels by it and fits the other effect on the aligned runs".into());
     }
-    match (a == Candidate::Judder, b == Candidate::Judder, a_fitted) {
+    let own_or_fit = |c: Candidate, own: Option<&Params>| match own {
+        Some(p) => Ok(p.clone()),
+        None => fit(c, base, runs, sigma_n, weights),
+    };
+    match (a == Candidate::Judder, b == Candidate::Judder, own[0]) {
         (true, true, _) => Err("a pair needs two different effects".into()),
-        (true, false, _) => fit_judder(&fit(b, base, runs, sigma_n, weights)?, runs, sigma_n),
-        (false, true, Some(a_fitted)) => fit_judder(a_fitted, runs, sigma_n),
-        (false, true, None) => fit_judder(&fit(a, base, runs, sigma_n, weights)?, runs, sigma_n),
+        (true, false, _) => fit_judder(&own_or_fit(b, own[1])?, runs, sigma_n),
+        (false, true, _) => fit_judder(&own_or_fit(a, own[0])?, runs, sigma_n),
         (false, false, Some(a_fitted)) => joint::fit_weighted(&Pair { a, b, a_start: a.variables_of(a_fitted) }, a_fitted, runs, weights, FIT_ITERATIONS)
             .ok_or_else(|| "the pair's start values make the first effect's fitted set invalid; not fitted".to_string()),
         (false, false, None) => joint::fit_weighted(&Pair::new(a, b), base, runs, weights, FIT_ITERATIONS)
@@ -767,8 +771,9 @@ mod tests {
         assert_eq!(moved(&v, 0.0, dt), v);
     }
 
-    /// A pair started from its first effect's fit: with judder second that fit is taken
-    /// as it is (judder's band-power fit on top keeps every other coefficient), and the
+    /// A pair started from its first effect's fit: with judder that fit (or the second's,
+    /// judder first) is taken as it is (judder's band-power fit on top keeps every other
+    /// coefficient), and the
     /// joint fit starts at that fit's laws and variables with the second effect at its
     /// start — shown by a pair with asymmetry, whose start is off and whose variables the
     /// braking-only runs do not see: it ends at the first's calibration cost or below.
@@ -788,14 +793,17 @@ mod tests {
         // A first effect's set that its own fit from `base` would not give.
         let mut first = base.clone();
         first.effects.rolling_resistance.coefficient = 0.003;
-        let with_judder = fit_pair(Candidate::RollingResistance, Candidate::Judder, &base, &runs, 10.0, &none, Some(&first)).unwrap();
+        let with_judder = fit_pair(Candidate::RollingResistance, Candidate::Judder, &base, &runs, 10.0, &none, [Some(&first), None]).unwrap();
         assert_eq!(with_judder.effects.rolling_resistance, first.effects.rolling_resistance);
         assert_eq!((with_judder.dry.clone(), with_judder.wet.clone()), (first.dry.clone(), first.wet.clone()), "the laws as given");
-        let refitted = fit_pair(Candidate::RollingResistance, Candidate::Judder, &base, &runs, 10.0, &none, None).unwrap();
+        let refitted = fit_pair(Candidate::RollingResistance, Candidate::Judder, &base, &runs, 10.0, &none, [None, None]).unwrap();
         assert!((refitted.effects.rolling_resistance.coefficient - 0.005).abs() < 5e-4, "without a first fit given, the rolling resistance is fitted: {:?}", refitted.effects.rolling_resistance);
+        // Judder first: the second's own fit is taken as it is.
+        let judder_first = fit_pair(Candidate::Judder, Candidate::RollingResistance, &base, &runs, 10.0, &none, [None, Some(&first)]).unwrap();
+        assert_eq!(judder_first.effects.rolling_resistance, first.effects.rolling_resistance);
         let own = fit(Candidate::RollingResistance, &base, &runs, 10.0, &none).unwrap();
         let own_cost = joint::calibration_cost(&own, &runs, &none).unwrap();
-        let pair = fit_pair(Candidate::RollingResistance, Candidate::Asymmetry, &base, &runs, 10.0, &none, Some(&own)).unwrap();
+        let pair = fit_pair(Candidate::RollingResistance, Candidate::Asymmetry, &base, &runs, 10.0, &none, [Some(&own), None]).unwrap();
         assert!(joint::calibration_cost(&pair, &runs, &none).unwrap() <= own_cost, "the pair ends above its start");
     }
 

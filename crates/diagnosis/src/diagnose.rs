@@ -677,9 +677,10 @@ fn pair_result(results: &[CandidateResult], s: &Scoring) -> Option<PairResult> {
             let tyre = if a == Candidate::ChannelDelay { b } else { a };
             return aligned_fit(&[tyre], delay?, s).ok();
         }
-        // From the first effect's own fit (`a` is the first: `best_pair`).
-        let a_fitted = results.iter().find(|r| r.effect == a).and_then(|r| r.fitted.as_ref());
-        let fitted = candidates::fit_pair(a, b, s.refit, s.calib, s.sigma, s.weights, a_fitted).ok()?;
+        // From the effects' fits as the singles stand (`a` is the first: `best_pair`; a
+        // single that took a pair's set, `first_from_pair`, passes that set).
+        let own = |c: Candidate| results.iter().find(|r| r.effect == c).and_then(|r| r.fitted.as_ref());
+        let fitted = candidates::fit_pair(a, b, s.refit, s.calib, s.sigma, s.weights, [own(a), own(b)]).ok()?;
         let model = Model::new(fitted.clone()).ok()?;
         Some((fitted, s.score(&model)))
     })?;
@@ -841,7 +842,7 @@ fn aligned_fit(tyre: &[Candidate], delay: f64, s: &Scoring) -> Result<(Params, S
     let fitted = match *tyre {
         [] => aligned.relaws.clone(),
         [a] => candidates::fit(a, &aligned.relaws, &aligned_calib, s.sigma, s.weights)?,
-        [a, b] => candidates::fit_pair(a, b, &aligned.relaws, &aligned_calib, s.sigma, s.weights, None)?,
+        [a, b] => candidates::fit_pair(a, b, &aligned.relaws, &aligned_calib, s.sigma, s.weights, [None, None])?,
         _ => return Err("at most two tyre effects are fitted together".into()),
     };
     let model = Model::new(fitted.clone()).map_err(|_| match tyre {
