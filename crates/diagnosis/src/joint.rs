@@ -501,12 +501,7 @@ fn joint_problem<'a>(effect: &'a dyn EffectVariables, base: &'a Params, runs: &[
     }
     // Stateless where nothing carries a state: neither the effect nor the base (whose
     // stateless effects, e.g. a pair's first effect fitted alone, change no state).
-    let e = &base.effects;
-    let stateless = base.dynamics.relaxation_length_m == 0.0
-        && e.relaxation_lag.is_off()
-        && e.thermal.is_off()
-        && e.judder.is_off()
-        && !effect.has_state();
+    let stateless = base.dynamics.relaxation_length_m == 0.0 && !base.effects.has_state() && !effect.has_state();
     Joint {
         effect,
         axes,

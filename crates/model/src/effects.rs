@@ -351,6 +351,13 @@ impl EffectParams {
             && self.asymmetry.is_off()
     }
 
+    /// Whether an effect that carries a state of [`crate::TyreState`] is on (the relaxation
+    /// lag's lagged slip, the thermal effect's stored work, the judder's phase): without one
+    /// (and without a relaxation length) every output is the steady one.
+    pub fn has_state(&self) -> bool {
+        !(self.relaxation_lag.is_off() && self.judder.is_off() && self.thermal.is_off())
+    }
+
     /// The names of the effects that are on, e.g. `["rolling_resistance"]`.
     pub fn active(&self) -> Vec<&'static str> {
         let mut out = Vec::new();

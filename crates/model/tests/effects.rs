@@ -52,6 +52,36 @@ fn with(f: impl Fn(&mut Params)) -> Model {
     Model::new(p).unwrap()
 }
 
+/// `has_state` is on exactly for the effects with a state (lag, thermal, judder); with
+/// the others on, a transient sweep is the steady curve bit for bit.
+#[test]
+fn only_the_lag_thermal_and_judder_carry_a_state() {
+    let stateless: [fn(&mut Params); 3] = [
+        |p| p.effects.rolling_resistance.coefficient = 0.008,
+        |p| p.effects.sliding_velocity.drop_dry = 0.2,
+        |p| p.effects.asymmetry.peak_friction = 0.05,
+    ];
+    for set in stateless {
+        let m = with(set);
+        assert!(!m.params().effects.has_state(), "{:?}", m.params().effects.active());
+        let ops = ramp(2.3, 0.0);
+        let steady: Vec<u64> = ops.iter().map(|o| m.steady(o).force_n.to_bits()).collect();
+        assert_eq!(sweep(&m, &ops).iter().map(|f| f.to_bits()).collect::<Vec<_>>(), steady);
+    }
+    let stateful: [fn(&mut Params); 3] = [
+        |p| p.effects.relaxation_lag.length_m = 0.05,
+        |p| p.effects.thermal.sensitivity_per_mj = 0.5,
+        |p| {
+            p.effects.judder.amplitude = 0.02;
+            p.effects.judder.frequency_hz = 15.0;
+        },
+    ];
+    for set in stateful {
+        assert!(with(set).params().effects.has_state());
+    }
+    assert!(!Params::default_tyre().effects.has_state());
+}
+
 #[test]
 fn rolling_resistance_opposes_travel_at_zero_slip() {
     let m = with(|p| p.effects.rolling_resistance.coefficient = 0.008);
