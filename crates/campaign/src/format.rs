@@ -220,20 +220,31 @@ pub struct TimeOrder {
     pub previous_time_s: f64,
 }
 
-impl TimeOrder {
-    /// Counts the row at `line` of run `run` in `order` (made at the run's first such row)
-    /// if its time `time_s` (s) does not increase beyond `latest_s` (s), the latest time of
-    /// the run's rows before it in the file, and returns the latest time with this row's:
-    /// a second recording appended under one run name counts every row the sort moves (a
-    /// NaN time is not counted and leaves the latest as it was).
-    pub fn count(order: &mut Option<TimeOrder>, run: &str, line: u64, time_s: f64, latest_s: f64) -> f64 {
+/// A run's rows as they are read in file order, for its [`TimeOrder`]: the latest time
+/// so far and the rows that did not increase beyond it.
+#[derive(Clone, Debug, Default)]
+pub struct TimeOrderOfRun {
+    latest_s: Option<f64>,
+    order: Option<TimeOrder>,
+}
+
+impl TimeOrderOfRun {
+    /// Takes the row at `line` of run `run` with time `time_s` (s): counted if it does not
+    /// increase beyond the latest time of the run's rows before it, so that a second
+    /// recording appended under one run name counts every row the sort moves. A NaN time
+    /// is not counted and leaves the latest as it was.
+    pub fn see(&mut self, run: &str, line: u64, time_s: f64) {
         if time_s.is_nan() {
-            return latest_s;
+            return;
         }
-        if latest_s.is_nan() || time_s > latest_s {
-            return time_s;
-        }
-        let o = order.get_or_insert_with(|| TimeOrder {
+        let latest_s = match self.latest_s {
+            Some(latest) if time_s <= latest => latest,
+            _ => {
+                self.latest_s = Some(time_s);
+                return;
+            }
+        };
+        let o = self.order.get_or_insert_with(|| TimeOrder {
             run: run.to_string(),
             earlier: 0,
             repeated: 0,
@@ -246,7 +257,11 @@ impl TimeOrder {
         } else {
             o.repeated += 1;
         }
-        latest_s
+    }
+
+    /// The run's rows out of time order, if any.
+    pub fn finish(self) -> Option<TimeOrder> {
+        self.order
     }
 }
 

@@ -39,6 +39,6 @@ pub mod write;
 pub use dead::DeadChannel;
 pub use effects::{Effect, Effects, Form, FormPool, RigEffect};
 pub use error::CampaignError;
-pub use format::{Campaign, Run, Sample, SkippedRow, SkippedRows, TimeOrder};
+pub use format::{Campaign, Run, Sample, SkippedRow, SkippedRows, TimeOrder, TimeOrderOfRun};
 pub use rig::{RigConfig, ScenarioSpec};
 pub use scenario::Scenario;

@@ -19,7 +19,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use crate::error::CampaignError;
-use crate::format::{self, Campaign, Run, Sample, SkippedRow, SkippedRows, TimeOrder, NUMERIC_COLUMNS};
+use crate::format::{self, Campaign, Run, Sample, SkippedRow, SkippedRows, TimeOrderOfRun, NUMERIC_COLUMNS};
 use crate::scenario::scenario_name;
 
 /// UTF-8 byte order mark, ignored at the start of the file.
@@ -220,10 +220,8 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
     let mut runs: Vec<Run> = Vec::new();
     let mut run_index: HashMap<String, usize> = HashMap::new();
     let mut skipped = SkippedRows::default();
-    // Per run (index as in `runs`): its rows out of time order so far, if any, and the
-    // latest time of its rows so far (s).
-    let mut time_order: Vec<Option<TimeOrder>> = Vec::new();
-    let mut latest: Vec<f64> = Vec::new();
+    // Per run (index as in `runs`): the time order of its rows so far.
+    let mut time_order: Vec<TimeOrderOfRun> = Vec::new();
     let mut record = csv::ByteRecord::new();
     let mut rows = 0usize;
     while reader
@@ -293,8 +291,7 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
                 run.first_line = line;
                 runs.push(run);
                 run_index.insert(run_name.to_string(), runs.len() - 1);
-                time_order.push(None);
-                latest.push(f64::NAN);
+                time_order.push(TimeOrderOfRun::default());
                 runs.len() - 1
             }
         };
@@ -313,7 +310,7 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
                 ));
             }
         }
-        latest[r] = TimeOrder::count(&mut time_order[r], &run.name, line, sample.time_s, latest[r]);
+        time_order[r].see(&run.name, line, sample.time_s);
         run.push(sample);
     }
     if rows == 0 {
@@ -344,7 +341,7 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
         runs,
         scenario_column: layout.scenario.is_some(),
         skipped,
-        time_order: time_order.into_iter().flatten().collect(),
+        time_order: time_order.into_iter().filter_map(TimeOrderOfRun::finish).collect(),
     };
     crate::units::check_units(&campaign)?;
     Ok(campaign)
@@ -353,6 +350,7 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::format::TimeOrder;
 
     const HEADER: &str = "run,scenario,time_s,slip,load_N,speed_mps,wetness,force_N\n";
 

@@ -43,7 +43,7 @@
 
 use anyhow::{bail, Result};
 use clap::Args;
-use qualityrail_campaign::TimeOrder;
+use qualityrail_campaign::{TimeOrder, TimeOrderOfRun};
 use qualityrail_model::{Model, Operating};
 use std::collections::HashMap;
 use std::path::PathBuf;
@@ -224,21 +224,19 @@ fn integrate(
     // Group row indices by run, runs in order of first appearance, rows in file order;
     // the runs whose rows are not in time order in the file, for a note.
     let mut runs: Vec<Vec<usize>> = Vec::new();
-    let mut order: Vec<Option<TimeOrder>> = Vec::new();
-    let mut latest: Vec<f64> = Vec::new();
+    let mut order: Vec<TimeOrderOfRun> = Vec::new();
     let mut run_of: HashMap<&[u8], usize> = HashMap::new();
     for (i, row) in table.rows.iter().enumerate() {
         let key = table.field(row, run).trim_ascii();
         let r = *run_of.entry(key).or_insert_with(|| {
             runs.push(Vec::new());
-            order.push(None);
-            latest.push(f64::NAN);
+            order.push(TimeOrderOfRun::default());
             runs.len() - 1
         });
-        latest[r] = TimeOrder::count(&mut order[r], &String::from_utf8_lossy(key), row.line, times[i], latest[r]);
+        order[r].see(&String::from_utf8_lossy(key), row.line, times[i]);
         runs[r].push(i);
     }
-    let order: Vec<TimeOrder> = order.into_iter().flatten().collect();
+    let order: Vec<TimeOrder> = order.into_iter().filter_map(TimeOrderOfRun::finish).collect();
     if let Some(note) = time_order_note(&table.source, &order, "each run is integrated in time order (equal times in file order), its forces written in the file's row order") {
         eprintln!("note: {note}");
     }
