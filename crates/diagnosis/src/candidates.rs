@@ -338,14 +338,17 @@ pub fn fit_pair(
         Some(p) => Ok(p.clone()),
         None => fit(c, base, runs, sigma_n, weights),
     };
-    match (a == Candidate::Judder, b == Candidate::Judder, own[0]) {
-        (true, true, _) => Err("a pair needs two different effects".into()),
-        (true, false, _) => fit_judder(&own_or_fit(b, own[1])?, runs, sigma_n),
-        (false, true, _) => fit_judder(&own_or_fit(a, own[0])?, runs, sigma_n),
-        (false, false, Some(a_fitted)) => joint::fit_weighted(&Pair { a, b, a_start: a.variables_of(a_fitted) }, a_fitted, runs, weights, FIT_ITERATIONS)
-            .ok_or_else(|| "the pair's start values make the first effect's fitted set invalid; not fitted".to_string()),
-        (false, false, None) => joint::fit_weighted(&Pair::new(a, b), base, runs, weights, FIT_ITERATIONS)
-            .ok_or_else(|| "the pair's start values make the base parameter set invalid; not fitted".to_string()),
+    match (a == Candidate::Judder, b == Candidate::Judder) {
+        (true, true) => Err("a pair needs two different effects".into()),
+        (true, false) => fit_judder(&own_or_fit(b, own[1])?, runs, sigma_n),
+        (false, true) => fit_judder(&own_or_fit(a, own[0])?, runs, sigma_n),
+        (false, false) => {
+            let (pair, from, what) = match own[0] {
+                Some(a_fitted) => (Pair { a, b, a_start: a.variables_of(a_fitted) }, a_fitted, "the first effect's fitted set"),
+                None => (Pair::new(a, b), base, "the base parameter set"),
+            };
+            joint::fit_weighted(&pair, from, runs, weights, FIT_ITERATIONS).ok_or_else(|| format!("the pair's start values make {what} invalid; not fitted"))
+        }
     }
 }
 
@@ -699,6 +702,14 @@ const WET_FACTOR_MAX: f64 = 4.0;
 mod tests {
     use super::*;
 
+    /// The exact rig's dry runs at 25.5 kN and three speeds, one repeat each, with `truth`.
+    fn dry_at_three_speeds(truth: &Params) -> qualityrail_campaign::Campaign {
+        use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
+        let specs: Vec<_> = test_matrix().into_iter().filter(|s| s.wetness == 0.0 && s.load_n == 25_500.0 && !s.name.starts_with("val")).collect();
+        assert_eq!(specs.len(), 3, "one load at three speeds");
+        simulate(truth, &RigConfig { repeats: 1, ..RigConfig::default() }, &specs).unwrap()
+    }
+
     /// A pair's bounded variables are each effect's own, at that effect's offset in the
     /// pair's vector, and they are the ones `apply` writes as magnitudes.
     #[test]
@@ -724,11 +735,8 @@ mod tests {
     /// clean campaign's fit ends near 0 either way.)
     #[test]
     fn effects_at_their_bound_fit_from_their_starts() {
-        use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
         let base = Params::default_tyre();
-        let specs: Vec<_> = test_matrix().into_iter().filter(|s| s.wetness == 0.0 && s.load_n == 25_500.0 && !s.name.starts_with("val")).collect();
-        assert_eq!(specs.len(), 3, "one load at three speeds");
-        let clean = simulate(&base, &RigConfig { repeats: 1, ..RigConfig::default() }, &specs).unwrap();
+        let clean = dry_at_three_speeds(&base);
         let mut dragged = clean.clone();
         for run in dragged.runs.iter_mut() {
             for i in 0..run.len() {
@@ -773,16 +781,14 @@ mod tests {
 
     /// A pair started from its first effect's fit: with judder that fit (or the second's,
     /// judder first) is taken as it is (judder's band-power fit on top keeps every other
-    /// coefficient), and the
-    /// joint fit starts at that fit's laws and variables with the second effect at its
-    /// start — shown by a pair with asymmetry, whose start is off and whose variables the
-    /// braking-only runs do not see: it ends at the first's calibration cost or below.
+    /// coefficient), and the joint fit starts at that fit's laws and variables with the
+    /// second effect at its start — shown by a pair with asymmetry, whose start is off and
+    /// whose variables the braking-only runs do not see: it ends at the first's
+    /// calibration cost or below.
     #[test]
     fn a_pair_starts_from_its_first_effects_fit() {
-        use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
         let base = Params::default_tyre();
-        let specs: Vec<_> = test_matrix().into_iter().filter(|s| s.wetness == 0.0 && s.load_n == 25_500.0 && !s.name.starts_with("val")).collect();
-        let mut campaign = simulate(&base, &RigConfig { repeats: 1, ..RigConfig::default() }, &specs).unwrap();
+        let mut campaign = dry_at_three_speeds(&base);
         for run in campaign.runs.iter_mut() {
             for i in 0..run.len() {
                 run.force_n[i] -= 0.005 * run.load_n[i];
