@@ -121,3 +121,25 @@ fn the_diagnosis_notes_are_printed() {
     assert!(stderr.contains(&format!("note: {range}\n")), "{stderr}");
     assert!(String::from_utf8_lossy(&out.stdout).starts_with("verdict: "));
 }
+
+/// A clean campaign of the exact rig: the lag candidate's fit, which starts with the lag on
+/// (log-scaled lengths of 5 and 2 cm) and cannot reach none within its iterations, keeps
+/// the refitted base instead of a lag that fits worse than none — its lengths 0 in the
+/// JSON, and its note says so. The verdict is `none`.
+#[test]
+fn a_candidate_that_fits_worse_than_none_is_off_and_says_so() {
+    let dir = common::scratch("diagnose_kept_refit");
+    let campaign = simulate(&Params::default_tyre(), &RigConfig { seed: 1, ..RigConfig::default() }, &test_matrix()).unwrap();
+    let data = dir.join("campaign.csv");
+    std::fs::write(&data, csv_text(&campaign)).unwrap();
+    let json = dir.join("d.json");
+    qualityrail(&["diagnose", "--data", data.to_str().unwrap(), "--json", json.to_str().unwrap()]);
+    let d: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(d["verdict"], "none", "{d}");
+    let lag = d["candidates"].as_array().unwrap().iter().find(|c| c["effect"] == "relaxation_lag").unwrap();
+    assert!(lag["note"].as_str().is_some_and(|n| n.starts_with("its fit ended above the refitted base")), "{lag}");
+    for name in ["dynamics.relaxation_length_m", "effects.relaxation_lag.length_m"] {
+        assert_eq!(lag["params"][name].as_f64(), Some(0.0), "{name}: {lag}");
+    }
+    assert_eq!(lag["t_over_refit"].as_f64(), Some(0.0), "{lag}");
+}

@@ -405,14 +405,18 @@ fn undead_zoned(v: f64) -> f64 {
 impl Candidate {
     /// The effect variables of this candidate in `p` (as [`EffectVariables::apply`] writes
     /// them; log-scaled where positive-only): `apply` of them gives `p`'s values back up
-    /// to rounding. The start of a fit from a set this candidate was fitted in.
+    /// to rounding. The start of a fit from a set this candidate was fitted in. A lag
+    /// length of 0 (the lag off: a fit that kept the set without it,
+    /// [`crate::joint::fit_weighted`]) reads as [`OFF_LENGTH_M`], so that every variable
+    /// is finite.
     pub fn variables_of(&self, p: &Params) -> Vec<f64> {
         let e = &p.effects;
+        let ln_length = |v: f64| v.max(OFF_LENGTH_M).ln();
         match self {
             Candidate::RollingResistance => vec![e.rolling_resistance.coefficient, e.rolling_resistance.speed_coefficient_spm],
             Candidate::RelaxationLag => vec![
-                p.dynamics.relaxation_length_m.ln(),
-                e.relaxation_lag.length_m.ln(),
+                ln_length(p.dynamics.relaxation_length_m),
+                ln_length(e.relaxation_lag.length_m),
                 undead_zoned(e.relaxation_lag.damping),
             ],
             Candidate::Judder | Candidate::ChannelDelay => vec![],
@@ -422,6 +426,10 @@ impl Candidate {
         }
     }
 }
+
+/// The lag length (m) that [`Candidate::variables_of`] reads for a lag that is off: 1 nm,
+/// a time constant of 2 ns at 0.5 m/s, which lags by nothing a rig records.
+pub const OFF_LENGTH_M: f64 = 1e-9;
 
 /// The base laws refitted in the time domain without any effect: the reference that
 /// tells an effect's gain from the gain of refitting alone (`base` itself if it cannot
@@ -811,6 +819,34 @@ mod tests {
         let own_cost = joint::calibration_cost(&own, &runs, &none).unwrap();
         let pair = fit_pair(Candidate::RollingResistance, Candidate::Asymmetry, &base, &runs, 10.0, &none, [Some(&own), None]).unwrap();
         assert!(joint::calibration_cost(&pair, &runs, &none).unwrap() <= own_cost, "the pair ends above its start");
+    }
+
+    /// A lag fitted on runs without one, cut short (2 iterations from its starts of 5 cm
+    /// and 2 cm, log-scaled, so that it cannot get near 0): the fit returns the base set as
+    /// it is rather than a lag that costs more than none; given its full iterations it
+    /// ends no higher than the base either. The lag that is off reads back finite, at
+    /// [`OFF_LENGTH_M`].
+    #[test]
+    fn a_fit_that_cannot_get_back_to_the_effect_off_keeps_the_base() {
+        let base = Params::default_tyre();
+        let clean = dry_at_three_speeds(&base);
+        let runs: Vec<&Run> = clean.runs.iter().collect();
+        let none = HashMap::new();
+        let base_cost = joint::calibration_cost(&base, &runs, &none).unwrap();
+        // Every start is cut short too (its probe is at most the fit's iterations), and
+        // any lag they reach is a set other than the base.
+        let short = joint::fit_weighted(&Candidate::RelaxationLag, &base, &runs, &none, 2);
+        let mut stuck = base.clone();
+        Candidate::RelaxationLag.apply(&mut stuck, &Candidate::RelaxationLag.start());
+        assert!(joint::calibration_cost(&stuck, &runs, &none).unwrap() > base_cost, "the lag's start costs more than none");
+        assert_eq!(short.as_ref(), Some(&base), "cut short, the fit keeps the base set");
+        let full = joint::fit_weighted(&Candidate::RelaxationLag, &base, &runs, &none, FIT_ITERATIONS).unwrap();
+        assert!(joint::calibration_cost(&full, &runs, &none).unwrap() <= base_cost);
+        let read = Candidate::RelaxationLag.variables_of(&base);
+        assert!(read.iter().all(|v| v.is_finite()), "{read:?}");
+        let mut p = base.clone();
+        Candidate::RelaxationLag.apply(&mut p, &read);
+        assert!(p.dynamics.relaxation_length_m <= OFF_LENGTH_M * (1.0 + 1e-12) && p.effects.relaxation_lag.length_m <= OFF_LENGTH_M * (1.0 + 1e-12));
     }
 
     #[test]

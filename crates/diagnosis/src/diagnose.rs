@@ -590,7 +590,14 @@ fn evaluate_candidate(c: Candidate, s: &Scoring) -> CandidateResult {
     } else {
         (s.score(&model), fitted)
     };
-    scored_candidate(result, after, fitted, s)
+    // The joint fit keeps the refit where every start's fit ends above it
+    // (`joint::fit_weighted`).
+    let kept_refit = c != Candidate::Judder && c != Candidate::ChannelDelay && fitted == *s.refit;
+    let mut result = scored_candidate(result, after, fitted, s);
+    if kept_refit {
+        result.note = Some("its fit ended above the refitted base without it on the calibration runs, so the effect is off (no value of its parameters found that fits better than none)".into());
+    }
+    result
 }
 
 /// Candidate `c` with the base's figures (no fit yet).

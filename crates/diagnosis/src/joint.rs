@@ -426,6 +426,13 @@ pub fn fit(effect: &dyn EffectVariables, base: &Params, runs: &[&Run], iteration
 /// [`fit`] with every run's residuals weighted by its whitening gains
 /// (`weights[run name]`; a run not in the map has weight 1): weighted least squares for
 /// a measured slip, whose noise the curve's slope turns into force noise.
+///
+/// The fit never ends above `base` itself: where every start's fit costs more on `runs`
+/// than `base` does (the effect off, or for a pair the first effect alone), `base` is
+/// returned as it is. A fit starts from the effect switched on and may not get back to
+/// "off" within its iterations: the lag's lengths are log-scaled, so on a campaign with no
+/// lag it crawls towards 0 and stopped at a few millimetres, its cost up to 2.4× the base
+/// laws' alone, on 39 of the second independent generator's 44 campaigns of profile D.
 pub fn fit_weighted(
     effect: &dyn EffectVariables,
     base: &Params,
@@ -445,7 +452,10 @@ pub fn fit_weighted(
         (problem.feasible(&x0) && problem.evaluate(&x0, None).is_finite()).then(|| lm::minimize(&problem, &x0, &options))
     };
     let best = best_of_starts(&effect.start(), &effect.other_starts(), iterations, from)?;
-    Some(problem.params(&best.x))
+    match calibration_cost(base, runs, weights) {
+        Some(without) if without < best.cost => Some(base.clone()),
+        _ => Some(problem.params(&best.x)),
+    }
 }
 
 /// The calibration cost ½·Σ (gain·r)² of `p` on `runs` (every [`RESIDUAL_STRIDE`]-th
