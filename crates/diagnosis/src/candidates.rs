@@ -411,7 +411,7 @@ impl Candidate {
     /// is finite.
     pub fn variables_of(&self, p: &Params) -> Vec<f64> {
         let e = &p.effects;
-        let ln_length = |v: f64| v.max(OFF_LENGTH_M).ln();
+        let ln_length = |v: f64| if v > 0.0 { v.ln() } else { OFF_LENGTH_M.ln() };
         match self {
             Candidate::RollingResistance => vec![e.rolling_resistance.coefficient, e.rolling_resistance.speed_coefficient_spm],
             Candidate::RelaxationLag => vec![
