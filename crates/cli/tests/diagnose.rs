@@ -137,7 +137,7 @@ fn a_candidate_that_fits_worse_than_none_is_off_and_says_so() {
     let d: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(d["verdict"], "none", "{d}");
     let lag = d["candidates"].as_array().unwrap().iter().find(|c| c["effect"] == "relaxation_lag").unwrap();
-    assert!(lag["note"].as_str().is_some_and(|n| n.starts_with("its fit ended above the refitted base")), "{lag}");
+    assert!(lag["note"].as_str().is_some_and(|n| n.starts_with("its fit found no values of its parameters that fit the calibration runs better")), "{lag}");
     for name in ["dynamics.relaxation_length_m", "effects.relaxation_lag.length_m"] {
         assert_eq!(lag["params"][name].as_f64(), Some(0.0), "{name}: {lag}");
     }

@@ -405,13 +405,13 @@ fn undead_zoned(v: f64) -> f64 {
 impl Candidate {
     /// The effect variables of this candidate in `p` (as [`EffectVariables::apply`] writes
     /// them; log-scaled where positive-only): `apply` of them gives `p`'s values back up
-    /// to rounding. The start of a fit from a set this candidate was fitted in. A lag
-    /// length of 0 (the lag off: a fit that kept the set without it,
-    /// [`crate::joint::fit_weighted`]) reads as [`OFF_LENGTH_M`], so that every variable
-    /// is finite.
+    /// to rounding — but for a lag length of 0 (the lag off: a fit that kept the set
+    /// without it, [`crate::joint::fit_weighted`]), which reads as [`OFF_LAG_START_M`] so
+    /// that every variable is finite. The start of a fit from a set this candidate was
+    /// fitted in.
     pub fn variables_of(&self, p: &Params) -> Vec<f64> {
         let e = &p.effects;
-        let ln_length = |v: f64| if v > 0.0 { v.ln() } else { OFF_LENGTH_M.ln() };
+        let ln_length = |v: f64| if v > 0.0 { v.ln() } else { OFF_LAG_START_M.ln() };
         match self {
             Candidate::RollingResistance => vec![e.rolling_resistance.coefficient, e.rolling_resistance.speed_coefficient_spm],
             Candidate::RelaxationLag => vec![
@@ -427,9 +427,11 @@ impl Candidate {
     }
 }
 
-/// The lag length (m) that [`Candidate::variables_of`] reads for a lag that is off: 1 nm,
-/// a time constant of 2 ns at 0.5 m/s, which lags by nothing a rig records.
-pub const OFF_LENGTH_M: f64 = 1e-9;
+/// The lag length (m) that [`Candidate::variables_of`] reads for a lag that is off (length
+/// 0), as the start of a fit from that set: 1 nm, a time constant of 2 ns at 0.5 m/s,
+/// which lags by nothing a rig records (and from which the log-scaled variable has no
+/// gradient to speak of, so the lag stays off).
+pub const OFF_LAG_START_M: f64 = 1e-9;
 
 /// The base laws refitted in the time domain without any effect: the reference that
 /// tells an effect's gain from the gain of refitting alone (`base` itself if it cannot
@@ -825,7 +827,7 @@ mod tests {
     /// and 2 cm, log-scaled, so that it cannot get near 0): the fit returns the base set as
     /// it is rather than a lag that costs more than none; given its full iterations it
     /// ends no higher than the base either. The lag that is off reads back finite, at
-    /// [`OFF_LENGTH_M`].
+    /// [`OFF_LAG_START_M`].
     #[test]
     fn a_fit_that_cannot_get_back_to_the_effect_off_keeps_the_base() {
         let base = Params::default_tyre();
@@ -846,7 +848,7 @@ mod tests {
         assert!(read.iter().all(|v| v.is_finite()), "{read:?}");
         let mut p = base.clone();
         Candidate::RelaxationLag.apply(&mut p, &read);
-        assert!(p.dynamics.relaxation_length_m <= OFF_LENGTH_M * (1.0 + 1e-12) && p.effects.relaxation_lag.length_m <= OFF_LENGTH_M * (1.0 + 1e-12));
+        assert!(p.dynamics.relaxation_length_m <= OFF_LAG_START_M * (1.0 + 1e-12) && p.effects.relaxation_lag.length_m <= OFF_LAG_START_M * (1.0 + 1e-12));
     }
 
     #[test]

@@ -591,11 +591,12 @@ fn evaluate_candidate(c: Candidate, s: &Scoring) -> CandidateResult {
         (s.score(&model), fitted)
     };
     // The joint fit keeps the refit where every start's fit ends above it
-    // (`joint::fit_weighted`).
+    // (`joint::fit_weighted`), or returns it where a fit that starts at the effect off
+    // takes no step.
     let kept_refit = c != Candidate::Judder && c != Candidate::ChannelDelay && fitted == *s.refit;
     let mut result = scored_candidate(result, after, fitted, s);
     if kept_refit {
-        result.note = Some("its fit ended above the refitted base without it on the calibration runs, so the effect is off (no value of its parameters found that fits better than none)".into());
+        result.note = Some("its fit found no values of its parameters that fit the calibration runs better than the refitted base's, which it keeps (the effect off, unless the base set carries it)".into());
     }
     result
 }
@@ -852,6 +853,12 @@ fn aligned_fit(tyre: &[Candidate], delay: f64, s: &Scoring) -> Result<(Params, S
         [a, b] => candidates::fit_pair(a, b, &aligned.relaws, &aligned_calib, s.sigma, s.weights, [None, None])?,
         _ => return Err("at most two tyre effects are fitted together".into()),
     };
+    // A tyre effect that fits the aligned runs no better than their laws alone (the joint
+    // fit keeps them, `joint::fit_weighted`) is not there: a pair with the delay would be
+    // the delay alone under the tyre effect's name.
+    if !tyre.is_empty() && fitted == aligned.relaws {
+        return Err("on the aligned channels the tyre effect's fit found nothing better than the laws alone".into());
+    }
     let model = Model::new(fitted.clone()).map_err(|_| match tyre {
         [] => "the laws refitted on the aligned channels are invalid".to_string(),
         _ => "the fitted parameter set is invalid".to_string(),

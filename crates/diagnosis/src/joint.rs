@@ -428,11 +428,15 @@ pub fn fit(effect: &dyn EffectVariables, base: &Params, runs: &[&Run], iteration
 /// a measured slip, whose noise the curve's slope turns into force noise.
 ///
 /// The fit never ends above `base` itself: where every start's fit costs more on `runs`
-/// than `base` does (the effect off, or for a pair the first effect alone), `base` is
-/// returned as it is. A fit starts from the effect switched on and may not get back to
-/// "off" within its iterations: the lag's lengths are log-scaled, so on a campaign with no
-/// lag it crawls towards 0 and stopped at a few millimetres, its cost up to 2.4× the base
-/// laws' alone, on 39 of the second independent generator's 44 campaigns of profile D.
+/// than `base` does, `base` is returned as it is — for a candidate the refitted laws
+/// without the effect (or with the base's own value of it, where the base carries it), for
+/// a pair started from the first effect's fit that fit, otherwise the laws alone. A fit
+/// starts from the effect switched on and may not get back to "off" within its iterations:
+/// the lag's lengths are log-scaled, so on a campaign with no lag it crawls towards 0 and
+/// stopped at a few millimetres, its cost up to 2.4× the laws' alone, on 37 of the second
+/// independent generator's 44 campaigns of profile D and 32 of its 44 of C. A fit of the
+/// laws alone (no effect variables) starts at `base` and cannot end above it, so it is not
+/// compared.
 pub fn fit_weighted(
     effect: &dyn EffectVariables,
     base: &Params,
@@ -451,8 +455,10 @@ pub fn fit_weighted(
         };
         (problem.feasible(&x0) && problem.evaluate(&x0, None).is_finite()).then(|| lm::minimize(&problem, &x0, &options))
     };
-    let best = best_of_starts(&effect.start(), &effect.other_starts(), iterations, from)?;
-    match calibration_cost(base, runs, weights) {
+    let (start, others) = (effect.start(), effect.other_starts());
+    let laws_alone = start.is_empty() && others.is_empty();
+    let best = best_of_starts(&start, &others, iterations, from)?;
+    match (!laws_alone).then(|| calibration_cost(base, runs, weights)).flatten() {
         Some(without) if without < best.cost => Some(base.clone()),
         _ => Some(problem.params(&best.x)),
     }
