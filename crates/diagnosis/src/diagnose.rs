@@ -1570,6 +1570,53 @@ mod tests {
         delay_explains_first(verdict, &results, Some(&lag_with_delay(pair_units)), &s, 20.0)
     }
 
+    /// On channels aligned for a delay (here 0: the exact rig's dry runs at 25.5 kN, three
+    /// speeds), a lag that fits no better than the aligned laws alone is no tyre effect
+    /// beside the delay: `aligned_fit` refuses it (clean runs, and runs with a drag but no
+    /// lag), while the drag the runs carry is fitted.
+    #[test]
+    fn an_aligned_tyre_effect_that_keeps_the_laws_alone_is_refused() {
+        use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
+        let truth = Params::default_tyre();
+        let specs: Vec<_> = test_matrix().into_iter().filter(|s| s.wetness == 0.0 && s.load_n == 25_500.0 && !s.name.starts_with("val")).collect();
+        let clean = simulate(&truth, &RigConfig { repeats: 1, ..RigConfig::default() }, &specs).unwrap();
+        let mut dragged = clean.clone();
+        for run in dragged.runs.iter_mut() {
+            for i in 0..run.len() {
+                run.force_n[i] -= 0.008 * run.load_n[i];
+            }
+        }
+        let weights: HashMap<String, RunWeights> = clean.runs.iter().map(|r| (r.name.clone(), RunWeights::white(10.0, r.len()))).collect();
+        let noise_cells = BTreeMap::new();
+        let before = Scored { units_sq: units(30.0), gap_n: 30.0, rmse_n: 30.0, random_sq: 0.0 };
+        for (campaign, drag) in [(&clean, false), (&dragged, true)] {
+            let runs: Vec<&Run> = campaign.runs.iter().collect();
+            let aligned = OnceLock::new();
+            let s = Scoring {
+                refit: &truth,
+                calib: &runs,
+                held: &runs,
+                weights: &weights,
+                sigma: 10.0,
+                peak: 10_000.0,
+                recording: Recording::default(),
+                floor_n: 10.0,
+                noise_cells: &noise_cells,
+                before: &before,
+                refit_units: &before.units_sq,
+                aligned: &aligned,
+            };
+            let lag = aligned_fit(&[Candidate::RelaxationLag], 0.0, &s);
+            let lengths = lag.as_ref().map(|(p, _)| (p.dynamics.relaxation_length_m, p.effects.relaxation_lag.length_m));
+            assert!(lengths.as_ref().is_err_and(|e| e.contains("nothing better than the laws alone")), "drag {drag}: {lengths:?}");
+            let rr = aligned_fit(&[Candidate::RollingResistance], 0.0, &s);
+            if drag {
+                let (p, _) = rr.expect("the drag is fitted");
+                assert!((p.effects.rolling_resistance.coefficient - 0.008).abs() < 1e-3, "{:?}", p.effects.rolling_resistance);
+            }
+        }
+    }
+
     /// A campaign of one run in each of the scenarios `names` (runs `<scenario>/1`).
     fn campaign_of(names: &[&str]) -> Campaign {
         let runs = names
