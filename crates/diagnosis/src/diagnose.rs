@@ -1541,28 +1541,47 @@ mod tests {
         (0..8).map(|k| gap_n * gap_n * (0.9 + 0.2 * k as f64 / 7.0)).collect()
     }
 
+    /// What a test's [`Scoring`] borrows besides its runs: the runs' weights, no noise
+    /// cells, a base gap of 30 N over eight units (also the refit's), nothing aligned yet.
+    struct ScoringParts {
+        weights: HashMap<String, RunWeights>,
+        noise_cells: BTreeMap<Cell, f64>,
+        before: Scored,
+        aligned: OnceLock<Aligned>,
+    }
+
+    impl ScoringParts {
+        fn new(weights: HashMap<String, RunWeights>) -> ScoringParts {
+            let before = Scored { units_sq: units(30.0), gap_n: 30.0, rmse_n: 30.0, random_sq: 0.0 };
+            ScoringParts { weights, noise_cells: BTreeMap::new(), before, aligned: OnceLock::new() }
+        }
+
+        /// The scoring of `calib` and `held` against `refit`, force noise and noise floor
+        /// 10 N, held-out peak `peak` (N), unfiltered.
+        fn scoring<'a>(&'a self, refit: &'a Params, calib: &'a [&'a Run], held: &'a [&'a Run], peak: f64) -> Scoring<'a> {
+            Scoring {
+                refit,
+                calib,
+                held,
+                weights: &self.weights,
+                sigma: 10.0,
+                peak,
+                recording: Recording::default(),
+                floor_n: 10.0,
+                noise_cells: &self.noise_cells,
+                before: &self.before,
+                refit_units: &self.before.units_sq,
+                aligned: &self.aligned,
+            }
+        }
+    }
+
     /// The delay-first rule on a noise floor of 10 N and a candidates' floor of 20 N: the lag
     /// is the best candidate, the channel delay alone takes the gap to 18 N.
     fn delay_first_with(verdict: &str, cd_gap_n: f64, cd_significant: bool, pair_units: Vec<f64>) -> bool {
         let params = Params::default_tyre();
-        let weights = HashMap::new();
-        let before = Scored { units_sq: units(30.0), gap_n: 30.0, rmse_n: 30.0, random_sq: 0.0 };
-        let aligned = OnceLock::new();
-        let noise_cells = BTreeMap::new();
-        let s = Scoring {
-            refit: &params,
-            calib: &[],
-            held: &[],
-            weights: &weights,
-            sigma: 10.0,
-            peak: 1000.0,
-            recording: Recording::default(),
-            floor_n: 10.0,
-            noise_cells: &noise_cells,
-            before: &before,
-            refit_units: &before.units_sq,
-            aligned: &aligned,
-        };
+        let parts = ScoringParts::new(HashMap::new());
+        let s = parts.scoring(&params, &[], &[], 1000.0);
         let results = vec![
             result(Candidate::RelaxationLag, 15.0, units(15.0), true),
             result(Candidate::ChannelDelay, cd_gap_n, units(cd_gap_n), cd_significant),
@@ -1587,25 +1606,10 @@ mod tests {
             }
         }
         let weights: HashMap<String, RunWeights> = clean.runs.iter().map(|r| (r.name.clone(), RunWeights::white(10.0, r.len()))).collect();
-        let noise_cells = BTreeMap::new();
-        let before = Scored { units_sq: units(30.0), gap_n: 30.0, rmse_n: 30.0, random_sq: 0.0 };
         for (campaign, drag) in [(&clean, false), (&dragged, true)] {
             let runs: Vec<&Run> = campaign.runs.iter().collect();
-            let aligned = OnceLock::new();
-            let s = Scoring {
-                refit: &truth,
-                calib: &runs,
-                held: &runs,
-                weights: &weights,
-                sigma: 10.0,
-                peak: 10_000.0,
-                recording: Recording::default(),
-                floor_n: 10.0,
-                noise_cells: &noise_cells,
-                before: &before,
-                refit_units: &before.units_sq,
-                aligned: &aligned,
-            };
+            let parts = ScoringParts::new(weights.clone());
+            let s = parts.scoring(&truth, &runs, &runs, 10_000.0);
             let lag = aligned_fit(&[Candidate::RelaxationLag], 0.0, &s);
             let lengths = lag.as_ref().map(|(p, _)| (p.dynamics.relaxation_length_m, p.effects.relaxation_lag.length_m));
             assert!(lengths.as_ref().is_err_and(|e| e.contains("nothing better than the laws alone")), "drag {drag}: {lengths:?}");
