@@ -222,18 +222,24 @@ pub struct TimeOrder {
 
 /// A run's rows as they are read in file order, for its [`TimeOrder`]: the latest time
 /// so far and the rows that did not increase beyond it.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct TimeOrderOfRun {
+    run: String,
     latest_s: Option<f64>,
     order: Option<TimeOrder>,
 }
 
 impl TimeOrderOfRun {
-    /// Takes the row at `line` of run `run` with time `time_s` (s): counted if it does not
+    /// The time order of the run named `run`, before any of its rows.
+    pub fn new(run: &str) -> TimeOrderOfRun {
+        TimeOrderOfRun { run: run.to_string(), latest_s: None, order: None }
+    }
+
+    /// Takes the run's row at `line` with time `time_s` (s): counted if it does not
     /// increase beyond the latest time of the run's rows before it, so that a second
     /// recording appended under one run name counts every row the sort moves. A NaN time
     /// is not counted and leaves the latest as it was.
-    pub fn see(&mut self, run: &str, line: u64, time_s: f64) {
+    pub fn see(&mut self, line: u64, time_s: f64) {
         if time_s.is_nan() {
             return;
         }
@@ -244,8 +250,9 @@ impl TimeOrderOfRun {
                 return;
             }
         };
+        let run = &self.run;
         let o = self.order.get_or_insert_with(|| TimeOrder {
-            run: run.to_string(),
+            run: run.clone(),
             earlier: 0,
             repeated: 0,
             first_line: line,

@@ -291,7 +291,7 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
                 run.first_line = line;
                 runs.push(run);
                 run_index.insert(run_name.to_string(), runs.len() - 1);
-                time_order.push(TimeOrderOfRun::default());
+                time_order.push(TimeOrderOfRun::new(run_name));
                 runs.len() - 1
             }
         };
@@ -310,7 +310,7 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
                 ));
             }
         }
-        time_order[r].see(&run.name, line, sample.time_s);
+        time_order[r].see(line, sample.time_s);
         run.push(sample);
     }
     if rows == 0 {

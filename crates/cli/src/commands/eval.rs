@@ -230,10 +230,10 @@ fn integrate(
         let key = table.field(row, run).trim_ascii();
         let r = *run_of.entry(key).or_insert_with(|| {
             runs.push(Vec::new());
-            order.push(TimeOrderOfRun::default());
+            order.push(TimeOrderOfRun::new(&String::from_utf8_lossy(key)));
             runs.len() - 1
         });
-        order[r].see(&String::from_utf8_lossy(key), row.line, times[i]);
+        order[r].see(row.line, times[i]);
         runs[r].push(i);
     }
     let order: Vec<TimeOrder> = order.into_iter().filter_map(TimeOrderOfRun::finish).collect();
