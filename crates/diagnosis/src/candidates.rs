@@ -709,15 +709,27 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, Stri
 const WET_FACTOR_MAX: f64 = 4.0;
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// The exact rig's dry runs at 25.5 kN and three speeds, one repeat each, with `truth`.
-    fn dry_at_three_speeds(truth: &Params) -> qualityrail_campaign::Campaign {
+    pub(crate) fn dry_at_three_speeds(truth: &Params) -> qualityrail_campaign::Campaign {
         use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
         let specs: Vec<_> = test_matrix().into_iter().filter(|s| s.wetness == 0.0 && s.load_n == 25_500.0 && !s.name.starts_with("val")).collect();
         assert_eq!(specs.len(), 3, "one load at three speeds");
         simulate(truth, &RigConfig { repeats: 1, ..RigConfig::default() }, &specs).unwrap()
+    }
+
+    /// `campaign` with a drag of `coefficient` × the load subtracted from every recorded
+    /// force (a rolling resistance −c·Fz the base lacks).
+    pub(crate) fn with_drag(campaign: &qualityrail_campaign::Campaign, coefficient: f64) -> qualityrail_campaign::Campaign {
+        let mut dragged = campaign.clone();
+        for run in dragged.runs.iter_mut() {
+            for i in 0..run.len() {
+                run.force_n[i] -= coefficient * run.load_n[i];
+            }
+        }
+        dragged
     }
 
     /// A pair's bounded variables are each effect's own, at that effect's offset in the
@@ -798,12 +810,7 @@ mod tests {
     #[test]
     fn a_pair_starts_from_its_first_effects_fit() {
         let base = Params::default_tyre();
-        let mut campaign = dry_at_three_speeds(&base);
-        for run in campaign.runs.iter_mut() {
-            for i in 0..run.len() {
-                run.force_n[i] -= 0.005 * run.load_n[i];
-            }
-        }
+        let campaign = with_drag(&dry_at_three_speeds(&base), 0.005);
         let runs: Vec<&Run> = campaign.runs.iter().collect();
         let none = HashMap::new();
         // A first effect's set that its own fit from `base` would not give.

@@ -1595,16 +1595,10 @@ mod tests {
     /// lag), while the drag the runs carry is fitted.
     #[test]
     fn an_aligned_tyre_effect_that_keeps_the_laws_alone_is_refused() {
-        use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
+        use crate::candidates::tests::{dry_at_three_speeds, with_drag};
         let truth = Params::default_tyre();
-        let specs: Vec<_> = test_matrix().into_iter().filter(|s| s.wetness == 0.0 && s.load_n == 25_500.0 && !s.name.starts_with("val")).collect();
-        let clean = simulate(&truth, &RigConfig { repeats: 1, ..RigConfig::default() }, &specs).unwrap();
-        let mut dragged = clean.clone();
-        for run in dragged.runs.iter_mut() {
-            for i in 0..run.len() {
-                run.force_n[i] -= 0.008 * run.load_n[i];
-            }
-        }
+        let clean = dry_at_three_speeds(&truth);
+        let dragged = with_drag(&clean, 0.008);
         let weights: HashMap<String, RunWeights> = clean.runs.iter().map(|r| (r.name.clone(), RunWeights::white(10.0, r.len()))).collect();
         for (campaign, drag) in [(&clean, false), (&dragged, true)] {
             let runs: Vec<&Run> = campaign.runs.iter().collect();
