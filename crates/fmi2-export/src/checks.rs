@@ -10,25 +10,78 @@ use std::collections::HashMap;
 use crate::state_machine::{settable_states, MachineState, StateMask};
 use crate::variables::{Causality, ModelInterface, Variability, VariableSpec};
 
-/// Value reference → position in `ModelInterface::variables`.
+/// Value reference → the variable's [`Slot`].
 #[derive(Debug, Clone)]
 enum VrIndex {
-    /// Direct table indexed by the value reference (`u32::MAX` = none), used when the
-    /// value references are small enough.
-    Dense(Vec<u32>),
+    /// Direct table indexed by the value reference ([`Slot::NONE`] where no variable
+    /// has it), used when the value references are small enough.
+    Dense(Vec<Slot>),
     /// Hash map for sparse value references.
-    Sparse(HashMap<u32, u32>),
+    Sparse(HashMap<u32, Slot>),
 }
 
 /// Largest value reference for which the dense table is always used.
 const DENSE_LIMIT: u32 = 4096;
+
+/// One variable as every get and set looks it up: its position, and what a value
+/// written to it is checked against, so that the usual set (a known variable,
+/// settable in the state, a finite value within its bounds) costs one look-up and
+/// three comparisons.
+#[derive(Debug, Clone, Copy)]
+struct Slot {
+    /// Smallest value accepted: `min`, and never below the most negative finite
+    /// number (so that `value >= lo` also refuses −inf and NaN).
+    lo: f64,
+    /// Largest value accepted: `max`, and never above the largest finite number.
+    hi: f64,
+    /// Position in `ModelInterface::variables`; `u32::MAX` for none.
+    position: u32,
+    /// The states in which the variable may be set.
+    states: StateMask,
+    /// Whether the model may refuse a value that passed these checks
+    /// ([`CoSimModel::set_real_can_fail`](crate::CoSimModel::set_real_can_fail)).
+    refusable: bool,
+}
+
+impl Slot {
+    /// The slot of a value reference no variable has: never settable.
+    const NONE: Slot = Slot {
+        lo: f64::MIN,
+        hi: f64::MAX,
+        position: u32::MAX,
+        states: StateMask::NONE,
+        refusable: true,
+    };
+
+    fn of(v: &VariableSpec, position: u32, refusable: bool) -> Slot {
+        Slot {
+            lo: v.min.unwrap_or(f64::MIN).max(f64::MIN),
+            hi: v.max.unwrap_or(f64::MAX).min(f64::MAX),
+            position,
+            states: settable_states(v.causality, v.variability),
+            refusable,
+        }
+    }
+
+    /// Whether `value` may be written in `state` (false for NaN and ±inf, and for a
+    /// value reference no variable has).
+    #[inline]
+    fn admits(&self, value: f64, state: MachineState) -> bool {
+        self.states.contains(state) & (value >= self.lo) & (value <= self.hi)
+    }
+}
 
 /// The checked view of a model interface that every get/set goes through.
 #[derive(Debug, Clone)]
 pub struct VariableTable {
     interface: &'static ModelInterface,
     index: VrIndex,
-    settable: Vec<StateMask>,
+}
+
+/// [`VrIndex::Sparse`]'s look-up, out of line: the dense table is the usual case.
+#[inline(never)]
+fn sparse_slot(map: &HashMap<u32, Slot>, vr: u32) -> Option<&Slot> {
+    map.get(&vr)
 }
 
 fn bound(v: Option<f64>, infinite: &str) -> String {
@@ -37,8 +90,20 @@ fn bound(v: Option<f64>, infinite: &str) -> String {
 
 impl VariableTable {
     /// Build the table; `Err` if the interface is inconsistent (duplicate value
-    /// references or names, empty names, `min > max`, NaN bounds).
+    /// references or names, empty names, `min > max`, NaN bounds). Every variable's
+    /// set counts as refusable by the model (see [`VariableTable::for_model`]).
     pub fn new(interface: &'static ModelInterface) -> Result<VariableTable, String> {
+        VariableTable::for_model(interface, |_| true)
+    }
+
+    /// [`VariableTable::new`], with `refusable(vr)` telling whether the model may
+    /// refuse a value for `vr` that passed the table's checks (the model's
+    /// [`CoSimModel::set_real_can_fail`](crate::CoSimModel::set_real_can_fail)),
+    /// asked once per variable here instead of at every set.
+    pub fn for_model(
+        interface: &'static ModelInterface,
+        refusable: impl Fn(u32) -> bool,
+    ) -> Result<VariableTable, String> {
         let vars = &interface.variables;
         if vars.len() >= u32::MAX as usize {
             return Err("too many variables".into());
@@ -70,25 +135,20 @@ impl VariableTable {
                 }
             }
         }
+        let slots = by_vr
+            .into_iter()
+            .map(|(vr, i)| (vr, Slot::of(&vars[i as usize], i, refusable(vr))));
         let max_vr = vars.iter().map(|v| v.value_reference).max().unwrap_or(0);
         let index = if max_vr < DENSE_LIMIT || (max_vr as usize) <= 4 * vars.len() {
-            let mut dense = vec![u32::MAX; max_vr as usize + 1];
-            for (vr, i) in by_vr {
-                dense[vr as usize] = i;
+            let mut dense = vec![Slot::NONE; max_vr as usize + 1];
+            for (vr, slot) in slots {
+                dense[vr as usize] = slot;
             }
             VrIndex::Dense(dense)
         } else {
-            VrIndex::Sparse(by_vr)
+            VrIndex::Sparse(slots.collect())
         };
-        let settable = vars
-            .iter()
-            .map(|v| settable_states(v.causality, v.variability))
-            .collect();
-        Ok(VariableTable {
-            interface,
-            index,
-            settable,
-        })
+        Ok(VariableTable { interface, index })
     }
 
     /// The interface this table checks against.
@@ -99,11 +159,23 @@ impl VariableTable {
     /// Position of `vr` in the variable list, if it exists.
     #[inline]
     pub fn position(&self, vr: u32) -> Option<usize> {
-        let i = match &self.index {
-            VrIndex::Dense(table) => *table.get(vr as usize)?,
-            VrIndex::Sparse(map) => *map.get(&vr)?,
-        };
+        let i = self.slot(vr)?.position;
         (i != u32::MAX).then_some(i as usize)
+    }
+
+    /// Whether a variable has value reference `vr`.
+    #[inline(always)]
+    pub fn is_known(&self, vr: u32) -> bool {
+        self.slot(vr).is_some_and(|slot| slot.position != u32::MAX)
+    }
+
+    /// The slot of `vr` ([`Slot::NONE`] or `None` where no variable has it).
+    #[inline(always)]
+    fn slot(&self, vr: u32) -> Option<&Slot> {
+        match &self.index {
+            VrIndex::Dense(table) => table.get(vr as usize),
+            VrIndex::Sparse(map) => sparse_slot(map, vr),
+        }
     }
 
     /// The variable with value reference `vr`, or `Err("unknown value reference …")`.
@@ -115,38 +187,41 @@ impl VariableTable {
         }
     }
 
-    /// Check that `value` may be written to `vr` in `state`; returns the variable.
-    #[inline]
-    pub fn check_set(
-        &self,
-        vr: u32,
-        value: f64,
-        state: MachineState,
-    ) -> Result<&'static VariableSpec, String> {
+    /// Check that `value` may be written to `vr` in `state`: a known variable, settable
+    /// in `state` for its causality and variability, a finite value within its bounds.
+    /// `Ok` tells whether the model may still refuse the value (see
+    /// [`VariableTable::for_model`]); `Err` names the variable and what is wrong.
+    #[inline(always)]
+    pub fn check_set(&self, vr: u32, value: f64, state: MachineState) -> Result<bool, String> {
+        match self.slot(vr) {
+            Some(slot) if slot.admits(value, state) => Ok(slot.refusable),
+            _ => Err(self.set_refusal(vr, value, state)),
+        }
+    }
+
+    /// Why [`VariableTable::check_set`] refuses `value` for `vr` in `state`.
+    #[cold]
+    #[inline(never)]
+    fn set_refusal(&self, vr: u32, value: f64, state: MachineState) -> String {
         let Some(i) = self.position(vr) else {
-            return Err(unknown_vr(vr));
+            return unknown_vr(vr);
         };
         let v = &self.interface.variables[i];
-        if !self.settable[i].contains(state) {
-            return Err(not_settable(v, state));
+        if !settable_states(v.causality, v.variability).contains(state) {
+            return not_settable(v, state);
         }
         if !value.is_finite() {
-            return Err(format!(
+            return format!(
                 "value {value} for variable {} is not a finite number",
                 v.name
-            ));
+            );
         }
-        let below = v.min.is_some_and(|lo| value < lo);
-        let above = v.max.is_some_and(|hi| value > hi);
-        if below || above {
-            return Err(format!(
-                "value {value} for variable {} is outside its bounds [{}, {}]",
-                v.name,
-                bound(v.min, "-inf"),
-                bound(v.max, "inf")
-            ));
-        }
-        Ok(v)
+        format!(
+            "value {value} for variable {} is outside its bounds [{}, {}]",
+            v.name,
+            bound(v.min, "-inf"),
+            bound(v.max, "inf")
+        )
     }
 
     /// Check that `vr` is an output (an unknown of a directional derivative).
@@ -437,6 +512,94 @@ mod tests {
             t.check_set(42, 0.0, S::StepComplete).unwrap_err(),
             "unknown value reference 42"
         );
+    }
+
+    /// What `check_set` must answer, written out plainly from the standard's rules.
+    fn admitted(v: &VariableSpec, value: f64, state: MachineState) -> bool {
+        settable_states(v.causality, v.variability).contains(state)
+            && value.is_finite()
+            && v.min.is_none_or(|lo| value >= lo)
+            && v.max.is_none_or(|hi| value <= hi)
+    }
+
+    #[test]
+    fn the_set_check_agrees_with_the_plain_rule_at_every_edge() {
+        let inf = f64::INFINITY;
+        let bounds = [
+            (None, None),
+            (Some(-1.0), Some(1.0)),
+            (Some(-inf), Some(inf)),
+            (Some(inf), None),
+            (None, Some(-inf)),
+            (Some(-0.0), Some(0.0)),
+            (Some(f64::MAX), None),
+            (None, Some(-f64::MAX)),
+            (Some(5e-324), Some(5e-324)),
+        ];
+        let roles = [
+            (Causality::Input, Variability::Continuous),
+            (Causality::Parameter, Variability::Fixed),
+            (Causality::Parameter, Variability::Tunable),
+            (Causality::Output, Variability::Continuous),
+            (Causality::Local, Variability::Continuous),
+            (Causality::Parameter, Variability::Constant),
+        ];
+        let values = [
+            f64::NAN,
+            inf,
+            -inf,
+            f64::MAX,
+            -f64::MAX,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            1.0 + f64::EPSILON,
+            -1.0 - f64::EPSILON,
+            7.0,
+        ];
+        // Dense (small value references) and sparse (one huge one) tables alike.
+        for base in [0, 3_000_000_000u32] {
+            let mut vars = Vec::new();
+            for (i, (lo, hi)) in bounds.iter().enumerate() {
+                for (j, (c, v)) in roles.iter().enumerate() {
+                    let vr = base + 2 * (i * roles.len() + j) as u32;
+                    // "x<vr>y": no name is a part of another.
+                    vars.push(var(&format!("x{vr}y"), vr, *c, *v, *lo, *hi));
+                }
+            }
+            let interface = interface(vars);
+            let t = VariableTable::for_model(interface, |vr| vr % 4 == 0).unwrap();
+            assert_eq!(matches!(t.index, VrIndex::Sparse(_)), base > 0);
+            for v in &interface.variables {
+                let vr = v.value_reference;
+                for &value in &values {
+                    for state in MachineState::ALL {
+                        let got = t.check_set(vr, value, state);
+                        assert_eq!(
+                            got.is_ok(),
+                            admitted(v, value, state),
+                            "{} = {value} in {state}",
+                            v.name
+                        );
+                        match got {
+                            Ok(refusable) => assert_eq!(refusable, vr % 4 == 0),
+                            Err(e) => assert!(e.contains(&v.name), "{e}"),
+                        }
+                    }
+                }
+                // The odd value references between them belong to no variable.
+                assert!(!t.is_known(vr + 1));
+                let e = t
+                    .check_set(vr + 1, 0.0, MachineState::Instantiated)
+                    .unwrap_err();
+                assert_eq!(e, format!("unknown value reference {}", vr + 1));
+            }
+        }
     }
 
     #[test]

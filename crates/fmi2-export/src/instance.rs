@@ -2,6 +2,7 @@
 //! the logger and the variable table. The `fmi2Component` handed to the master is a
 //! pointer to a boxed [`Instance`].
 
+use std::any::TypeId;
 use std::collections::HashSet;
 use std::ffi::c_void;
 use std::path::PathBuf;
@@ -12,17 +13,41 @@ use crate::fmu_state::{FmuState, LayerState};
 use crate::logger::{Logger, Status};
 use crate::model::CoSimModel;
 use crate::state_machine::{Function, MachineState};
-use crate::variables::ModelInterface;
 
 const INSTANCE_MAGIC: u64 = u64::from_le_bytes(*b"fmi2inst");
+
+/// A byte whose address is this library's own: an instance made by another loaded
+/// copy of the layer (another FMU's binary) carries another address.
+static THIS_BINARY: u8 = 0;
+
+/// Who made an instance: this binary, for model type `M`. Checked on every call
+/// without calling `M::interface()` (a look-up per call on the hot path).
+#[repr(C)]
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct Maker {
+    /// `&THIS_BINARY` of the binary that made the instance.
+    binary: *const u8,
+    /// The model type.
+    model: TypeId,
+}
+
+impl Maker {
+    #[inline]
+    fn of<M: 'static>() -> Maker {
+        Maker {
+            binary: &THIS_BINARY,
+            model: TypeId::of::<M>(),
+        }
+    }
+}
 
 /// An FMU instance of model `M`.
 #[repr(C)]
 pub struct Instance<M: CoSimModel> {
     /// [`INSTANCE_MAGIC`] while alive.
     magic: u64,
-    /// `M::interface()`, checked together with `magic`.
-    interface: *const ModelInterface,
+    /// This binary and `M`, checked together with `magic`.
+    maker: Maker,
     /// The model as it evolves.
     pub model: M,
     /// The model right after `CoSimModel::instantiate` (start values), for `fmi2Reset`.
@@ -62,7 +87,7 @@ impl<M: CoSimModel> Instance<M> {
     ) -> Instance<M> {
         Instance {
             magic: INSTANCE_MAGIC,
-            interface: M::interface(),
+            maker: Maker::of::<M>(),
             initial_model: model.clone(),
             model,
             layer: LayerState::instantiated(),
@@ -84,18 +109,21 @@ impl<M: CoSimModel> Instance<M> {
     /// The instance behind `c`, if it is a live instance of `M`.
     ///
     /// # Safety
-    /// `c` must be null or a pointer to at least 16 readable bytes; if the check
-    /// passes it must be a live pointer returned by [`Instance::into_raw`] that no
-    /// other thread uses at the same time (the FMI standard requires this).
+    /// `c` must be null or a pointer to at least 8 readable bytes, 32 if they hold
+    /// [`INSTANCE_MAGIC`]; if the check passes it must be a live pointer returned by
+    /// [`Instance::into_raw`] that no other thread uses at the same time (the FMI
+    /// standard requires this).
     #[inline]
     pub unsafe fn from_raw<'a>(c: ffi::fmi2Component) -> Option<&'a mut Instance<M>> {
         if c.is_null() || !c.cast::<u64>().is_aligned() {
             return None;
         }
         let inst = c.cast::<Instance<M>>();
-        // SAFETY: per the contract, the first two (repr(C)) fields are readable.
-        let (magic, interface) = unsafe { ((*inst).magic, (*inst).interface) };
-        if magic != INSTANCE_MAGIC || !std::ptr::eq(interface, M::interface()) {
+        // SAFETY: per the contract, the first (repr(C)) field is readable, and the
+        // second too when the first holds the magic.
+        if unsafe { (*inst).magic } != INSTANCE_MAGIC
+            || unsafe { (*inst).maker } != Maker::of::<M>()
+        {
             return None;
         }
         // SAFETY: magic and interface match: a live instance of `M`.
@@ -221,6 +249,54 @@ impl<M: CoSimModel> Instance<M> {
     fn enter_error(&mut self) {
         if self.layer.machine != MachineState::Fatal {
             self.enter(MachineState::Error);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::empty::Empty;
+    use crate::CoSimModel;
+
+    fn empty_instance() -> ffi::fmi2Component {
+        let callbacks = ffi::fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        };
+        Instance::new(
+            Empty::default(),
+            Logger::new(None, std::ptr::null_mut(), c"i", false),
+            VariableTable::new(Empty::interface()).unwrap(),
+            "i".into(),
+            crate::empty::GUID.into(),
+            None,
+            callbacks,
+        )
+        .into_raw()
+    }
+
+    #[test]
+    fn an_instance_is_found_only_by_its_own_model_type_and_binary() {
+        let c = empty_instance();
+        unsafe {
+            assert!(Instance::<Empty>::from_raw(std::ptr::null_mut()).is_none());
+            let inst = Instance::<Empty>::from_raw(c).expect("its own instance");
+            // Made for another model type of this binary, or by another binary.
+            inst.maker.model = TypeId::of::<u32>();
+            assert!(Instance::<Empty>::from_raw(c).is_none());
+            (*c.cast::<Instance<Empty>>()).maker = Maker {
+                binary: std::ptr::null(),
+                ..Maker::of::<Empty>()
+            };
+            assert!(Instance::<Empty>::from_raw(c).is_none());
+            (*c.cast::<Instance<Empty>>()).maker = Maker::of::<Empty>();
+            let inst = Instance::<Empty>::from_raw(c).expect("its own instance again");
+            Instance::free(inst);
+            // Freed: the magic is gone (the memory is not read again here).
         }
     }
 }

@@ -289,7 +289,9 @@ impl Function {
         }
     }
 
-    /// The states in which the function may be called.
+    /// The states in which the function may be called. Inline, so that a call with a
+    /// known function (every entry point's) is a constant mask.
+    #[inline]
     pub const fn allowed_states(self) -> StateMask {
         match self {
             Function::SetDebugLogging => StateMask::of(&[
@@ -346,12 +348,19 @@ impl Function {
         if self.allowed_states().contains(state) {
             Ok(())
         } else {
-            Err(format!(
-                "{} must not be called in state {}",
-                self.name(),
-                state.name()
-            ))
+            Err(self.illegal_in(state))
         }
+    }
+
+    /// The message of [`Function::check`] for a call in `state`, out of line.
+    #[cold]
+    #[inline(never)]
+    fn illegal_in(self, state: MachineState) -> String {
+        format!(
+            "{} must not be called in state {}",
+            self.name(),
+            state.name()
+        )
     }
 }
 

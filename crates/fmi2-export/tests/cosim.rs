@@ -125,6 +125,8 @@ fn do_step_argument_checks() {
         (0.0, -0.1, "but is -0.1"),
         (0.0, f64::NAN, "but is NaN"),
         (0.0, f64::INFINITY, "but is inf"),
+        (0.0, f64::NEG_INFINITY, "but is -inf"),
+        (0.0, -0.0, "but is -0"),
         (0.5, 0.1, "currentCommunicationPoint is 0.5"),
         (f64::NAN, 0.1, "currentCommunicationPoint is NaN"),
     ] {
@@ -133,6 +135,8 @@ fn do_step_argument_checks() {
         assert_logged("dostep-args", needle);
         assert_logged("dostep-args", "fmi2DoStep: ");
     }
+    // The smallest positive step is a step.
+    assert_eq!(running("dostep-tiny").step(0.0, 5e-324), fmi2OK);
     // A tiny mismatch in the communication point is tolerated, and the FMU then
     // continues on the master's clock (no drift).
     assert_eq!(f.step(1e-12, 0.1), fmi2OK);
@@ -438,12 +442,14 @@ fn null_arrays() {
 #[test]
 fn unknown_value_references() {
     let f = running("unknown-vr");
-    let mut v = [0.0; 2];
+    let mut v = [-7.0; 2];
     assert_eq!(
         unsafe { fmi2GetReal(f.c, [X, 123].as_ptr(), 2, v.as_mut_ptr()) },
         fmi2Error
     );
     assert_logged("unknown-vr", "fmi2GetReal: unknown value reference 123");
+    // The value references are checked before any value is written.
+    assert_eq!(v, [-7.0; 2]);
 
     let f = running("unknown-vr-set");
     assert_eq!(f.set(&[(U1, 1.0), (4_000_000_000, 1.0)]), fmi2Error);

@@ -180,7 +180,7 @@ unsafe fn create<M: CoSimModel>(
             }
         }
     };
-    let table = match VariableTable::new(M::interface()) {
+    let table = match VariableTable::for_model(M::interface(), M::set_real_can_fail) {
         Ok(t) => t,
         Err(e) => return Err((logger, format!("invalid model interface: {e}"))),
     };

@@ -104,8 +104,8 @@ where
     M: CoSimModel,
     F: FnOnce(&mut Instance<M>) -> Result<Answer, String>,
 {
-    // SAFETY: forwarded from the caller. (`M::interface()` runs here: a panic in it
-    // must not escape either.)
+    // SAFETY: forwarded from the caller. (Inside `catch_unwind` like everything else
+    // the call runs.)
     let inst = match catch_unwind(|| unsafe { Instance::<M>::from_raw(c) }) {
         Ok(Some(inst)) => inst,
         Ok(None) => return ffi::fmi2Error,

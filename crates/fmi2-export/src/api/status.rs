@@ -40,7 +40,8 @@ pub unsafe fn do_step<M: CoSimModel>(
     unsafe {
         with_instance::<M, _>(c, Function::DoStep, |inst| {
             let t = inst.layer.time;
-            if !h.is_finite() || h <= 0.0 {
+            // > 0 and finite (NaN fails both), as two comparisons.
+            if !(h > 0.0 && h <= f64::MAX) {
                 return Err(format!(
                     "communicationStepSize must be > 0 and finite but is {h}"
                 ));

@@ -8,8 +8,9 @@ use crate::ffi;
 use crate::model::CoSimModel;
 use crate::state_machine::Function;
 
-/// `fmi2GetReal`. A non-finite value (NaN, ±inf) is never returned with `fmi2OK`: it
-/// is an error naming the variable (the values before it have been written).
+/// `fmi2GetReal`. An unknown value reference is an error naming it, with nothing
+/// written; a non-finite value (NaN, ±inf) is never returned with `fmi2OK`: it is an
+/// error naming the variable (the values before it have been written).
 ///
 /// # Safety
 /// `vr` and `value` must be valid for `nvr` elements (or NULL, which is reported).
@@ -24,10 +25,11 @@ pub unsafe fn get_real<M: CoSimModel>(
         with_instance::<M, _>(c, Function::GetReal, |inst| {
             let vrs = slice(vr, nvr, "vr")?;
             let out = slice_mut(value, nvr, "value")?;
+            // Every value reference first (a loop of look-ups only), then the values.
+            if let Some(&r) = vrs.iter().find(|&&r| !inst.table.is_known(r)) {
+                return Err(unknown_vr(r));
+            }
             for (&r, v) in vrs.iter().zip(out.iter_mut()) {
-                if inst.table.position(r).is_none() {
-                    return Err(unknown_vr(r));
-                }
                 let value = inst.model.get_real(r);
                 if !value.is_finite() {
                     return Err(non_finite(inst.table.variable(r)?, value));
@@ -62,8 +64,7 @@ pub unsafe fn set_real<M: CoSimModel>(
             let state = inst.layer.machine;
             let mut can_fail = false;
             for (&r, &v) in vrs.iter().zip(values) {
-                inst.table.check_set(r, v, state)?;
-                can_fail |= M::set_real_can_fail(r);
+                can_fail |= inst.table.check_set(r, v, state)?;
             }
             // A single value needs no copy: a refused `set_real` changes nothing.
             let backup = (can_fail && nvr > 1).then(|| inst.model.clone());
