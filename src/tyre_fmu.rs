@@ -332,7 +332,7 @@ impl TyreFmu {
                 Input::WheelSpeed => self.kin.wheel_speed,
             },
             Some(Role::Output(o)) => self.output_value(o),
-            Some(Role::Coefficient(i)) => (COEFFICIENTS[i].get)(&self.params),
+            Some(Role::Coefficient(i)) => (COEFFICIENTS[usize::from(i)].get)(&self.params),
             Some(Role::Parameter(p)) => self.parameter(p),
             None => f64::NAN,
         }
@@ -348,7 +348,7 @@ impl TyreFmu {
                 self.set_input(i, value);
                 Ok(())
             }
-            Some(Role::Coefficient(i)) => self.set_coefficient(i, value),
+            Some(Role::Coefficient(i)) => self.set_coefficient(usize::from(i), value),
             Some(Role::Parameter(p)) => {
                 self.set_parameter(p, value)?;
                 self.outputs_changed();
@@ -405,10 +405,11 @@ impl CoSimModel for TyreFmu {
 
     #[inline]
     fn get_real(&self, vr: u32) -> f64 {
-        // An output, the usual request, inline; the rest out of line.
-        match variables::role_of(vr) {
-            Some(Role::Output(o)) => self.output_value(o),
-            role => self.get_other(role),
+        // An output, the usual request, inline (a byte look-up and a kept value); the
+        // rest out of line.
+        match variables::output_at(vr) {
+            Some(o) => self.output_values()[o],
+            None => self.get_other(variables::role_of(vr)),
         }
     }
 

@@ -18,8 +18,9 @@ pub enum Role {
     Input(Input),
     /// Model output.
     Output(Output),
-    /// Model coefficient, index into `qualityrail_model::params::COEFFICIENTS`.
-    Coefficient(usize),
+    /// Model coefficient, index into `qualityrail_model::params::COEFFICIENTS` (a
+    /// `u16`, so that a role is four bytes: every get and set looks one up).
+    Coefficient(u16),
     /// A parameter of the binding itself (the kinematic mode), not of the tyre file.
     Parameter(Parameter),
 }
@@ -225,6 +226,31 @@ const FIXED_ROLES: [Option<Role>; COEFFICIENT_VR_BASE as usize] = {
     roles
 };
 
+/// For each fixed value reference, the output it is (`Output as u8`) or `u8::MAX`
+/// for none: the get of an output, the usual request, is a byte look-up
+/// ([`output_at`]).
+const OUTPUT_AT: [u8; COEFFICIENT_VR_BASE as usize] = {
+    let mut at = [u8::MAX; COEFFICIENT_VR_BASE as usize];
+    let mut vr = 0;
+    while vr < at.len() {
+        if let Some(Role::Output(o)) = FIXED_ROLES[vr] {
+            at[vr] = o as u8;
+        }
+        vr += 1;
+    }
+    at
+};
+
+/// The index (`Output as usize`) of the output value reference `vr` stands for, or
+/// `None` if it is not an output; the same answer as [`role_of`], by a byte look-up.
+#[inline]
+pub fn output_at(vr: u32) -> Option<usize> {
+    match OUTPUT_AT.get(vr as usize) {
+        Some(&o) if o != u8::MAX => Some(usize::from(o)),
+        _ => None,
+    }
+}
+
 /// What value reference `vr` stands for, or `None` if it is not in the table: an
 /// index, not a search (every fmi2GetReal/fmi2SetReal value asks).
 #[inline]
@@ -232,8 +258,11 @@ pub fn role_of(vr: u32) -> Option<Role> {
     match FIXED_ROLES.get(vr as usize) {
         Some(role) => *role,
         None => {
-            let i = (vr - COEFFICIENT_VR_BASE) as usize;
-            (i < COEFFICIENTS.len()).then_some(Role::Coefficient(i))
+            let i = vr - COEFFICIENT_VR_BASE;
+            u16::try_from(i)
+                .ok()
+                .filter(|&i| usize::from(i) < COEFFICIENTS.len())
+                .map(Role::Coefficient)
         }
     }
 }
@@ -257,4 +286,28 @@ pub fn output_dependencies(vr: u32) -> Vec<u32> {
         _ => &[],
     };
     deps.iter().map(|&i| vr_of(Role::Input(i))).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_variable_has_the_role_its_value_reference_names() {
+        let vars = &interface().variables;
+        for v in vars {
+            let role = role_of(v.value_reference).unwrap_or_else(|| panic!("{} has no role", v.name));
+            assert_eq!(vr_of(role), v.value_reference, "{}", v.name);
+        }
+        let known: std::collections::HashSet<u32> = vars.iter().map(|v| v.value_reference).collect();
+        let past_last = COEFFICIENT_VR_BASE + COEFFICIENTS.len() as u32;
+        for vr in (0..past_last + 3).chain([u32::MAX, COEFFICIENT_VR_BASE + 65_536]) {
+            assert_eq!(role_of(vr).is_some(), known.contains(&vr), "value reference {vr}");
+            let output = match role_of(vr) {
+                Some(Role::Output(o)) => Some(o as usize),
+                _ => None,
+            };
+            assert_eq!(output_at(vr), output, "value reference {vr}");
+        }
+    }
 }

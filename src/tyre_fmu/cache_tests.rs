@@ -176,7 +176,7 @@ fn run(params: &Params, actions: &[Action]) {
                     continue;
                 }
                 let i = COEFFICIENTS.iter().position(|x| x.name == c.name).unwrap();
-                let vr = vr_of(Role::Coefficient(i));
+                let vr = vr_of(Role::Coefficient(i.try_into().unwrap()));
                 assert_eq!(a.set_real(vr, *v).is_ok(), b.set_real(vr, *v).is_ok(), "{context}");
             }
             Action::Kinematic(p, v) => {
