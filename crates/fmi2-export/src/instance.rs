@@ -109,24 +109,29 @@ impl<M: CoSimModel> Instance<M> {
     /// The instance behind `c`, if it is a live instance of `M`.
     ///
     /// # Safety
-    /// `c` must be null or a pointer to at least 8 readable bytes, 32 if they hold
-    /// [`INSTANCE_MAGIC`]; if the check passes it must be a live pointer returned by
-    /// [`Instance::into_raw`] that no other thread uses at the same time (the FMI
-    /// standard requires this).
+    /// `c` must be null or a pointer to at least 8 readable bytes, 16 if they hold
+    /// [`INSTANCE_MAGIC`] and 32 if the next 8 hold this binary's address; if the check
+    /// passes it must be a live pointer returned by [`Instance::into_raw`] that no
+    /// other thread uses at the same time (the FMI standard requires this).
     #[inline]
     pub unsafe fn from_raw<'a>(c: ffi::fmi2Component) -> Option<&'a mut Instance<M>> {
-        if c.is_null() || !c.cast::<u64>().is_aligned() {
-            return None;
-        }
         let inst = c.cast::<Instance<M>>();
-        // SAFETY: per the contract, the first (repr(C)) field is readable, and the
-        // second too when the first holds the magic.
-        if unsafe { (*inst).magic } != INSTANCE_MAGIC
-            || unsafe { (*inst).maker } != Maker::of::<M>()
-        {
+        if inst.is_null() || !inst.is_aligned() {
             return None;
         }
-        // SAFETY: magic and interface match: a live instance of `M`.
+        // SAFETY: per the contract, each field is read only once the fields before it
+        // have matched (repr(C): magic, then the binary, then the model type), so an
+        // instance of another binary (another layout, perhaps) is never read past its
+        // first 16 bytes, which hold plain integers in every version of this layer.
+        let ours = unsafe {
+            std::ptr::addr_of!((*inst).magic).read() == INSTANCE_MAGIC
+                && std::ptr::addr_of!((*inst).maker.binary).read() == &raw const THIS_BINARY
+                && std::ptr::addr_of!((*inst).maker.model).read() == TypeId::of::<M>()
+        };
+        if !ours {
+            return None;
+        }
+        // SAFETY: magic, binary and model type match: a live instance of `M`.
         Some(unsafe { &mut *inst })
     }
 
@@ -296,7 +301,6 @@ mod tests {
             (*c.cast::<Instance<Empty>>()).maker = Maker::of::<Empty>();
             let inst = Instance::<Empty>::from_raw(c).expect("its own instance again");
             Instance::free(inst);
-            // Freed: the magic is gone (the memory is not read again here).
         }
     }
 }

@@ -48,7 +48,8 @@ pub trait CoSimModel: Clone + Send + 'static {
     /// layer's checks passed (default: `true`). An `fmi2SetReal` of several values
     /// is all or nothing: the layer copies the model before writing only when one of
     /// the values can be refused, so answering `false` for plain inputs keeps that
-    /// copy off the hot path.
+    /// copy off the hot path. Asked once per variable when an instance is made (the
+    /// answer is kept with the variable), so it must depend on `vr` alone.
     fn set_real_can_fail(vr: u32) -> bool {
         let _ = vr;
         true
