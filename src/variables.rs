@@ -234,6 +234,7 @@ const OUTPUT_AT: [u8; COEFFICIENT_VR_BASE as usize] = {
     let mut vr = 0;
     while vr < at.len() {
         if let Some(Role::Output(o)) = FIXED_ROLES[vr] {
+            assert!((o as u8) < u8::MAX, "an output's index is the byte table's `none`");
             at[vr] = o as u8;
         }
         vr += 1;

@@ -514,12 +514,26 @@ mod tests {
         );
     }
 
-    /// What `check_set` must answer, written out plainly from the standard's rules.
-    fn admitted(v: &VariableSpec, value: f64, state: MachineState) -> bool {
-        settable_states(v.causality, v.variability).contains(state)
-            && value.is_finite()
-            && v.min.is_none_or(|lo| value >= lo)
-            && v.max.is_none_or(|hi| value <= hi)
+    /// What `check_set` must answer, written out plainly from the standard's rules:
+    /// `Ok` or the start of the message, the first rule broken in the order unknown,
+    /// not settable, not finite, out of bounds.
+    fn admitted(v: &VariableSpec, value: f64, state: MachineState) -> Result<(), String> {
+        if !settable_states(v.causality, v.variability).contains(state) {
+            return Err(not_settable(v, state));
+        }
+        if !value.is_finite() {
+            return Err(format!(
+                "value {value} for variable {} is not a finite number",
+                v.name
+            ));
+        }
+        if v.min.is_some_and(|lo| value < lo) || v.max.is_some_and(|hi| value > hi) {
+            return Err(format!(
+                "value {value} for variable {} is outside its bounds",
+                v.name
+            ));
+        }
+        Ok(())
     }
 
     #[test]
@@ -580,15 +594,13 @@ mod tests {
                 for &value in &values {
                     for state in MachineState::ALL {
                         let got = t.check_set(vr, value, state);
-                        assert_eq!(
-                            got.is_ok(),
-                            admitted(v, value, state),
-                            "{} = {value} in {state}",
-                            v.name
-                        );
-                        match got {
-                            Ok(refusable) => assert_eq!(refusable, vr % 4 == 0),
-                            Err(e) => assert!(e.contains(&v.name), "{e}"),
+                        let context = format!("{} = {value} in {state}", v.name);
+                        match (got, admitted(v, value, state)) {
+                            (Ok(refusable), Ok(())) => assert_eq!(refusable, vr % 4 == 0),
+                            (Err(e), Err(start)) => {
+                                assert!(e.starts_with(&start), "{context}: {e}")
+                            }
+                            (got, want) => panic!("{context}: {got:?}, expected {want:?}"),
                         }
                     }
                 }

@@ -218,6 +218,11 @@ impl CoSimModel for Toy {
         Ok(())
     }
 
+    fn set_real_can_fail(vr: u32) -> bool {
+        // Only u1 can be refused (42): a set of the others needs no copy of the model.
+        vr == U1
+    }
+
     fn exit_initialization_mode(&mut self, _start_time: f64) -> Result<(), String> {
         if self.k == 7.0 {
             return Err("k = 7 is not allowed".into());
