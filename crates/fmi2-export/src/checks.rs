@@ -199,6 +199,36 @@ impl VariableTable {
         }
     }
 
+    /// [`VariableTable::check_set`] for every pair of `vrs` and `values` (same length),
+    /// in order: `Ok` tells whether the model may refuse any of them; `Err` is the
+    /// first refusal's message. One loop over the slots, with the dense table's
+    /// look-up hoisted out of it.
+    #[inline(always)]
+    pub fn check_sets(
+        &self,
+        vrs: &[u32],
+        values: &[f64],
+        state: MachineState,
+    ) -> Result<bool, String> {
+        let mut refusable = false;
+        match &self.index {
+            VrIndex::Dense(table) => {
+                for (&vr, &value) in vrs.iter().zip(values) {
+                    match table.get(vr as usize) {
+                        Some(slot) if slot.admits(value, state) => refusable |= slot.refusable,
+                        _ => return Err(self.set_refusal(vr, value, state)),
+                    }
+                }
+            }
+            VrIndex::Sparse(_) => {
+                for (&vr, &value) in vrs.iter().zip(values) {
+                    refusable |= self.check_set(vr, value, state)?;
+                }
+            }
+        }
+        Ok(refusable)
+    }
+
     /// Why [`VariableTable::check_set`] refuses `value` for `vr` in `state`.
     #[cold]
     #[inline(never)]
@@ -611,6 +641,33 @@ mod tests {
                     .unwrap_err();
                 assert_eq!(e, format!("unknown value reference {}", vr + 1));
             }
+            // A whole request (every run of up to three variables): the first refusal in
+            // order, else whether any value is refusable.
+            let vrs: Vec<u32> = interface
+                .variables
+                .iter()
+                .map(|v| v.value_reference)
+                .collect();
+            let mut admitted_requests = 0;
+            for window in (1..=3).flat_map(|n| vrs.windows(n)) {
+                for state in MachineState::ALL {
+                    for &value in &values {
+                        let values = vec![value; window.len()];
+                        let one_by_one = window.iter().try_fold(false, |any, &vr| {
+                            Ok::<bool, String>(any | t.check_set(vr, value, state)?)
+                        });
+                        admitted_requests += usize::from(one_by_one.is_ok());
+                        assert_eq!(t.check_sets(window, &values, state), one_by_one);
+                    }
+                }
+            }
+            assert!(admitted_requests > 100, "{admitted_requests}");
+            let e = t.check_sets(
+                &[vrs[1], vrs[0] + 1],
+                &[0.0, 0.0],
+                MachineState::Instantiated,
+            );
+            assert_eq!(e, Err(format!("unknown value reference {}", vrs[0] + 1)));
         }
     }
 

@@ -62,10 +62,7 @@ pub unsafe fn set_real<M: CoSimModel>(
             let vrs = slice(vr, nvr, "vr")?;
             let values = slice(value, nvr, "value")?;
             let state = inst.layer.machine;
-            let mut can_fail = false;
-            for (&r, &v) in vrs.iter().zip(values) {
-                can_fail |= inst.table.check_set(r, v, state)?;
-            }
+            let can_fail = inst.table.check_sets(vrs, values, state)?;
             // A single value needs no copy: a refused `set_real` changes nothing.
             let backup = (can_fail && nvr > 1).then(|| inst.model.clone());
             for (&r, &v) in vrs.iter().zip(values) {
