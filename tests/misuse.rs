@@ -243,6 +243,15 @@ fn bad_values_and_references_name_the_variable() {
     assert_eq!(set(c, &[vr("scaling.peak_friction")], &[-1.0]), b::fmi2Status_fmi2Error);
     assert!(messages("tunable").contains("scaling.peak_friction"), "{}", messages("tunable"));
     free(c);
+    // A set of several values is all or nothing: an input beside a coefficient the model
+    // refuses (the scaled peak slip past 1) keeps its old value.
+    let c = initialised("all-or-nothing");
+    let before = get(c, &[vr("slip"), vr("scaling.peak_slip")]).1;
+    assert_eq!(set(c, &[vr("slip"), vr("scaling.peak_slip")], &[-0.123, 10.0]), b::fmi2Status_fmi2Error);
+    let log = messages("all-or-nothing");
+    assert!(log.contains("scaling.peak_slip") && log.contains("no value of this call was set"), "{log}");
+    assert_eq!(get(c, &[vr("slip"), vr("scaling.peak_slip")]).1, before, "read in the error state");
+    free(c);
 }
 
 #[test]
