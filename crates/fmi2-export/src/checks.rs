@@ -163,12 +163,6 @@ impl VariableTable {
         (i != u32::MAX).then_some(i as usize)
     }
 
-    /// Whether a variable has value reference `vr`.
-    #[inline(always)]
-    pub fn is_known(&self, vr: u32) -> bool {
-        self.slot(vr).is_some_and(|slot| slot.position != u32::MAX)
-    }
-
     /// The slot of `vr` ([`Slot::NONE`] or `None` where no variable has it).
     #[inline(always)]
     fn slot(&self, vr: u32) -> Option<&Slot> {
@@ -193,7 +187,19 @@ impl VariableTable {
     /// [`VariableTable::for_model`]); `Err` names the variable and what is wrong.
     #[inline(always)]
     pub fn check_set(&self, vr: u32, value: f64, state: MachineState) -> Result<bool, String> {
-        match self.slot(vr) {
+        self.check_in(self.slot(vr), vr, value, state)
+    }
+
+    /// [`VariableTable::check_set`] with `vr`'s slot already looked up.
+    #[inline(always)]
+    fn check_in(
+        &self,
+        slot: Option<&Slot>,
+        vr: u32,
+        value: f64,
+        state: MachineState,
+    ) -> Result<bool, String> {
+        match slot {
             Some(slot) if slot.admits(value, state) => Ok(slot.refusable),
             _ => Err(self.set_refusal(vr, value, state)),
         }
@@ -214,10 +220,7 @@ impl VariableTable {
         match &self.index {
             VrIndex::Dense(table) => {
                 for (&vr, &value) in vrs.iter().zip(values) {
-                    match table.get(vr as usize) {
-                        Some(slot) if slot.admits(value, state) => refusable |= slot.refusable,
-                        _ => return Err(self.set_refusal(vr, value, state)),
-                    }
+                    refusable |= self.check_in(table.get(vr as usize), vr, value, state)?;
                 }
             }
             VrIndex::Sparse(_) => {
@@ -635,7 +638,7 @@ mod tests {
                     }
                 }
                 // The odd value references between them belong to no variable.
-                assert!(!t.is_known(vr + 1));
+                assert!(t.position(vr + 1).is_none());
                 let e = t
                     .check_set(vr + 1, 0.0, MachineState::Instantiated)
                     .unwrap_err();

@@ -23,7 +23,7 @@ static THIS_BINARY: u8 = 0;
 /// Who made an instance: this binary, for model type `M`. Checked on every call
 /// without calling `M::interface()` (a look-up per call on the hot path).
 #[repr(C)]
-#[derive(Clone, Copy, PartialEq, Eq)]
+#[derive(Clone, Copy)]
 struct Maker {
     /// `&THIS_BINARY` of the binary that made the instance.
     binary: *const u8,

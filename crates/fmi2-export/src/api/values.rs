@@ -26,7 +26,7 @@ pub unsafe fn get_real<M: CoSimModel>(
             let vrs = slice(vr, nvr, "vr")?;
             let out = slice_mut(value, nvr, "value")?;
             // Every value reference first (a loop of look-ups only), then the values.
-            if let Some(&r) = vrs.iter().find(|&&r| !inst.table.is_known(r)) {
+            if let Some(&r) = vrs.iter().find(|&&r| inst.table.position(r).is_none()) {
                 return Err(unknown_vr(r));
             }
             for (&r, v) in vrs.iter().zip(out.iter_mut()) {
