@@ -4,7 +4,8 @@
 Usage: summary.py DIR  (DIR holds NAME.diag.json from `qualityrail diagnose` and NAME.time
 from /usr/bin/time, NAME = PROFILE_EFFECT_SEED as both generators name their campaigns). A
 case is correct when a clean campaign (`clean`, `clean_drive`) gives `none`, a campaign with
-an effect outside the library (`load_oscillation`, `wheel_ovality`, `rail_patch`) no library
+an effect outside the library (`load_oscillation`, `wheel_ovality`, `rail_patch`, or a name
+starting `outside_`) no library
 effect (`none` or `unexplained`), and an effect campaign names that effect first.
 """
 import glob
@@ -14,6 +15,8 @@ import sys
 
 CLEAN = ("clean", "clean_drive")
 OUTSIDE_LIBRARY = ("load_oscillation", "wheel_ovality", "rail_patch")
+# The third generator names its effects outside the library `outside_<name>`.
+OUTSIDE_PREFIX = "outside_"
 
 
 def main(folder):
@@ -26,7 +29,7 @@ def main(folder):
         verdict = d["verdict"]
         if effect in CLEAN:
             ok = verdict == "none"
-        elif effect in OUTSIDE_LIBRARY:
+        elif effect in OUTSIDE_LIBRARY or effect.startswith(OUTSIDE_PREFIX):
             ok = verdict in ("none", "unexplained")
         else:
             ok = verdict == effect
