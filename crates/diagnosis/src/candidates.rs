@@ -4,11 +4,11 @@
 //! with 1–3 free parameters. Except for judder, it is fitted together with every
 //! coefficient of the base laws by the joint time-domain least squares of
 //! [`crate::joint`] on the calibration runs. Judder, whose phase no model can predict, is
-//! fitted on band power: its frequency is the peak (a line at or above [`JUDDER_MIN_HZ`]) of the
-//! high-band residual spectrum past the peak slip, its amplitude on dry and on wet runs
-//! (`amplitude`, `wet_factor`) and onset the least-squares match of the model's own
-//! windowed oscillation power to the measured one (the quantity the gap metric scores),
-//! over a grid of onsets.
+//! fitted on band power: its frequency is the peak (a line at or above [`JUDDER_MIN_HZ`],
+//! searched up to [`JUDDER_MAX_HZ`]) of the high-band residual spectrum past the peak
+//! slip, its amplitude on dry and on wet runs (`amplitude`, `wet_factor`) and onset the
+//! least-squares match of the model's own windowed oscillation power to the measured one
+//! (the quantity the gap metric scores), over a grid of onsets.
 
 use std::collections::HashMap;
 
@@ -170,6 +170,14 @@ pub const JUDDER_MIN_HZ: f64 = 8.0;
 /// local maximum at or above [`JUDDER_MIN_HZ`] (a line, not the falling tail of a lower
 /// one).
 pub const JUDDER_SEARCH_FROM_HZ: f64 = 6.0;
+
+/// Highest judder frequency the fit searches (Hz): the family's 8–25 Hz with room for a
+/// frequency that rises with speed or load past the tests' range, and below the 50 and
+/// 60 Hz of mains pickup. A hum on the load channel reaches the model's force through the
+/// recorded load (μ times it), so the residual carries it as a line that no tyre judder
+/// makes (an independent generator's towed rig, 0.1 % of the load at 50 Hz: a judder of
+/// 50 Hz was fitted to it and named beside the channel delay on a clean campaign).
+pub const JUDDER_MAX_HZ: f64 = 40.0;
 
 /// Whether the candidate can be tested on `runs` (asymmetry needs driving runs).
 pub fn testable(c: Candidate, runs: &[&Run]) -> Result<(), String> {
@@ -624,7 +632,7 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, Stri
     let (k, _) = power
         .iter()
         .enumerate()
-        .filter(|(k, _)| freqs[*k] >= JUDDER_SEARCH_FROM_HZ)
+        .filter(|(k, _)| (JUDDER_SEARCH_FROM_HZ..=JUDDER_MAX_HZ).contains(&freqs[*k]))
         .fold((usize::MAX, 0.0), |a, (k, p)| if *p > a.1 { (k, *p) } else { a });
     let Some(&frequency) = freqs.get(k) else {
         return Err("no samples past the peak in segments of at least 0.2 s: judder cannot be tested".into());
@@ -632,7 +640,7 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, Stri
     let line = k > 0 && k + 1 < power.len() && power[k] > power[k - 1] && power[k] >= power[k + 1];
     if frequency < JUDDER_MIN_HZ || !line {
         return Err(format!(
-            "the high band's strongest frequency past the peak, {frequency:.1} Hz, is not a line at or above judder's {JUDDER_MIN_HZ} Hz (the tail of a slower oscillation?): not fitted as judder"
+            "the high band's strongest frequency past the peak within {JUDDER_SEARCH_FROM_HZ}–{JUDDER_MAX_HZ} Hz, {frequency:.1} Hz, is not a line at or above judder's {JUDDER_MIN_HZ} Hz (the tail of a slower oscillation, or the flank of a faster one?): not fitted as judder"
         ));
     }
     // The rail of each run: the amplitudes are fitted on dry (wetness 0) and wet (1) runs;
@@ -730,6 +738,39 @@ pub(crate) mod tests {
             }
         }
         dragged
+    }
+
+    /// A line above judder's band is not judder: a 50 Hz oscillation past the peak (mains
+    /// pickup reaching the residual) is not fitted at 50 Hz, and beside it a weaker 18 Hz
+    /// judder is found at its own frequency.
+    #[test]
+    fn a_mains_line_is_not_fitted_as_judder() {
+        use std::f64::consts::TAU;
+        let truth = Params::default_tyre();
+        let model = Model::new(truth.clone()).unwrap();
+        let campaign = dry_at_three_speeds(&truth);
+        let with_lines = |amplitudes: [f64; 2]| {
+            let mut c = campaign.clone();
+            for run in c.runs.iter_mut() {
+                for i in 0..run.len() {
+                    let x1 = model.points(run.load_n[i], run.speed_mps[i], run.wetness[i]).x1;
+                    if run.slip[i].abs() > x1 + 0.02 {
+                        let t = run.time_s[i];
+                        run.force_n[i] += run.load_n[i] * (amplitudes[0] * (TAU * 50.0 * t).sin() + amplitudes[1] * (TAU * 18.0 * t).sin());
+                    }
+                }
+            }
+            c
+        };
+        let frequency = |c: &qualityrail_campaign::Campaign| {
+            let runs: Vec<&Run> = c.runs.iter().collect();
+            fit(Candidate::Judder, &truth, &runs, 50.0, &HashMap::new()).map(|p| p.effects.judder.frequency_hz)
+        };
+        if let Ok(f) = frequency(&with_lines([0.02, 0.0])) {
+            assert!(f <= JUDDER_MAX_HZ, "a 50 Hz line fitted as judder at {f} Hz");
+        }
+        let f = frequency(&with_lines([0.02, 0.01])).expect("the 18 Hz judder is a line");
+        assert!((f - 18.0).abs() <= 0.5, "{f} Hz");
     }
 
     /// A pair's bounded variables are each effect's own, at that effect's offset in the
