@@ -175,8 +175,10 @@ pub const JUDDER_SEARCH_FROM_HZ: f64 = 6.0;
 /// frequency that rises with speed or load past the tests' range, and below the 50 and
 /// 60 Hz of mains pickup. A hum on the load channel reaches the model's force through the
 /// recorded load (μ times it), so the residual carries it as a line that no tyre judder
-/// makes (an independent generator's towed rig, 0.1 % of the load at 50 Hz: a judder of
-/// 50 Hz was fitted to it and named beside the channel delay on a clean campaign).
+/// makes (the third independent generator's towed rig, a hum of 0.1 % of the load at
+/// 50 Hz: searched without this bound, judder was fitted at 50 Hz in each of its 20
+/// campaigns of seeds 1–2 without judder, and there on a relaxation-lag campaign took 68 %
+/// of the gap's excess).
 pub const JUDDER_MAX_HZ: f64 = 40.0;
 
 /// Whether the candidate can be tested on `runs` (asymmetry needs driving runs).
