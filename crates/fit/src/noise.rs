@@ -25,7 +25,8 @@
 //! lagged release, or a decaying force tail, is the wheel's motion, not the sensor's);
 //! the slip noise's colour is its lag-1 correlation from var(Δs) = 2·σ²·(1 − φ), and a
 //! clearly coloured one (φ ≥ 0.2 pooled over the campaign) has σ_s rescaled for the share
-//! of its variance the high-pass keeps ([`correct_colour`]). Only
+//! of its variance the high-pass keeps ([`correct_colour`]; a colour beyond what the
+//! window can tell is taken from the first and second differences). Only
 //! the stretches whose slip variance is within [`QUIET_RATIO`] of the quietest one's are
 //! used: sensor noise is in all of them alike, the wheel's own swing after a lagged
 //! release (fast, at low speed) only in some. A
@@ -98,6 +99,11 @@ pub struct SlipMoments {
     pub diff_ss: f64,
     /// Their count.
     pub diff_n: usize,
+    /// Σ of the squared differences two samples apart (1), for a colour beyond
+    /// [`max_ar`] ([`correct_colour`]).
+    pub diff2_ss: f64,
+    /// Their count.
+    pub diff2_n: usize,
     /// The high-pass window (samples, odd).
     pub window: usize,
 }
@@ -299,13 +305,14 @@ pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
     let k = ((HIGH_PASS_S / dt).round() as usize).max(3) | 1;
     let half = k / 2;
     // Per stretch: Σ of squares left by the moving average (slip, force), their count,
-    // Σ of squared slip differences and their count, Σ slip, Σ force, samples.
-    let per: Vec<[f64; 8]> = segs
+    // Σ of squared slip differences and their count, Σ slip, Σ force, samples, Σ of
+    // squared slip differences two samples apart and their count.
+    let per: Vec<[f64; 10]> = segs
         .iter()
         .map(|&(a, b)| {
             let (slip, force) = (&run.slip[a..b], &run.force_n[a..b]);
             let (ms, mf) = (moving_average(slip, k), moving_average(force, k));
-            let mut out = [0.0; 8];
+            let mut out = [0.0; 10];
             for i in half..slip.len().saturating_sub(half) {
                 out[0] += (slip[i] - ms[i]).powi(2);
                 out[1] += (force[i] - mf[i]).powi(2);
@@ -314,6 +321,10 @@ pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
             for w in slip.windows(2) {
                 out[3] += (w[1] - w[0]).powi(2);
                 out[4] += 1.0;
+            }
+            for w in slip.windows(3) {
+                out[8] += (w[2] - w[0]).powi(2);
+                out[9] += 1.0;
             }
             out[5] = slip.iter().sum();
             out[6] = force.iter().sum();
@@ -326,8 +337,8 @@ pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
     // before the first braking when the run starts in free rolling, else the quietest;
     // a stretch counts when its slip variance is within QUIET_RATIO of the reference's
     // and its mean slip within 5 standard errors of the reference's mean.
-    let var_of = |p: &[f64; 8]| if p[2] > 0.0 { p[0] / p[2] } else { f64::INFINITY };
-    let mean_of = |p: &[f64; 8]| p[5] / p[7];
+    let var_of = |p: &[f64; 10]| if p[2] > 0.0 { p[0] / p[2] } else { f64::INFINITY };
+    let mean_of = |p: &[f64; 10]| p[5] / p[7];
     let first_at_start = segs.first().is_some_and(|&(a, _)| run.time_s[a] - run.time_s[0] <= 0.5);
     let reference = if first_at_start {
         0
@@ -335,7 +346,7 @@ pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
         (0..per.len()).min_by(|&a, &b| var_of(&per[a]).total_cmp(&var_of(&per[b]))).unwrap_or(0)
     };
     let (v_ref, m_ref, n_ref) = (var_of(&per[reference]), mean_of(&per[reference]), per[reference][7]);
-    let quiet: Vec<&[f64; 8]> = per
+    let quiet: Vec<&[f64; 10]> = per
         .iter()
         .filter(|p| {
             let v = var_of(p);
@@ -346,6 +357,7 @@ pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
     let total = |j: usize| quiet.iter().map(|p| p[j]).sum::<f64>();
     let (ss_slip, ss_force, count, ss_diff, diffs) = (total(0), total(1), total(2) as usize, total(3), total(4) as usize);
     let (sum_slip, sum_force, samples_used) = (total(5), total(6), total(7));
+    let (ss_diff2, diffs2) = (total(8), total(9) as usize);
     let scale = 1.0 / (count.max(1) as f64 * (1.0 - 1.0 / k as f64));
     let force_sigma_n = (ss_force * scale).sqrt();
     if force_sigma_n == 0.0 {
@@ -370,7 +382,7 @@ pub fn estimate_run(run: &Run) -> Result<RunNoise, NoiseError> {
         free_s,
         stretches: segs,
         borrowed: false,
-        moments: SlipMoments { remainder_ss: ss_slip, remainder_n: count, diff_ss: ss_diff, diff_n: diffs, window: k },
+        moments: SlipMoments { remainder_ss: ss_slip, remainder_n: count, diff_ss: ss_diff, diff_n: diffs, diff2_ss: ss_diff2, diff2_n: diffs2, window: k },
     })
 }
 
@@ -425,12 +437,33 @@ pub fn ar_of_ratio(ratio: f64, k: usize) -> f64 {
     best
 }
 
+/// The largest lag-1 correlation [`ar_of_differences`] returns (1): a correlation time
+/// of about 20 samples, far beyond any anti-alias filter's.
+pub const MAX_DIFFERENCE_AR: f64 = 0.95;
+
+/// The lag-1 correlation φ of an AR(1) noise whose mean squared differences one and two
+/// samples apart are `d1` and `d2` (1): 2σ²(1 − φ) and 2σ²(1 − φ²), so d2/d1 = 1 + φ;
+/// within [0, [`MAX_DIFFERENCE_AR`]]. Unlike [`ar_of_ratio`] it needs no high-pass
+/// window, and holds where the noise's correlation time approaches the window's.
+pub fn ar_of_differences(d1: f64, d2: f64) -> f64 {
+    if d1 > 0.0 && d2.is_finite() {
+        (d2 / d1 - 1.0).clamp(0.0, MAX_DIFFERENCE_AR)
+    } else {
+        0.0
+    }
+}
+
 /// Corrects the slip noise for its colour. The high-pass estimate of σ_s is scaled for
 /// white noise; a low-passed noise keeps less of its variance in the remainder (σ_s
 /// 22 % low at 1000 Hz for a 20 Hz low-pass, 16 % at 200 Hz, as [`remainder_share`]
 /// predicts). Per high-pass window, the runs' statistics are pooled into one φ (the
 /// sensor's, measured over the whole campaign to ±0.01 rather than one run's ±0.1);
-/// where it is at least [`COLOUR_MIN_AR`], every such run's σ_s becomes
+/// where the ratio of the high-pass remainder to the first differences puts φ at
+/// [`max_ar`], the noise is more strongly coloured than that ratio can tell, and φ is
+/// taken from the first and second differences instead ([`ar_of_differences`], if that
+/// is larger): a 200 Hz recorder's slip noise of φ = 0.85 was held at 0.64 and σ_s 33 %
+/// low (the window's remainder keeps 23 % of that noise's variance, not 51 %).
+/// Where it is at least [`COLOUR_MIN_AR`], every such run's σ_s becomes
 /// √(remainder mean square / share) and its lag-1 correlation that φ. Below, nothing
 /// changes. Borrowed estimates ([`borrow_within_scenarios`]) are not touched.
 pub fn correct_colour(noise: &mut [Result<RunNoise, NoiseError>]) {
@@ -439,17 +472,22 @@ pub fn correct_colour(noise: &mut [Result<RunNoise, NoiseError>]) {
     windows.dedup();
     for k in windows {
         let members = || noise.iter().filter_map(|n| n.as_ref().ok()).filter(|n| !n.borrowed && n.moments.window == k);
-        let (mut r, mut rn, mut d, mut dn) = (0.0, 0usize, 0.0, 0usize);
+        let (mut r, mut rn, mut d, mut dn, mut d2, mut d2n) = (0.0, 0usize, 0.0, 0usize, 0.0, 0usize);
         for n in members() {
             r += n.moments.remainder_ss;
             rn += n.moments.remainder_n;
             d += n.moments.diff_ss;
             dn += n.moments.diff_n;
+            d2 += n.moments.diff2_ss;
+            d2n += n.moments.diff2_n;
         }
         if r <= 0.0 || rn == 0 || dn == 0 {
             continue;
         }
-        let phi = ar_of_ratio((d / dn as f64) / (r / rn as f64), k);
+        let mut phi = ar_of_ratio((d / dn as f64) / (r / rn as f64), k);
+        if phi >= max_ar(k) - 1e-3 && d2n > 0 {
+            phi = phi.max(ar_of_differences(d / dn as f64, d2 / d2n as f64));
+        }
         if phi < COLOUR_MIN_AR {
             continue;
         }
@@ -711,6 +749,49 @@ mod tests {
         assert_eq!(ar_of_ratio(2.0 / (1.0 - 1.0 / k as f64), k), 0.0, "white");
         // A ratio below what any φ up to the bound gives stops at the bound.
         assert!((ar_of_ratio(1e-3, 9) - max_ar(9)).abs() < 1e-3 && max_ar(9) < 0.65);
+    }
+
+    /// A slip noise more strongly coloured than the high-pass window can tell (φ = 0.85 at
+    /// 200 Hz: the window is 9 samples, whose bound is 0.64) has its φ and σ from the
+    /// first and second differences, pooled over the runs.
+    #[test]
+    fn a_colour_beyond_the_window_is_taken_from_the_differences() {
+        let (phi, sigma) = (0.85, 0.002);
+        let mut state = 11u64;
+        let mut gauss = move || {
+            (0..12)
+                .map(|_| {
+                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    (state >> 11) as f64 / (1u64 << 53) as f64
+                })
+                .sum::<f64>()
+                - 6.0
+        };
+        let runs: Vec<Run> = (0..30)
+            .map(|j| {
+                let mut e = sigma * gauss();
+                let noise: Vec<f64> = (0..700)
+                    .map(|_| {
+                        e = phi * e + sigma * (1.0 - phi * phi).sqrt() * gauss();
+                        e
+                    })
+                    .collect();
+                let mut r = run(0.0, &|i| noise[i], 50.0);
+                r.name = format!("r{j}");
+                r
+            })
+            .collect();
+        let refs: Vec<&Run> = runs.iter().collect();
+        let found: Vec<RunNoise> = estimate_runs(&refs).into_iter().map(|n| n.unwrap()).collect();
+        assert_eq!(found[0].moments.window, 9);
+        assert!(max_ar(9) < 0.65);
+        assert!((found[0].slip_ar - phi).abs() < 0.03, "φ {}", found[0].slip_ar);
+        let sigmas: Vec<f64> = found.iter().map(|n| n.slip_sigma).collect();
+        let median = median_of(sigmas);
+        assert!((median / sigma - 1.0).abs() < 0.06, "σ {median}");
+        // The differences of white noise give no colour.
+        assert_eq!(ar_of_differences(2.0, 2.0), 0.0);
+        assert!((ar_of_differences(2.0 * (1.0 - 0.85), 2.0 * (1.0 - 0.85 * 0.85)) - 0.85).abs() < 1e-12);
     }
 
     /// White slip noise is left as the high-pass estimate gave it, bit for bit.
