@@ -616,6 +616,21 @@ mod tests {
     use super::*;
     use qualityrail_campaign::Sample;
 
+    /// A deterministic near-Gaussian source of unit variance (the sum of 12 uniforms − 6,
+    /// from a 64-bit LCG seeded with `seed`).
+    fn gaussian_source(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            (0..12)
+                .map(|_| {
+                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    (state >> 11) as f64 / (1u64 << 53) as f64
+                })
+                .sum::<f64>()
+                - 6.0
+        }
+    }
+
     /// A run at 200 Hz: 1 s free rolling, a 1 s slip ramp to −0.3, 0.5 s back, 1 s free;
     /// recorded slip with offset `eps` and noise from `noise(i)`.
     fn run(eps: f64, slip_noise: &dyn Fn(usize) -> f64, force_sigma: f64) -> Run {
@@ -720,17 +735,7 @@ mod tests {
         for k in [5, 9, 41] {
             assert!((remainder_share(0.0, k) - (1.0 - 1.0 / k as f64)).abs() < 1e-15);
         }
-        let mut state = 7u64;
-        let mut gauss = move || {
-            // Sum of 12 uniforms − 6: near-Gaussian, unit variance.
-            (0..12)
-                .map(|_| {
-                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                    (state >> 11) as f64 / (1u64 << 53) as f64
-                })
-                .sum::<f64>()
-                - 6.0
-        };
+        let mut gauss = gaussian_source(7);
         let (phi, sigma, k): (f64, f64, usize) = (0.85, 0.004, 41);
         let mut x = vec![0.0; 200_000];
         for i in 1..x.len() {
@@ -757,16 +762,7 @@ mod tests {
     #[test]
     fn a_colour_beyond_the_window_is_taken_from_the_differences() {
         let (phi, sigma) = (0.85, 0.002);
-        let mut state = 11u64;
-        let mut gauss = move || {
-            (0..12)
-                .map(|_| {
-                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                    (state >> 11) as f64 / (1u64 << 53) as f64
-                })
-                .sum::<f64>()
-                - 6.0
-        };
+        let mut gauss = gaussian_source(11);
         let runs: Vec<Run> = (0..30)
             .map(|j| {
                 let mut e = sigma * gauss();
