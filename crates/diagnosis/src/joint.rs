@@ -531,9 +531,16 @@ fn joint_problem<'a>(effect: &'a dyn EffectVariables, base: &'a Params, runs: &[
 
 /// The fit from `first` (`from(start, iterations)`), replaced by the fit from another
 /// start where that ends strictly lower. The first start decides admissibility (`None`
-/// if it has no fit). Another start is first probed for [`PROBE_ITERATIONS`]: only if it
-/// is already below the first start's end is it run in full (from its start again). So a
-/// start in a worse basin costs a few iterations, not a whole fit.
+/// if it has no fit). Where the first start's fit converged, another start is first
+/// probed for [`PROBE_ITERATIONS`]: only if it is already below the first start's end is
+/// it run in full (from its start again). So a start in a worse basin costs a few
+/// iterations, not a whole fit. Where it did not converge (its iterations ran out, or its
+/// steps' gains stayed poor), its end is no minimum to hold a probe against, and every
+/// other start is run in full: on a towed-rig campaign with a slip lag of 0.15 m (the
+/// third independent generator's, seed 4) the force-lag start crawled for 25 iterations
+/// and the damped slip-lag start, whose cost after 4 iterations was still 12× above that
+/// crawl's end, reached 1/555 of it in 19, so the lag was named second to a rolling
+/// resistance instead of alone.
 pub fn best_of_starts(
     first: &[f64],
     others: &[Vec<f64>],
@@ -541,8 +548,9 @@ pub fn best_of_starts(
     from: impl Fn(&[f64], usize) -> Option<lm::Outcome>,
 ) -> Option<lm::Outcome> {
     let mut best = from(first, iterations)?;
+    let probing = best.converged;
     for start in others {
-        if from(start, PROBE_ITERATIONS.min(iterations)).is_none_or(|probe| probe.cost >= best.cost) {
+        if probing && from(start, PROBE_ITERATIONS.min(iterations)).is_none_or(|probe| probe.cost >= best.cost) {
             continue;
         }
         if let Some(out) = from(start, iterations).filter(|o| o.cost < best.cost) {
@@ -598,6 +606,35 @@ mod tests {
         assert_eq!(from(&[0.3], 2).unwrap().cost, start_cost);
         let best = best_of_starts(&[-1.5], &[vec![0.3]], 50, &from).unwrap();
         assert!((best.x[0] - 1.0).abs() < 1e-6, "kept x = {}", best.x[0]);
+    }
+
+    /// Scripted fits: the first start (0) ends unconverged at cost 10; the other (1) costs
+    /// 20 after a probe's iterations and 1 after a full fit.
+    fn scripted(calls: &std::cell::RefCell<Vec<(f64, usize)>>, first_converged: bool) -> impl Fn(&[f64], usize) -> Option<lm::Outcome> + '_ {
+        move |start, iterations| {
+            calls.borrow_mut().push((start[0], iterations));
+            let (cost, converged) = if start[0] == 0.0 {
+                (10.0, first_converged)
+            } else if iterations <= PROBE_ITERATIONS {
+                (20.0, false)
+            } else {
+                (1.0, true)
+            };
+            Some(lm::Outcome { x: start.to_vec(), cost, iterations, converged })
+        }
+    }
+
+    #[test]
+    fn after_a_first_fit_that_did_not_converge_the_other_starts_run_in_full() {
+        let calls = std::cell::RefCell::new(Vec::new());
+        let best = best_of_starts(&[0.0], &[vec![1.0]], 25, scripted(&calls, false)).unwrap();
+        assert_eq!(best.cost, 1.0);
+        assert_eq!(*calls.borrow(), vec![(0.0, 25), (1.0, 25)]);
+        // Where the first converged, the other start is probed and, above it, dropped.
+        let calls = std::cell::RefCell::new(Vec::new());
+        let best = best_of_starts(&[0.0], &[vec![1.0]], 25, scripted(&calls, true)).unwrap();
+        assert_eq!(best.cost, 10.0);
+        assert_eq!(*calls.borrow(), vec![(0.0, 25), (1.0, PROBE_ITERATIONS)]);
     }
 
     #[test]
