@@ -441,12 +441,20 @@ pub fn ar_of_ratio(ratio: f64, k: usize) -> f64 {
 /// of about 20 samples, far beyond any anti-alias filter's.
 pub const MAX_DIFFERENCE_AR: f64 = 0.95;
 
+/// The most d2/d1 an AR(1) noise gives (1): 1 + φ, as φ → 1. A smooth motion gives up
+/// to 4 (d2 ≈ (2·Δ)² for a slope Δ per sample).
+pub const MAX_AR_DIFFERENCE_RATIO: f64 = 2.0;
+
 /// The lag-1 correlation φ of an AR(1) noise whose mean squared differences one and two
 /// samples apart are `d1` and `d2` (1): 2σ²(1 − φ) and 2σ²(1 − φ²), so d2/d1 = 1 + φ;
 /// within [0, [`MAX_DIFFERENCE_AR`]]. Unlike [`ar_of_ratio`] it needs no high-pass
-/// window, and holds where the noise's correlation time approaches the window's.
+/// window, and holds where the noise's correlation time approaches the window's. Where
+/// d2/d1 exceeds [`MAX_AR_DIFFERENCE_RATIO`] the differences are not a noise's but the
+/// slip still moving, and it gives 0: on the rig's exact relaxation-lag campaign the
+/// free-rolling stretches' pooled d2/d1 is 3.8 (the slip settling after a release), which
+/// the clamp had taken for φ = 0.95 and whose σ_s it had scaled up.
 pub fn ar_of_differences(d1: f64, d2: f64) -> f64 {
-    if d1 > 0.0 && d2.is_finite() {
+    if d1 > 0.0 && d2.is_finite() && d2 / d1 <= MAX_AR_DIFFERENCE_RATIO {
         (d2 / d1 - 1.0).clamp(0.0, MAX_DIFFERENCE_AR)
     } else {
         0.0
@@ -788,6 +796,37 @@ mod tests {
         // The differences of white noise give no colour.
         assert_eq!(ar_of_differences(2.0, 2.0), 0.0);
         assert!((ar_of_differences(2.0 * (1.0 - 0.85), 2.0 * (1.0 - 0.85 * 0.85)) - 0.85).abs() < 1e-12);
+    }
+
+    /// Free rolling whose slip is still moving (a drift whose steps are themselves
+    /// correlated, φ 0.5: the high-pass ratio puts φ at its bound) is not taken for a
+    /// colour beyond the window: its d2/d1, 2·(1 + 0.5), is above an AR(1) noise's 2, and
+    /// φ stays the ratio's.
+    #[test]
+    fn a_slip_still_moving_is_not_taken_for_a_colour_beyond_the_window() {
+        let mut gauss = gaussian_source(5);
+        let runs: Vec<Run> = (0..30)
+            .map(|j| {
+                let (mut step, mut x) = (0.0, 0.0);
+                let noise: Vec<f64> = (0..700)
+                    .map(|_| {
+                        step = 0.5 * step + 2e-5 * gauss();
+                        x += step;
+                        x
+                    })
+                    .collect();
+                let mut r = run(0.0, &|i| noise[i], 50.0);
+                r.name = format!("r{j}");
+                r
+            })
+            .collect();
+        let refs: Vec<&Run> = runs.iter().collect();
+        let (d1, d2): (f64, f64) = refs.iter().map(|r| estimate_run(r).unwrap().moments).fold((0.0, 0.0), |(a, b), m| (a + m.diff_ss / m.diff_n as f64, b + m.diff2_ss / m.diff2_n as f64));
+        assert!(d2 / d1 > MAX_AR_DIFFERENCE_RATIO, "d2/d1 {}", d2 / d1);
+        let found: Vec<RunNoise> = estimate_runs(&refs).into_iter().map(|n| n.unwrap()).collect();
+        assert!((found[0].slip_ar - max_ar(9)).abs() < 2e-3, "φ {}", found[0].slip_ar);
+        assert_eq!(ar_of_differences(1.0, 3.8), 0.0);
+        assert!((ar_of_differences(1.0, 1.99) - MAX_DIFFERENCE_AR).abs() < 1e-12);
     }
 
     /// White slip noise is left as the high-pass estimate gave it, bit for bit.
