@@ -492,9 +492,10 @@ pub fn correct_colour(noise: &mut [Result<RunNoise, NoiseError>]) {
         if r <= 0.0 || rn == 0 || dn == 0 {
             continue;
         }
-        let mut phi = ar_of_ratio((d / dn as f64) / (r / rn as f64), k);
+        let d1 = d / dn as f64;
+        let mut phi = ar_of_ratio(d1 / (r / rn as f64), k);
         if phi >= max_ar(k) - 1e-3 && d2n > 0 {
-            phi = phi.max(ar_of_differences(d / dn as f64, d2 / d2n as f64));
+            phi = phi.max(ar_of_differences(d1, d2 / d2n as f64));
         }
         if phi < COLOUR_MIN_AR {
             continue;
