@@ -49,6 +49,13 @@ pub trait EffectVariables: Sync {
     fn other_starts(&self) -> Vec<Vec<f64>> {
         Vec::new()
     }
+    /// Starts tried after [`EffectVariables::other_starts`] that are only probed: each is
+    /// run in full only where its probe ends below the best fit so far, whether or not the
+    /// first start's fit converged ([`best_of_starts`]) — for a basin that a probe reaches.
+    /// None by default.
+    fn probed_starts(&self) -> Vec<Vec<f64>> {
+        Vec::new()
+    }
     /// Writes the effect variables `x` into `p`.
     fn apply(&self, p: &mut Params, x: &[f64]);
     /// Whether the effect needs the model integrated in time (a state).
@@ -455,9 +462,9 @@ pub fn fit_weighted(
         };
         (problem.feasible(&x0) && problem.evaluate(&x0, None).is_finite()).then(|| lm::minimize(&problem, &x0, &options))
     };
-    let (start, others) = (effect.start(), effect.other_starts());
-    let laws_alone = start.is_empty() && others.is_empty();
-    let best = best_of_starts(&start, &others, iterations, from)?;
+    let (start, others, probed) = (effect.start(), effect.other_starts(), effect.probed_starts());
+    let laws_alone = start.is_empty() && others.is_empty() && probed.is_empty();
+    let best = best_of_starts(&start, &others, &probed, iterations, from)?;
     match (!laws_alone).then(|| calibration_cost(base, runs, weights)).flatten() {
         Some(without) if without < best.cost => Some(base.clone()),
         _ => Some(problem.params(&best.x)),
@@ -541,16 +548,24 @@ fn joint_problem<'a>(effect: &'a dyn EffectVariables, base: &'a Params, runs: &[
 /// and the damped slip-lag start, whose cost after 4 iterations was still 12× above that
 /// crawl's end, reached 1/555 of it in 19, so the lag was named second to a rolling
 /// resistance instead of alone.
+///
+/// The `probed` starts come last and are probed whatever the first start's fit did: a
+/// full fit from each costs as much as the first's, and where the first runs out of its
+/// iterations (thermal's drift, often, on campaigns without heating) each would add one,
+/// for minima that their probes reach (thermal's fast-settling starts: their probes ended
+/// within 10⁻⁵ of their full fits' costs on the campaigns where they won).
 pub fn best_of_starts(
     first: &[f64],
     others: &[Vec<f64>],
+    probed: &[Vec<f64>],
     iterations: usize,
     from: impl Fn(&[f64], usize) -> Option<lm::Outcome>,
 ) -> Option<lm::Outcome> {
     let mut best = from(first, iterations)?;
     let probing = best.converged;
-    for start in others {
-        if probing && from(start, PROBE_ITERATIONS.min(iterations)).is_none_or(|probe| probe.cost >= best.cost) {
+    let tried = others.iter().map(|s| (s, probing)).chain(probed.iter().map(|s| (s, true)));
+    for (start, probe_first) in tried {
+        if probe_first && from(start, PROBE_ITERATIONS.min(iterations)).is_none_or(|probe| probe.cost >= best.cost) {
             continue;
         }
         if let Some(out) = from(start, iterations).filter(|o| o.cost < best.cost) {
@@ -604,7 +619,7 @@ mod tests {
         // The premise: from 0.3, the first two iterations leave the cost where it was.
         let start_cost = problem.evaluate(&[0.3], None);
         assert_eq!(from(&[0.3], 2).unwrap().cost, start_cost);
-        let best = best_of_starts(&[-1.5], &[vec![0.3]], 50, &from).unwrap();
+        let best = best_of_starts(&[-1.5], &[vec![0.3]], &[], 50, &from).unwrap();
         assert!((best.x[0] - 1.0).abs() < 1e-6, "kept x = {}", best.x[0]);
     }
 
@@ -627,22 +642,44 @@ mod tests {
     #[test]
     fn after_a_first_fit_that_did_not_converge_the_other_starts_run_in_full() {
         let calls = std::cell::RefCell::new(Vec::new());
-        let best = best_of_starts(&[0.0], &[vec![1.0]], 25, scripted(&calls, false)).unwrap();
+        let best = best_of_starts(&[0.0], &[vec![1.0]], &[], 25, scripted(&calls, false)).unwrap();
         assert_eq!(best.cost, 1.0);
         assert_eq!(*calls.borrow(), vec![(0.0, 25), (1.0, 25)]);
         // Where the first converged, the other start is probed and, above it, dropped.
         let calls = std::cell::RefCell::new(Vec::new());
-        let best = best_of_starts(&[0.0], &[vec![1.0]], 25, scripted(&calls, true)).unwrap();
+        let best = best_of_starts(&[0.0], &[vec![1.0]], &[], 25, scripted(&calls, true)).unwrap();
         assert_eq!(best.cost, 10.0);
         assert_eq!(*calls.borrow(), vec![(0.0, 25), (1.0, PROBE_ITERATIONS)]);
+    }
+
+    #[test]
+    fn a_probed_start_is_probed_even_after_a_first_fit_that_did_not_converge() {
+        // Its probe (20) above the first's end (10): dropped after the probe.
+        let calls = std::cell::RefCell::new(Vec::new());
+        let best = best_of_starts(&[0.0], &[], &[vec![1.0]], 25, scripted(&calls, false)).unwrap();
+        assert_eq!(best.cost, 10.0);
+        assert_eq!(*calls.borrow(), vec![(0.0, 25), (1.0, PROBE_ITERATIONS)]);
+        // After an other start that ran in full to 1 (converged), a probed start is held
+        // against that: its probe (20) above 1, dropped.
+        let calls = std::cell::RefCell::new(Vec::new());
+        let best = best_of_starts(&[0.0], &[vec![1.0]], &[vec![2.0]], 25, scripted(&calls, false)).unwrap();
+        assert_eq!(best.cost, 1.0);
+        assert_eq!(*calls.borrow(), vec![(0.0, 25), (1.0, 25), (2.0, PROBE_ITERATIONS)]);
+        // A probe below the best so far is run in full from its start.
+        let probe_below = |start: &[f64], iterations: usize| {
+            let cost = if start[0] == 0.0 { 10.0 } else if iterations <= PROBE_ITERATIONS { 5.0 } else { 2.0 };
+            Some(lm::Outcome { x: start.to_vec(), cost, iterations, converged: start[0] != 0.0 })
+        };
+        let best = best_of_starts(&[0.0], &[], &[vec![1.0]], 25, probe_below).unwrap();
+        assert_eq!((best.cost, best.iterations), (2.0, 25));
     }
 
     #[test]
     fn another_start_that_ends_higher_leaves_the_first() {
         let problem = two_wells();
         let from = fit_from(&problem);
-        let best = best_of_starts(&[1.5], &[vec![-1.5]], 50, &from).unwrap();
+        let best = best_of_starts(&[1.5], &[vec![-1.5]], &[], 50, &from).unwrap();
         assert!((best.x[0] - 1.0).abs() < 1e-6, "kept x = {}", best.x[0]);
-        assert!(best_of_starts(&[1.5], &[vec![-1.5]], 50, |_, _| None).is_none());
+        assert!(best_of_starts(&[1.5], &[vec![-1.5]], &[], 50, |_, _| None).is_none());
     }
 }
