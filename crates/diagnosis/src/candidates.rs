@@ -231,6 +231,21 @@ impl EffectVariables for Candidate {
         }
     }
 
+    /// Thermal also starts, probed only, as a change that follows the sliding power within
+    /// about a second, of either sign (10 % at most, 15 per MJ, cooling 0.5 s: at 50 kW of
+    /// sliding the stored work holds near 25 kJ, k·W ≈ 0.4, most of the 10 %) — the
+    /// friction of a contact patch that a braking heats within its first second of sliding.
+    /// From the slower starts the fit of such a change ends in a minimum that removes half
+    /// as much (the third independent generator's thermal laws of the sliding work since the
+    /// manoeuvre began, seed 1 of its towed recorder: 26 % of the excess against 49 %, the
+    /// verdict `unexplained`); the probe reaches its basin within its 4 iterations there.
+    fn probed_starts(&self) -> Vec<Vec<f64>> {
+        match self {
+            Candidate::Thermal => vec![vec![15.0, (0.5f64).ln(), 0.9 + DEAD_ZONE], vec![-15.0, (0.5f64).ln(), 0.9 + DEAD_ZONE]],
+            _ => Vec::new(),
+        }
+    }
+
     /// Writes the effect variables `x` into `p`. The rolling resistance's c0 and c1 and the
     /// sliding velocity's drops must be ≥ 0 ([`qualityrail_model::Params::validate`]). The
     /// fit keeps those variables at or above 0 ([`EffectVariables::nonnegative`]): a step
@@ -775,6 +790,64 @@ pub(crate) mod tests {
         assert!((f - 18.0).abs() <= 0.5, "{f} Hz");
     }
 
+    /// Thermal without its probed starts: the candidate as it was before them.
+    struct ThermalWithoutProbes;
+
+    impl EffectVariables for ThermalWithoutProbes {
+        fn start(&self) -> Vec<f64> {
+            Candidate::Thermal.start()
+        }
+        fn other_starts(&self) -> Vec<Vec<f64>> {
+            Candidate::Thermal.other_starts()
+        }
+        fn apply(&self, p: &mut Params, x: &[f64]) {
+            Candidate::Thermal.apply(p, x)
+        }
+        fn has_state(&self) -> bool {
+            true
+        }
+    }
+
+    /// `campaign` with a friction change that restarts with every braking of a run: the
+    /// recorded force × (1 + `size`·(1 − exp(−W/`w0_j`))), W the sliding work |F|·|s|·V
+    /// (J) since the braking began (0 while the wheel rolls free) — the third independent
+    /// generator's thermal law, which the candidate's stored work, carried through a run
+    /// and cooled, follows only with a short cooling time.
+    fn with_thermal_per_braking(campaign: &qualityrail_campaign::Campaign, size: f64, w0_j: f64) -> qualityrail_campaign::Campaign {
+        let mut heated = campaign.clone();
+        for run in heated.runs.iter_mut() {
+            let mut work_j = 0.0;
+            for i in 0..run.len() {
+                if run.slip[i].abs() < 1e-4 {
+                    work_j = 0.0;
+                } else if i > 0 {
+                    work_j += (run.force_n[i] * run.slip[i] * run.speed_mps[i]).abs() * (run.time_s[i] - run.time_s[i - 1]);
+                }
+                run.force_n[i] *= 1.0 + size * (1.0 - (-work_j / w0_j).exp());
+            }
+        }
+        heated
+    }
+
+    /// A friction drop of 6 % that restarts with every braking and settles within its first
+    /// 15 kJ of sliding work, on the exact rig's runs (2–4 brakings each): from thermal's
+    /// fast-settling start the fit removes 98 % of the base's cost with the saturating form
+    /// (S ≈ 0.1, cooling ≈ 0.7 s between brakings); from the older starts alone it ends at
+    /// the drifting law (S = 1) with 2.6 times that cost left.
+    #[test]
+    fn a_friction_change_that_restarts_with_every_braking_is_fitted_from_the_fast_start() {
+        let base = Params::default_tyre();
+        let none = HashMap::new();
+        let campaign = with_thermal_per_braking(&dry_at_three_speeds(&base), -0.06, 15e3);
+        let runs: Vec<&Run> = campaign.runs.iter().collect();
+        let cost = |p: &Params| joint::calibration_cost(p, &runs, &none).unwrap();
+        let with = fit(Candidate::Thermal, &base, &runs, 10.0, &none).unwrap();
+        let without = joint::fit_weighted(&ThermalWithoutProbes, &base, &runs, &none, FIT_ITERATIONS).unwrap();
+        assert!(cost(&with) < 0.05 * cost(&base), "{} of the base's cost left", cost(&with) / cost(&base));
+        assert!(with.effects.thermal.saturation < 0.5, "{:?}", with.effects.thermal);
+        assert!(cost(&with) < 0.5 * cost(&without), "with the fast start {:.4e}, without {:.4e}", cost(&with), cost(&without));
+    }
+
     /// A pair's bounded variables are each effect's own, at that effect's offset in the
     /// pair's vector, and they are the ones `apply` writes as magnitudes.
     #[test]
@@ -906,6 +979,7 @@ pub(crate) mod tests {
         for c in Candidate::ALL {
             let mut starts = vec![c.start()];
             starts.extend(c.other_starts());
+            starts.extend(c.probed_starts());
             // Fitted-like values too: the extensions beyond their dead zone, of either sign.
             let fitted = match c {
                 Candidate::RollingResistance => vec![0.0031, 0.0002],
