@@ -217,7 +217,8 @@ impl EffectVariables for Candidate {
     /// campaign whose tyre lags in slip. (A pair whose first effect is the lag starts from
     /// the lag's own fit, in whichever basin that ended ([`fit_pair`]); one whose second
     /// effect is the lag starts it as a force lag only: a second start in every pair cost
-    /// more time than the diagnosis has.)
+    /// more time than the diagnosis has. Pairs leave [`EffectVariables::probed_starts`] out
+    /// as well.)
     fn other_starts(&self) -> Vec<Vec<f64>> {
         match self {
             // A third start: a slip lag with tread damping (0.05 of the slip stiffness), whose
@@ -237,8 +238,9 @@ impl EffectVariables for Candidate {
     /// friction of a contact patch that a braking heats within its first second of sliding.
     /// From the slower starts the fit of such a change ends in a minimum that removes half
     /// as much (the third independent generator's thermal laws of the sliding work since the
-    /// manoeuvre began, seed 1 of its towed recorder: 26 % of the excess against 49 %, the
-    /// verdict `unexplained`); the probe reaches its basin within its 4 iterations there.
+    /// manoeuvre began, seed 1 of its towed recorder: 26 % of the excess against 49 %, and
+    /// without this start the verdict `unexplained`); the probe reaches its basin within its
+    /// 4 iterations there.
     fn probed_starts(&self) -> Vec<Vec<f64>> {
         match self {
             Candidate::Thermal => vec![vec![15.0, (0.5f64).ln(), 0.9 + DEAD_ZONE], vec![-15.0, (0.5f64).ln(), 0.9 + DEAD_ZONE]],
@@ -804,7 +806,10 @@ pub(crate) mod tests {
             Candidate::Thermal.apply(p, x)
         }
         fn has_state(&self) -> bool {
-            true
+            Candidate::Thermal.has_state()
+        }
+        fn nonnegative(&self) -> Vec<usize> {
+            Candidate::Thermal.nonnegative()
         }
     }
 

@@ -543,7 +543,7 @@ fn joint_problem<'a>(effect: &'a dyn EffectVariables, base: &'a Params, runs: &[
 /// it run in full (from its start again). So a start in a worse basin costs a few
 /// iterations, not a whole fit. Where it did not converge (its iterations ran out, or its
 /// steps' gains stayed poor), its end is no minimum to hold a probe against, and every
-/// other start is run in full: on a towed-rig campaign with a slip lag of 0.15 m (the
+/// one of `others` is run in full: on a towed-rig campaign with a slip lag of 0.15 m (the
 /// third independent generator's, seed 4) the force-lag start crawled for 25 iterations
 /// and the damped slip-lag start, whose cost after 4 iterations was still 12× above that
 /// crawl's end, reached 1/555 of it in 19, so the lag was named second to a rolling
@@ -552,8 +552,9 @@ fn joint_problem<'a>(effect: &'a dyn EffectVariables, base: &'a Params, runs: &[
 /// The `probed` starts come last and are probed whatever the first start's fit did: a
 /// full fit from each costs as much as the first's, and where the first runs out of its
 /// iterations (thermal's drift, often, on campaigns without heating) each would add one,
-/// for minima that their probes reach (thermal's fast-settling starts: their probes ended
-/// within 10⁻⁵ of their full fits' costs on the campaigns where they won).
+/// for minima that their probes reach (thermal's fast-settling starts: in the four traced
+/// campaigns where they won, their probes ended within 10⁻⁵ of their full fits' costs).
+/// Each probe is held against the best fit so far, the other starts' included.
 pub fn best_of_starts(
     first: &[f64],
     others: &[Vec<f64>],
@@ -575,8 +576,8 @@ pub fn best_of_starts(
     Some(best)
 }
 
-/// Iterations an alternative start of a joint fit ([`EffectVariables::other_starts`]) is
-/// run before it is kept or dropped. Damped steps from a far start are often rejected
+/// Iterations an alternative start of a joint fit ([`EffectVariables::other_starts`],
+/// [`EffectVariables::probed_starts`]) is run before it is kept or dropped. Damped steps from a far start are often rejected
 /// while λ settles: on a 1000 Hz campaign with a slip lag, the slip-lag start's cost was
 /// 2.7× the force-lag fit's after 2 iterations (its second step rejected) and 0.4× after 4.
 pub const PROBE_ITERATIONS: usize = 4;
@@ -659,10 +660,21 @@ mod tests {
         let best = best_of_starts(&[0.0], &[], &[vec![1.0]], 25, scripted(&calls, false)).unwrap();
         assert_eq!(best.cost, 10.0);
         assert_eq!(*calls.borrow(), vec![(0.0, 25), (1.0, PROBE_ITERATIONS)]);
-        // After an other start that ran in full to 1 (converged), a probed start is held
-        // against that: its probe (20) above 1, dropped.
+        // After an other start that ran in full to 1, a probed start is held against that,
+        // not against the first's end: its probe (5) below 10 but above 1, dropped.
         let calls = std::cell::RefCell::new(Vec::new());
-        let best = best_of_starts(&[0.0], &[vec![1.0]], &[vec![2.0]], 25, scripted(&calls, false)).unwrap();
+        let fits = |start: &[f64], iterations: usize| {
+            calls.borrow_mut().push((start[0], iterations));
+            let cost = match (start[0], iterations <= PROBE_ITERATIONS) {
+                (0.0, _) => 10.0,
+                (1.0, false) => 1.0,
+                (2.0, true) => 5.0,
+                (2.0, false) => 0.5,
+                _ => 20.0,
+            };
+            Some(lm::Outcome { x: start.to_vec(), cost, iterations, converged: start[0] != 0.0 })
+        };
+        let best = best_of_starts(&[0.0], &[vec![1.0]], &[vec![2.0]], 25, fits).unwrap();
         assert_eq!(best.cost, 1.0);
         assert_eq!(*calls.borrow(), vec![(0.0, 25), (1.0, 25), (2.0, PROBE_ITERATIONS)]);
         // A probe below the best so far is run in full from its start.
