@@ -577,9 +577,10 @@ pub fn best_of_starts(
 }
 
 /// Iterations an alternative start of a joint fit ([`EffectVariables::other_starts`],
-/// [`EffectVariables::probed_starts`]) is run before it is kept or dropped. Damped steps from a far start are often rejected
-/// while λ settles: on a 1000 Hz campaign with a slip lag, the slip-lag start's cost was
-/// 2.7× the force-lag fit's after 2 iterations (its second step rejected) and 0.4× after 4.
+/// [`EffectVariables::probed_starts`]) is run before it is kept or dropped. Damped steps
+/// from a far start are often rejected while λ settles: on a 1000 Hz campaign with a slip
+/// lag, the slip-lag start's cost was 2.7× the force-lag fit's after 2 iterations (its
+/// second step rejected) and 0.4× after 4.
 pub const PROBE_ITERATIONS: usize = 4;
 
 #[cfg(test)]
