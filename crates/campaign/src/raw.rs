@@ -34,7 +34,7 @@ use qualityrail_model::kinematics::longitudinal_slip;
 
 use crate::error::CampaignError;
 use crate::format::{self, Campaign, Run};
-use crate::read::{csv_error, number_field, text_field, Number, BOM};
+use crate::read::{csv_error, field_count_error, number_field, text_field, LineCursor, Number, BOM};
 use crate::scenario::scenario_name;
 
 /// Column: wheel angular speed (rad/s).
@@ -312,9 +312,11 @@ pub fn read_raw_bytes(
             ));
         }
     }
+    // Flexible: a row's field count is checked against the header's below, at the row's
+    // line as counted by `LineCursor`.
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(true)
-        .flexible(false)
+        .flexible(true)
         .from_reader(bytes);
     let headers = reader
         .byte_headers()
@@ -375,11 +377,15 @@ pub fn read_raw_bytes(
     // Per run: the last time (s) and its line.
     let mut last: Vec<(f64, u64)> = Vec::new();
     let mut record = csv::ByteRecord::new();
+    let mut lines = LineCursor::new(1);
     while reader
         .read_byte_record(&mut record)
         .map_err(|e| csv_error(source, e))?
     {
-        let line = record.position().map_or(0, |p| p.line());
+        let line = lines.line_of(bytes, record.position().map_or(0, |p| p.byte() as usize));
+        if record.len() != headers.len() {
+            return Err(field_count_error(source, line, record.len(), headers.len()));
+        }
         let run_name = match run_col {
             Some(i) => text_field(&record, i, map.column(format::RUN), source, line)?,
             None => options.default_run.as_str(),

@@ -18,6 +18,8 @@
 use std::collections::HashMap;
 use std::path::Path;
 
+use rayon::prelude::*;
+
 use crate::error::CampaignError;
 use crate::format::{self, Campaign, Run, Sample, SkippedRow, SkippedRows, TimeOrderOfRun, NUMERIC_COLUMNS};
 use crate::scenario::scenario_name;
@@ -109,25 +111,12 @@ pub(crate) fn separator_hint(names: &[String]) -> String {
     }
 }
 
-/// Turns a csv error into a located message.
+/// Turns a csv error into a located message. (A row's field count is checked by the
+/// readers themselves, at the line [`LineCursor`] counts.)
 pub(crate) fn csv_error(source: &str, err: csv::Error) -> CampaignError {
-    match err.kind() {
-        csv::ErrorKind::UnequalLengths {
-            pos,
-            expected_len,
-            len,
-        } => {
-            let line = pos.as_ref().map_or(0, |p| p.line());
-            CampaignError::at_line(
-                source,
-                line,
-                format!("the row has {len} fields but the header has {expected_len}"),
-            )
-        }
-        _ => match err.position() {
-            Some(pos) => CampaignError::at_line(source, pos.line(), err.to_string()),
-            None => CampaignError::new(source, err.to_string()),
-        },
+    match err.position() {
+        Some(pos) => CampaignError::at_line(source, pos.line(), err.to_string()),
+        None => CampaignError::new(source, err.to_string()),
     }
 }
 
@@ -197,106 +186,106 @@ pub(crate) fn number_field(
     })
 }
 
-/// Parses campaign CSV text; `source` names it in messages.
-pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError> {
-    let bytes = bytes.strip_prefix(BOM).unwrap_or(bytes);
-    if bytes.iter().all(u8::is_ascii_whitespace) {
-        return Err(CampaignError::at_line(
+/// One data row with its fields parsed: the names borrowed from the file's text.
+struct Row<'a> {
+    /// 1-based file line.
+    line: u64,
+    run: &'a str,
+    scenario: Option<&'a str>,
+    /// The numeric columns' values (as [`NUMERIC_COLUMNS`]), or the first non-finite
+    /// field of a row that is left out.
+    values: Result<[f64; 6], SkippedRow>,
+}
+
+/// Parses the fields of data row `record` at file line `line`: the checks that need
+/// the row alone (names, numbers, load, wetness).
+fn parse_row<'a>(record: &'a csv::ByteRecord, layout: &Layout, source: &str, line: u64) -> Result<Row<'a>, CampaignError> {
+    let run = text_field(record, layout.run, format::RUN, source, line)?;
+    let scenario = match layout.scenario {
+        Some(i) => Some(text_field(record, i, format::SCENARIO, source, line)?),
+        None => None,
+    };
+    let mut values = [0.0; 6];
+    let mut non_finite = None;
+    for (k, (&index, name)) in layout.numeric.iter().zip(NUMERIC_COLUMNS).enumerate() {
+        match number_field(record, index, name, source, line)? {
+            Number::Finite(v) => values[k] = v,
+            Number::NonFinite(text) => {
+                non_finite.get_or_insert(SkippedRow {
+                    line,
+                    column: index + 1,
+                    name: name.to_string(),
+                    text,
+                });
+            }
+        }
+    }
+    if let Some(row) = non_finite {
+        return Ok(Row { line, run, scenario, values: Err(row) });
+    }
+    if values[2] <= 0.0 {
+        return Err(CampaignError::at_field(
             source,
-            1,
-            "empty file (expected a header row: run,scenario,time_s,slip,load_N,speed_mps,wetness,force_N)",
+            line,
+            layout.numeric[2],
+            format::LOAD,
+            format!("{} N: the vertical load must be > 0", values[2]),
         ));
     }
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(false)
-        .from_reader(bytes);
-    let headers = reader
-        .byte_headers()
-        .map_err(|e| csv_error(source, e))?
-        .clone();
-    let layout = layout(&headers, source)?;
+    if !(0.0..=1.0).contains(&values[4]) {
+        return Err(CampaignError::at_field(
+            source,
+            line,
+            layout.numeric[4],
+            format::WETNESS,
+            format!("{}: wetness must be in [0, 1] (0 dry, 1 wet)", values[4]),
+        ));
+    }
+    Ok(Row { line, run, scenario, values: Ok(values) })
+}
 
-    let mut runs: Vec<Run> = Vec::new();
-    let mut run_index: HashMap<String, usize> = HashMap::new();
-    let mut skipped = SkippedRows::default();
-    // Per run (index as in `runs`): the time order of its rows so far.
-    let mut time_order: Vec<TimeOrderOfRun> = Vec::new();
-    let mut record = csv::ByteRecord::new();
-    let mut rows = 0usize;
-    while reader
-        .read_byte_record(&mut record)
-        .map_err(|e| csv_error(source, e))?
-    {
-        rows += 1;
-        let line = record.position().map_or(0, |p| p.line());
-        let run_name = text_field(&record, layout.run, format::RUN, source, line)?;
-        let scenario = match layout.scenario {
-            Some(i) => Some(text_field(&record, i, format::SCENARIO, source, line)?),
-            None => None,
-        };
-        let mut values = [0.0; 6];
-        let mut non_finite = None;
-        for (k, (&index, name)) in layout.numeric.iter().zip(NUMERIC_COLUMNS).enumerate() {
-            match number_field(&record, index, name, source, line)? {
-                Number::Finite(v) => values[k] = v,
-                Number::NonFinite(text) => {
-                    non_finite.get_or_insert(SkippedRow {
-                        line,
-                        column: index + 1,
-                        name: name.to_string(),
-                        text,
-                    });
-                }
+/// The rows grouped into runs so far, in file order.
+#[derive(Default)]
+struct Grouping {
+    runs: Vec<Run>,
+    run_index: HashMap<String, usize>,
+    /// The run of the row before (rows of a run usually follow each other).
+    last: Option<usize>,
+    skipped: SkippedRows,
+    /// Per run (index as in `runs`): the time order of its rows so far.
+    time_order: Vec<TimeOrderOfRun>,
+    /// Data rows seen, the skipped ones included.
+    rows: usize,
+}
+
+impl Grouping {
+    /// Adds `row` to its run (a new one at its first row); an error where the run's rows
+    /// name different scenarios.
+    fn add(&mut self, row: Row, layout: &Layout, source: &str) -> Result<(), CampaignError> {
+        self.rows += 1;
+        let values = match row.values {
+            Ok(values) => values,
+            Err(skipped) => {
+                self.skipped.count += 1;
+                self.skipped.first.get_or_insert(skipped);
+                return Ok(());
             }
-        }
-        if let Some(row) = non_finite {
-            skipped.count += 1;
-            skipped.first.get_or_insert(row);
-            continue;
-        }
-        let sample = Sample {
-            time_s: values[0],
-            slip: values[1],
-            load_n: values[2],
-            speed_mps: values[3],
-            wetness: values[4],
-            force_n: values[5],
         };
-        if sample.load_n <= 0.0 {
-            return Err(CampaignError::at_field(
-                source,
-                line,
-                layout.numeric[2],
-                format::LOAD,
-                format!("{} N: the vertical load must be > 0", sample.load_n),
-            ));
-        }
-        if !(0.0..=1.0).contains(&sample.wetness) {
-            return Err(CampaignError::at_field(
-                source,
-                line,
-                layout.numeric[4],
-                format::WETNESS,
-                format!(
-                    "{}: wetness must be in [0, 1] (0 dry, 1 wet)",
-                    sample.wetness
-                ),
-            ));
-        }
-        let r = match run_index.get(run_name) {
-            Some(&r) => r,
+        let (line, run_name) = (row.line, row.run);
+        let r = match self.last.filter(|&r| self.runs[r].name == run_name).or_else(|| self.run_index.get(run_name).copied()) {
+            Some(r) => r,
             None => {
-                let mut run = Run::new(run_name, scenario.unwrap_or(""));
+                let mut run = Run::new(run_name, row.scenario.unwrap_or(""));
                 run.first_line = line;
-                runs.push(run);
-                run_index.insert(run_name.to_string(), runs.len() - 1);
-                time_order.push(TimeOrderOfRun::new(run_name));
-                runs.len() - 1
+                self.runs.push(run);
+                self.run_index.insert(run_name.to_string(), self.runs.len() - 1);
+                self.time_order.push(TimeOrderOfRun::new(run_name));
+                self.runs.len() - 1
             }
         };
-        let run = &mut runs[r];
-        if let Some(scenario) = scenario {
+        self.last = Some(r);
+        let run = &mut self.runs[r];
+        if let Some(scenario) = row.scenario {
             if run.scenario != scenario {
                 return Err(CampaignError::at_field(
                     source,
@@ -310,9 +299,241 @@ pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError>
                 ));
             }
         }
-        time_order[r].see(line, sample.time_s);
+        let sample = Sample {
+            time_s: values[0],
+            slip: values[1],
+            load_n: values[2],
+            speed_mps: values[3],
+            wetness: values[4],
+            force_n: values[5],
+        };
+        self.time_order[r].see(line, sample.time_s);
         run.push(sample);
+        Ok(())
     }
+}
+
+/// The file lines of records, counted from their byte offsets: a line ends at a line
+/// feed, a carriage return and line feed, or a lone carriage return. (The csv reader's
+/// own line of a record is one short in a file with CRLF line ends and skips blank lines.)
+pub(crate) struct LineCursor {
+    /// Byte offset up to which the line breaks are counted.
+    offset: usize,
+    /// 1-based line at `offset`.
+    line: u64,
+}
+
+impl LineCursor {
+    /// A cursor at the start of a text that begins on 1-based line `line`.
+    pub(crate) fn new(line: u64) -> LineCursor {
+        LineCursor { offset: 0, line }
+    }
+
+    /// The line of the record at byte `pos` of `text` (the line of its first byte that is
+    /// no line break); records must be asked for in file order.
+    pub(crate) fn line_of(&mut self, text: &[u8], pos: usize) -> u64 {
+        let mut start = pos.max(self.offset).min(text.len());
+        while start < text.len() && matches!(text[start], b'\r' | b'\n') {
+            start += 1;
+        }
+        for i in memchr::memchr2_iter(b'\n', b'\r', &text[self.offset..start]) {
+            let at = self.offset + i;
+            if text[at] == b'\n' || text.get(at + 1) != Some(&b'\n') {
+                self.line += 1;
+            }
+        }
+        self.offset = start;
+        self.line
+    }
+}
+
+/// The error of a row with `len` fields under a header of `fields`.
+pub(crate) fn field_count_error(source: &str, line: u64, len: usize, fields: usize) -> CampaignError {
+    CampaignError::at_line(source, line, format!("the row has {len} fields but the header has {fields}"))
+}
+
+/// A chunk of whole lines of the file: bytes `start..end`, after `lines_before` line
+/// breaks.
+struct Chunk {
+    start: usize,
+    end: usize,
+    lines_before: u64,
+}
+
+/// The data part of `bytes` (from `body_start`) split into chunks of about `chunk_bytes`
+/// that end after a line break, where the file is at least `chunked_from` bytes and every
+/// line break ends a record: no quote (a quoted field may hold one) and no carriage return
+/// but before a line feed (where the line numbering is that of line feeds). `None`
+/// otherwise (then the rows are parsed in one piece).
+fn chunks(bytes: &[u8], body_start: usize, chunked_from: usize, chunk_bytes: usize) -> Option<Vec<Chunk>> {
+    let body = &bytes[body_start.min(bytes.len())..];
+    if bytes.len() < chunked_from || memchr::memchr(b'"', body).is_some() {
+        return None;
+    }
+    if memchr::memchr_iter(b'\r', body).any(|i| body.get(i + 1) != Some(&b'\n')) {
+        return None;
+    }
+    let mut out = Vec::new();
+    let mut lines_before = memchr::memchr_iter(b'\n', &bytes[..body_start]).count() as u64;
+    let mut start = body_start;
+    while start < bytes.len() {
+        let end = match memchr::memchr(b'\n', &bytes[(start + chunk_bytes.max(1)).min(bytes.len())..]) {
+            Some(i) => (start + chunk_bytes.max(1)).min(bytes.len()) + i + 1,
+            None => bytes.len(),
+        };
+        out.push(Chunk { start, end, lines_before });
+        lines_before += memchr::memchr_iter(b'\n', &bytes[start..end]).count() as u64;
+        start = end;
+    }
+    Some(out)
+}
+
+/// A row of a chunk: as [`Row`], its names as indices into the chunk's names.
+struct ChunkRow {
+    line: u64,
+    run: usize,
+    scenario: Option<usize>,
+    values: Result<[f64; 6], SkippedRow>,
+}
+
+/// The rows of a chunk up to its first error, and that error.
+struct ParsedChunk {
+    /// The names of runs and scenarios in the chunk (a name each time it differs from the
+    /// one before in its column).
+    names: Vec<String>,
+    rows: Vec<ChunkRow>,
+    error: Option<CampaignError>,
+}
+
+/// Parses the data rows of `text`, a chunk of whole lines after `lines_before` line
+/// breaks of the file, whose header has `fields` fields.
+fn parse_chunk(text: &[u8], lines_before: u64, fields: usize, layout: &Layout, source: &str) -> ParsedChunk {
+    let mut reader = csv::ReaderBuilder::new().has_headers(false).flexible(true).from_reader(text);
+    let mut chunk = ParsedChunk { names: Vec::new(), rows: Vec::new(), error: None };
+    let mut record = csv::ByteRecord::new();
+    // The index of `name` among the chunk's names: the last one of its column if equal.
+    let intern = |names: &mut Vec<String>, last: &mut Option<usize>, name: &str| -> usize {
+        match *last {
+            Some(i) if names[i] == name => i,
+            _ => {
+                names.push(name.to_string());
+                *last = Some(names.len() - 1);
+                names.len() - 1
+            }
+        }
+    };
+    let (mut last_run, mut last_scenario) = (None, None);
+    let mut lines = LineCursor::new(lines_before + 1);
+    loop {
+        match reader.read_byte_record(&mut record) {
+            Ok(true) => {}
+            Ok(false) => break,
+            Err(e) => {
+                chunk.error = Some(csv_error(source, e));
+                break;
+            }
+        }
+        let line = lines.line_of(text, record.position().map_or(0, |p| p.byte() as usize));
+        if record.len() != fields {
+            chunk.error = Some(field_count_error(source, line, record.len(), fields));
+            break;
+        }
+        match parse_row(&record, layout, source, line) {
+            Ok(row) => {
+                let run = intern(&mut chunk.names, &mut last_run, row.run);
+                let scenario = row.scenario.map(|s| intern(&mut chunk.names, &mut last_scenario, s));
+                chunk.rows.push(ChunkRow { line, run, scenario, values: row.values });
+            }
+            Err(error) => {
+                chunk.error = Some(error);
+                break;
+            }
+        }
+    }
+    chunk
+}
+
+/// Bytes of campaign text below which the rows are parsed in one piece: splitting pays
+/// only for large files (a 54 MB campaign parses in ≈ 0.35 s on one core).
+const CHUNKED_FROM_BYTES: usize = 1 << 20;
+
+/// Bytes of a chunk the rows of a large file are parsed in, in parallel ([`chunks`]); a
+/// batch of one chunk per thread is grouped into runs before the next is parsed, so that
+/// the parsed rows held at a time stay a few megabytes.
+const CHUNK_BYTES: usize = 4 << 20;
+
+/// Parses campaign CSV text; `source` names it in messages.
+///
+/// The rows are parsed in two stages: each row's fields on its own ([`parse_row`]), then
+/// the rows grouped into runs in file order ([`Grouping`]). A large file without quotes
+/// and lone carriage returns (so that every line break ends a record) is parsed in chunks
+/// of whole lines in parallel, its line numbers offset by the line breaks before each
+/// chunk; the result and any error are those of the one-piece parse (the first error in
+/// file order: a chunk's error is reported only after the rows before it were grouped).
+pub fn read_bytes(bytes: &[u8], source: &str) -> Result<Campaign, CampaignError> {
+    read_bytes_chunked(bytes, source, CHUNKED_FROM_BYTES, CHUNK_BYTES)
+}
+
+/// [`read_bytes`] with the size from which a file is parsed in chunks and the chunks'
+/// size (bytes) given: the tests split small files at every line.
+fn read_bytes_chunked(bytes: &[u8], source: &str, chunked_from: usize, chunk_bytes: usize) -> Result<Campaign, CampaignError> {
+    let bytes = bytes.strip_prefix(BOM).unwrap_or(bytes);
+    if bytes.iter().all(u8::is_ascii_whitespace) {
+        return Err(CampaignError::at_line(
+            source,
+            1,
+            "empty file (expected a header row: run,scenario,time_s,slip,load_N,speed_mps,wetness,force_N)",
+        ));
+    }
+    // Flexible: a row's field count is checked against the header's here, at the row's
+    // line as counted by [`LineCursor`].
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .from_reader(bytes);
+    let headers = reader
+        .byte_headers()
+        .map_err(|e| csv_error(source, e))?
+        .clone();
+    let layout = layout(&headers, source)?;
+    let fields = headers.len();
+    let mut grouping = Grouping::default();
+    let body_start = reader.position().byte() as usize;
+    match chunks(bytes, body_start, chunked_from, chunk_bytes) {
+        None => {
+            let mut record = csv::ByteRecord::new();
+            let mut lines = LineCursor::new(1);
+            while reader
+                .read_byte_record(&mut record)
+                .map_err(|e| csv_error(source, e))?
+            {
+                let line = lines.line_of(bytes, record.position().map_or(0, |p| p.byte() as usize));
+                if record.len() != fields {
+                    return Err(field_count_error(source, line, record.len(), fields));
+                }
+                grouping.add(parse_row(&record, &layout, source, line)?, &layout, source)?;
+            }
+        }
+        Some(chunks) => {
+            for batch in chunks.chunks(rayon::current_num_threads().max(1)) {
+                let parsed: Vec<ParsedChunk> = batch
+                    .par_iter()
+                    .map(|c| parse_chunk(&bytes[c.start..c.end], c.lines_before, fields, &layout, source))
+                    .collect();
+                for ParsedChunk { names, rows, error } in parsed {
+                    for r in rows {
+                        let run = &names[r.run];
+                        let scenario = r.scenario.map(|i| names[i].as_str());
+                        grouping.add(Row { line: r.line, run, scenario, values: r.values }, &layout, source)?;
+                    }
+                    if let Some(e) = error {
+                        return Err(e);
+                    }
+                }
+            }
+        }
+    }
+    let Grouping { mut runs, skipped, time_order, rows, .. } = grouping;
     if rows == 0 {
         return Err(CampaignError::at_line(
             source,
@@ -526,5 +747,81 @@ mod tests {
         assert!(!c.scenario_column);
         assert_eq!(c.runs[0].scenario, "dry_25.5kN_8.4kmh");
         assert_eq!(c.runs[1].scenario, "wet_23kN_5kmh");
+    }
+
+    /// Campaign texts for the chunked reader: valid ones (interleaved runs, rows out of
+    /// time order, skipped rows, blank lines, CRLF, a BOM, no scenario column) and ones
+    /// with an error in a late row (a field count, a number, a load, a scenario that
+    /// changes, an empty name).
+    fn chunking_cases() -> Vec<String> {
+        let valid = [
+            format!("{HEADER}a,s,0.1,-0.1,1000,1,0,-50\nb,s,0,0,1000,1,0,0\na,s,0,0,1000,1,0,1\n"),
+            format!("{HEADER}a,s,0,0,1000,1,0,0\nb,s,0,0,1000,1,0,0\na,s,0.2,0,1000,1,0,0\nb,s,0.1,0,1000,1,0,0\na,s,0.1,0,1000,1,0,0\n\na,s,0.1,0,1000,1,0,7\nc,s,0,0,1000,1,0,0\n"),
+            format!("{HEADER}a,s,0,0,1000,1,0,0\na,s,1,NaN,1000,1,0,0\na,s,2,0,1000,1,0,inf\na,s,3,0,1000,1,0,5\nb,t,0, 0 ,1000,1,1,0"),
+            format!("\u{feff}{HEADER}a,s,0,0,1000,1,0,0\n\n\nb,s,0,0,1000,1,0,0\n").replace('\n', "\r\n"),
+            "time_s,run,slip,load_N,speed_mps,wetness,force_N,extra\n0,1,0,25500,2.3333,0,0,x\n0,2,0,23000,1.3889,1,0,y\n0.1,1,0,25500,2.3333,0,0,x\n".to_string(),
+        ];
+        let body = "a,s,0,0,1000,1,0,0\nb,s,0,0,1000,1,0,0\na,s,0.1,0,1000,1,0,0\n";
+        let errors = [
+            format!("{HEADER}{body}a,s,0.2,0,1000,1,0\nb,s,1,0,1000,1,0,0\n"),
+            format!("{HEADER}{body}a,s,0.2,0,1000,1,0,0,9\n"),
+            format!("{HEADER}{body}a,s,0.2,x1,1000,1,0,0\nb,s,1,0,1000,1,0\n"),
+            format!("{HEADER}{body}b,s,0.2,0,0,1,0,0\n"),
+            format!("{HEADER}{body}b,t,0.2,0,1000,1,0,0\na,s,1,0,1000,1,0,x\n"),
+            format!("{HEADER}{body}\n , s,0.2,0,1000,1,0,0\n"),
+            format!("{HEADER}{body}b,s,0.2,0,1000,1,2,0\n").replace('\n', "\r\n"),
+        ];
+        valid.into_iter().chain(errors).collect()
+    }
+
+    /// A file parsed in chunks of whole lines, in parallel, gives the one-piece parse's
+    /// campaign, or its error (the first in file order, at the same line), for every
+    /// chunk size from one line per chunk to the whole file.
+    #[test]
+    fn chunked_parsing_gives_the_one_piece_result() {
+        for text in chunking_cases() {
+            let bytes = text.as_bytes();
+            let whole = read_bytes_chunked(bytes, "c.csv", usize::MAX, 1);
+            let stripped = bytes.strip_prefix(BOM).unwrap_or(bytes);
+            let body_start = stripped.iter().position(|&b| b == b'\n').unwrap() + 1;
+            assert!(chunks(stripped, body_start, 0, 1).is_some_and(|c| c.len() > 1), "{text:?} is split");
+            for size in 1..=bytes.len() + 1 {
+                assert_eq!(read_bytes_chunked(bytes, "c.csv", 0, size), whole, "{text:?} in chunks of {size} bytes");
+            }
+        }
+        let errors = chunking_cases().iter().filter(|t| read_bytes_chunked(t.as_bytes(), "c.csv", 0, 1).is_err()).count();
+        assert_eq!(errors, 7, "each of the error cases fails");
+    }
+
+    /// A quote (a quoted field may hold a line break) or a lone carriage return (a record
+    /// end the line numbers do not count) keeps a file in one piece.
+    #[test]
+    fn quotes_and_lone_carriage_returns_keep_a_file_in_one_piece() {
+        let split = |text: &str| chunks(text.as_bytes(), HEADER.len(), 0, 1).is_some();
+        assert!(split(&format!("{HEADER}a,s,0,0,1000,1,0,0\r\na,s,1,0,1000,1,0,0\n")));
+        assert!(!split(&format!("{HEADER}\"a\",s,0,0,1000,1,0,0\na,s,1,0,1000,1,0,0\n")));
+        assert!(!split(&format!("{HEADER}a,s,0,0,1000,1,0,0\ra,s,1,0,1000,1,0,0\n")));
+        assert!(!split(&format!("{HEADER}a,s,0,0,1000,1,0,0\na,s,1,0,1000,1,0,0\r")));
+        let quoted = format!("{HEADER}\"a\nb\",s,0,0,1000,1,0,0\n\"a\nb\",s,1,0,1000,1,0,0\n");
+        let c = read_bytes_chunked(quoted.as_bytes(), "c.csv", 0, 1).unwrap();
+        assert_eq!((c.runs.len(), c.runs[0].name.as_str(), c.runs[0].len()), (1, "a\nb", 2));
+    }
+
+    /// Errors and runs' first lines name the file's lines with CRLF line ends, blank
+    /// lines and lone carriage returns alike (the csv reader's own count was one short
+    /// with CRLF and skipped blank lines).
+    #[test]
+    fn lines_are_the_files_whatever_the_line_ends() {
+        let rows = "a,s,0,0,1000,1,0,0\n\nb,s,0,0,1000,1,0,0\na,s,0.1,0,1000,1,0,0\nb,s,0.2,0,1000,1,2,0\n";
+        for end in ["\n", "\r\n", "\r"] {
+            let text = format!("{HEADER}{rows}").replace('\n', end);
+            let e = read(&text).unwrap_err().to_string();
+            assert!(e.starts_with("c.csv:6:7: column 'wetness'"), "{end:?}: {e}");
+            let fine = text.replace(",2,0", ",1,0");
+            let c = read(&fine).unwrap();
+            assert_eq!([c.runs[0].first_line, c.runs[1].first_line], [2, 4], "{end:?}");
+            let short = text.replace("b,s,0.2,0,1000,1,2,0", "b,s,0.2,0,1000,1,0");
+            assert_eq!(read(&short).unwrap_err().to_string(), "c.csv:6: the row has 7 fields but the header has 8", "{end:?}");
+        }
     }
 }
