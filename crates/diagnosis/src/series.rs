@@ -165,8 +165,8 @@ pub fn sample_step(run: &Run) -> f64 {
     if d.is_empty() {
         return 0.002;
     }
-    d.sort_by(f64::total_cmp);
-    d[d.len() / 2]
+    let mid = d.len() / 2;
+    *d.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
 #[cfg(test)]
