@@ -362,15 +362,16 @@ struct Chunk {
 
 /// The data part of `bytes` (from `body_start`) split into chunks of about `chunk_bytes`
 /// that end after a line break, where the file is at least `chunked_from` bytes and every
-/// line break ends a record: no quote (a quoted field may hold one) and no carriage return
-/// but before a line feed (where the line numbering is that of line feeds). `None`
-/// otherwise (then the rows are parsed in one piece).
+/// line break ends a record: no quote anywhere in the file (a quoted field may hold one)
+/// and no carriage return but before a line feed (so that the lines are those of the line
+/// feeds). `None` otherwise (then the rows are parsed in one piece).
 fn chunks(bytes: &[u8], body_start: usize, chunked_from: usize, chunk_bytes: usize) -> Option<Vec<Chunk>> {
-    let body = &bytes[body_start.min(bytes.len())..];
-    if bytes.len() < chunked_from || memchr::memchr(b'"', body).is_some() {
+    // The whole file is checked, the header included: a lone carriage return there (or a
+    // quote around one) would be a line the line feeds before a chunk do not count.
+    if bytes.len() < chunked_from || memchr::memchr(b'"', bytes).is_some() {
         return None;
     }
-    if memchr::memchr_iter(b'\r', body).any(|i| body.get(i + 1) != Some(&b'\n')) {
+    if memchr::memchr_iter(b'\r', bytes).any(|i| bytes.get(i + 1) != Some(&b'\n')) {
         return None;
     }
     let mut out = Vec::new();
@@ -458,8 +459,10 @@ fn parse_chunk(text: &[u8], lines_before: u64, fields: usize, layout: &Layout, s
 const CHUNKED_FROM_BYTES: usize = 1 << 20;
 
 /// Bytes of a chunk the rows of a large file are parsed in, in parallel ([`chunks`]); a
-/// batch of one chunk per thread is grouped into runs before the next is parsed, so that
-/// the parsed rows held at a time stay a few megabytes.
+/// batch of one chunk per thread is grouped into runs before the next is parsed (the
+/// threads wait meanwhile), so that the parsed rows held at a time are those of one batch:
+/// at 96 bytes a row, about 4 MB for a chunk of the rig's rows of 94 bytes, more for
+/// shorter rows (16 MB at 25 bytes), times the threads.
 const CHUNK_BYTES: usize = 4 << 20;
 
 /// Parses campaign CSV text; `source` names it in messages.
@@ -802,6 +805,11 @@ mod tests {
         assert!(!split(&format!("{HEADER}\"a\",s,0,0,1000,1,0,0\na,s,1,0,1000,1,0,0\n")));
         assert!(!split(&format!("{HEADER}a,s,0,0,1000,1,0,0\ra,s,1,0,1000,1,0,0\n")));
         assert!(!split(&format!("{HEADER}a,s,0,0,1000,1,0,0\na,s,1,0,1000,1,0,0\r")));
+        // In the header too: its lone carriage return is a line the chunks would miss.
+        let header_cr = format!("{}\r\r\n a ,t,0.1,0,1000,1,0,0\r\n", HEADER.trim_end());
+        assert!(!split(&header_cr));
+        assert_eq!(read_bytes_chunked(header_cr.as_bytes(), "c.csv", 0, 1).unwrap().runs[0].first_line, 3);
+        assert!(chunks(format!("\"x\",{HEADER}a,s,0,0,1000,1,0,0\n").as_bytes(), HEADER.len() + 4, 0, 1).is_none());
         let quoted = format!("{HEADER}\"a\nb\",s,0,0,1000,1,0,0\n\"a\nb\",s,1,0,1000,1,0,0\n");
         let c = read_bytes_chunked(quoted.as_bytes(), "c.csv", 0, 1).unwrap();
         assert_eq!((c.runs.len(), c.runs[0].name.as_str(), c.runs[0].len()), (1, "a\nb", 2));
