@@ -34,7 +34,7 @@ use qualityrail_model::kinematics::longitudinal_slip;
 
 use crate::error::CampaignError;
 use crate::format::{self, Campaign, Run};
-use crate::read::{csv_error, field_count_error, number_field, text_field, LineCursor, Number, BOM};
+use crate::read::{csv_error, field_count_error, header_line, number_field, text_field, LineCursor, Number, BOM};
 use crate::scenario::scenario_name;
 
 /// Column: wheel angular speed (rad/s).
@@ -322,6 +322,7 @@ pub fn read_raw_bytes(
         .byte_headers()
         .map_err(|e| csv_error(source, e))?
         .clone();
+    let header_line = header_line(bytes, &headers);
     let names: Vec<String> = headers
         .iter()
         .map(|h| String::from_utf8_lossy(h).trim().to_string())
@@ -335,7 +336,7 @@ pub fn read_raw_bytes(
             [i] => Ok(Some(*i)),
             [a, b, ..] => Err(CampaignError::at_field(
                 source,
-                1,
+                header_line,
                 *b,
                 name,
                 format!("appears more than once (columns {} and {})", a + 1, b + 1),
@@ -359,7 +360,7 @@ pub fn read_raw_bytes(
     if !missing.is_empty() {
         return Err(CampaignError::at_line(
             source,
-            1,
+            header_line,
             format!(
                 "missing column{} {} (the header has: {}; required: time_s, wheel_speed_radps, \
                  speed_mps, load_N, force_N and wetness (or --wetness); optional: run, scenario; \
@@ -499,7 +500,7 @@ pub fn read_raw_bytes(
     if runs.is_empty() {
         return Err(CampaignError::at_line(
             source,
-            1,
+            header_line,
             "no data rows (the file has only a header)",
         ));
     }
@@ -683,6 +684,11 @@ mod tests {
         );
         let e = read(HEADER).unwrap_err();
         assert!(e.to_string().contains("no data rows"), "{e}");
+        // Lines are the file's, after blank lines and with CRLF line ends alike.
+        let e = read(&format!("\n{HEADER}").replace('\n', "\r\n")).unwrap_err();
+        assert_eq!(e.to_string(), "raw.csv:2: no data rows (the file has only a header)");
+        let e = read(&format!("\n{HEADER}a,s,0,x,2,10,1,0\n").replace('\n', "\r\n")).unwrap_err();
+        assert!(e.to_string().starts_with("raw.csv:3:4: column 'wheel_speed_radps'"), "{e}");
         let e = read("").unwrap_err();
         assert!(e.to_string().starts_with("raw.csv:1: empty file"), "{e}");
         let e = read(&format!("{HEADER}a,s,0,4,2,10,1,0\na,t,1,4,2,10,1,0\n")).unwrap_err();

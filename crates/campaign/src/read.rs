@@ -42,8 +42,9 @@ struct Layout {
     numeric: [usize; 6],
 }
 
-/// Finds the columns in the header (names compared after trimming whitespace).
-fn layout(headers: &csv::ByteRecord, source: &str) -> Result<Layout, CampaignError> {
+/// Finds the columns in the header (names compared after trimming whitespace), which is
+/// on file line `line`.
+fn layout(headers: &csv::ByteRecord, source: &str, line: u64) -> Result<Layout, CampaignError> {
     let names: Vec<String> = headers
         .iter()
         .map(|h| String::from_utf8_lossy(h).trim().to_string())
@@ -55,7 +56,7 @@ fn layout(headers: &csv::ByteRecord, source: &str) -> Result<Layout, CampaignErr
             [i] => Ok(Some(*i)),
             [a, b, ..] => Err(CampaignError::at_field(
                 source,
-                1,
+                line,
                 *b,
                 name,
                 format!("appears more than once (columns {} and {})", a + 1, b + 1),
@@ -77,7 +78,7 @@ fn layout(headers: &csv::ByteRecord, source: &str) -> Result<Layout, CampaignErr
     if !missing.is_empty() {
         return Err(CampaignError::at_line(
             source,
-            1,
+            line,
             format!(
                 "missing column{} {} (the header has: {}; required: run, time_s, slip, load_N, \
                  speed_mps, wetness, force_N; optional: scenario){}",
@@ -347,6 +348,11 @@ impl LineCursor {
     }
 }
 
+/// The file line of the header record `headers` read from `bytes` (after any blank lines).
+pub(crate) fn header_line(bytes: &[u8], headers: &csv::ByteRecord) -> u64 {
+    LineCursor::new(1).line_of(bytes, headers.position().map_or(0, |p| p.byte() as usize))
+}
+
 /// The error of a row with `len` fields under a header of `fields`.
 pub(crate) fn field_count_error(source: &str, line: u64, len: usize, fields: usize) -> CampaignError {
     CampaignError::at_line(source, line, format!("the row has {len} fields but the header has {fields}"))
@@ -498,7 +504,8 @@ fn read_bytes_chunked(bytes: &[u8], source: &str, chunked_from: usize, chunk_byt
         .byte_headers()
         .map_err(|e| csv_error(source, e))?
         .clone();
-    let layout = layout(&headers, source)?;
+    let header_line = header_line(bytes, &headers);
+    let layout = layout(&headers, source, header_line)?;
     let fields = headers.len();
     let mut grouping = Grouping::default();
     let body_start = reader.position().byte() as usize;
@@ -540,7 +547,7 @@ fn read_bytes_chunked(bytes: &[u8], source: &str, chunked_from: usize, chunk_byt
     if rows == 0 {
         return Err(CampaignError::at_line(
             source,
-            1,
+            header_line,
             "no data rows (the file has only a header)",
         ));
     }
@@ -831,5 +838,17 @@ mod tests {
             let short = text.replace("b,s,0.2,0,1000,1,2,0", "b,s,0.2,0,1000,1,0");
             assert_eq!(read(&short).unwrap_err().to_string(), "c.csv:6: the row has 7 fields but the header has 8", "{end:?}");
         }
+    }
+
+    /// The header's errors name its line where blank lines come before it.
+    #[test]
+    fn header_errors_name_the_headers_line() {
+        let e = read("\n\r\nrun,time_s,slip,load_N,wetness\na,0,0,1,0\n").unwrap_err().to_string();
+        assert!(e.starts_with("c.csv:3: missing columns 'speed_mps', 'force_N'"), "{e}");
+        let e = read("\n\nrun,run,time_s\n").unwrap_err().to_string();
+        assert!(e.starts_with("c.csv:3:2: column 'run': appears more than once"), "{e}");
+        assert_eq!(read(&format!("\n{HEADER}")).unwrap_err().to_string(), "c.csv:2: no data rows (the file has only a header)");
+        let c = read(&format!("\n\n{HEADER}a,s,0,0,1000,1,0,0\n")).unwrap();
+        assert_eq!(c.runs[0].first_line, 4);
     }
 }
