@@ -27,6 +27,7 @@ pub mod dead;
 pub mod effects;
 pub mod error;
 pub mod format;
+mod lines;
 pub mod raw;
 pub mod read;
 pub mod rig;

@@ -34,7 +34,8 @@ use qualityrail_model::kinematics::longitudinal_slip;
 
 use crate::error::CampaignError;
 use crate::format::{self, Campaign, Run};
-use crate::read::{csv_error, field_count_error, header_line, number_field, text_field, LineCursor, Number, BOM};
+use crate::lines::{header_line, LineCursor};
+use crate::read::{csv_error, field_count_error, number_field, text_field, Number, BOM};
 use crate::scenario::scenario_name;
 
 /// Column: wheel angular speed (rad/s).

@@ -21,6 +21,7 @@ use std::path::Path;
 use rayon::prelude::*;
 
 use crate::error::CampaignError;
+use crate::lines::{header_line, LineCursor};
 use crate::format::{self, Campaign, Run, Sample, SkippedRow, SkippedRows, TimeOrderOfRun, NUMERIC_COLUMNS};
 use crate::scenario::scenario_name;
 
@@ -312,45 +313,6 @@ impl Grouping {
         run.push(sample);
         Ok(())
     }
-}
-
-/// The file lines of records, counted from their byte offsets: a line ends at a line
-/// feed, a carriage return and line feed, or a lone carriage return. (The csv reader's
-/// own line of a record is one short in a file with CRLF line ends and skips blank lines.)
-pub(crate) struct LineCursor {
-    /// Byte offset up to which the line breaks are counted.
-    offset: usize,
-    /// 1-based line at `offset`.
-    line: u64,
-}
-
-impl LineCursor {
-    /// A cursor at the start of a text that begins on 1-based line `line`.
-    pub(crate) fn new(line: u64) -> LineCursor {
-        LineCursor { offset: 0, line }
-    }
-
-    /// The line of the record at byte `pos` of `text` (the line of its first byte that is
-    /// no line break); records must be asked for in file order.
-    pub(crate) fn line_of(&mut self, text: &[u8], pos: usize) -> u64 {
-        let mut start = pos.max(self.offset).min(text.len());
-        while start < text.len() && matches!(text[start], b'\r' | b'\n') {
-            start += 1;
-        }
-        for i in memchr::memchr2_iter(b'\n', b'\r', &text[self.offset..start]) {
-            let at = self.offset + i;
-            if text[at] == b'\n' || text.get(at + 1) != Some(&b'\n') {
-                self.line += 1;
-            }
-        }
-        self.offset = start;
-        self.line
-    }
-}
-
-/// The file line of the header record `headers` read from `bytes` (after any blank lines).
-pub(crate) fn header_line(bytes: &[u8], headers: &csv::ByteRecord) -> u64 {
-    LineCursor::new(1).line_of(bytes, headers.position().map_or(0, |p| p.byte() as usize))
 }
 
 /// The error of a row with `len` fields under a header of `fields`.
