@@ -435,8 +435,8 @@ const CHUNK_BYTES: usize = 4 << 20;
 
 /// Parses campaign CSV text; `source` names it in messages.
 ///
-/// The rows are parsed in two stages: each row's fields on its own ([`parse_row`]), then
-/// the rows grouped into runs in file order ([`Grouping`]). A large file without quotes
+/// The rows are parsed in two stages: each row's fields on its own, then
+/// the rows grouped into runs in file order. A large file without quotes
 /// and lone carriage returns (so that every line break ends a record) is parsed in chunks
 /// of whole lines in parallel, its line numbers offset by the line breaks before each
 /// chunk; the result and any error are those of the one-piece parse (the first error in
