@@ -34,8 +34,8 @@ use qualityrail_model::kinematics::longitudinal_slip;
 
 use crate::error::CampaignError;
 use crate::format::{self, Campaign, Run};
-use crate::lines::{header_line, LineCursor};
-use crate::read::{csv_error, field_count_error, number_field, text_field, Number, BOM};
+use crate::lines::LineCursor;
+use crate::read::{csv_error, number_field, open_csv, record_line, text_field, Number, BOM};
 use crate::scenario::scenario_name;
 
 /// Column: wheel angular speed (rad/s).
@@ -313,17 +313,7 @@ pub fn read_raw_bytes(
             ));
         }
     }
-    // Flexible: a row's field count is checked against the header's below, at the row's
-    // line as counted by `LineCursor`.
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(true)
-        .from_reader(bytes);
-    let headers = reader
-        .byte_headers()
-        .map_err(|e| csv_error(source, e))?
-        .clone();
-    let header_line = header_line(bytes, &headers);
+    let (mut reader, headers, header_line) = open_csv(bytes, source)?;
     let names: Vec<String> = headers
         .iter()
         .map(|h| String::from_utf8_lossy(h).trim().to_string())
@@ -384,10 +374,7 @@ pub fn read_raw_bytes(
         .read_byte_record(&mut record)
         .map_err(|e| csv_error(source, e))?
     {
-        let line = lines.line_of(bytes, record.position().map_or(0, |p| p.byte() as usize));
-        if record.len() != headers.len() {
-            return Err(field_count_error(source, line, record.len(), headers.len()));
-        }
+        let line = record_line(&mut lines, bytes, &record, headers.len(), source)?;
         let run_name = match run_col {
             Some(i) => text_field(&record, i, map.column(format::RUN), source, line)?,
             None => options.default_run.as_str(),

@@ -113,8 +113,8 @@ pub(crate) fn separator_hint(names: &[String]) -> String {
     }
 }
 
-/// Turns a csv error into a located message. (A row's field count is checked by the
-/// readers themselves, at the line [`LineCursor`] counts.)
+/// Turns a csv error into a located message. (A row's field count is checked by
+/// [`record_line`], at the line [`LineCursor`] counts.)
 pub(crate) fn csv_error(source: &str, err: csv::Error) -> CampaignError {
     match err.position() {
         Some(pos) => CampaignError::at_line(source, pos.line(), err.to_string()),
@@ -315,9 +315,24 @@ impl Grouping {
     }
 }
 
-/// The error of a row with `len` fields under a header of `fields`.
-pub(crate) fn field_count_error(source: &str, line: u64, len: usize, fields: usize) -> CampaignError {
-    CampaignError::at_line(source, line, format!("the row has {len} fields but the header has {fields}"))
+/// The CSV reader of `bytes` after its header, the header and the header's file line.
+/// Flexible: each row's field count is checked by [`record_line`], at the row's line as
+/// counted by [`LineCursor`].
+pub(crate) fn open_csv<'b>(bytes: &'b [u8], source: &str) -> Result<(csv::Reader<&'b [u8]>, csv::ByteRecord, u64), CampaignError> {
+    let mut reader = csv::ReaderBuilder::new().has_headers(true).flexible(true).from_reader(bytes);
+    let headers = reader.byte_headers().map_err(|e| csv_error(source, e))?.clone();
+    let line = header_line(bytes, &headers);
+    Ok((reader, headers, line))
+}
+
+/// The file line of `record`, read from `text` (`lines` counting in it), or an error where
+/// the record has other than the header's `fields` fields.
+pub(crate) fn record_line(lines: &mut LineCursor, text: &[u8], record: &csv::ByteRecord, fields: usize, source: &str) -> Result<u64, CampaignError> {
+    let line = lines.line_of(text, record.position().map_or(0, |p| p.byte() as usize));
+    if record.len() != fields {
+        return Err(CampaignError::at_line(source, line, format!("the row has {} fields but the header has {fields}", record.len())));
+    }
+    Ok(line)
 }
 
 /// A chunk of whole lines of the file: bytes `start..end`, after `lines_before` line
@@ -402,11 +417,13 @@ fn parse_chunk(text: &[u8], lines_before: u64, fields: usize, layout: &Layout, s
                 break;
             }
         }
-        let line = lines.line_of(text, record.position().map_or(0, |p| p.byte() as usize));
-        if record.len() != fields {
-            chunk.error = Some(field_count_error(source, line, record.len(), fields));
-            break;
-        }
+        let line = match record_line(&mut lines, text, &record, fields, source) {
+            Ok(line) => line,
+            Err(error) => {
+                chunk.error = Some(error);
+                break;
+            }
+        };
         match parse_row(&record, layout, source, line) {
             Ok(row) => {
                 let run = intern(&mut chunk.names, &mut last_run, row.run);
@@ -456,17 +473,7 @@ fn read_bytes_chunked(bytes: &[u8], source: &str, chunked_from: usize, chunk_byt
             "empty file (expected a header row: run,scenario,time_s,slip,load_N,speed_mps,wetness,force_N)",
         ));
     }
-    // Flexible: a row's field count is checked against the header's here, at the row's
-    // line as counted by [`LineCursor`].
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(true)
-        .from_reader(bytes);
-    let headers = reader
-        .byte_headers()
-        .map_err(|e| csv_error(source, e))?
-        .clone();
-    let header_line = header_line(bytes, &headers);
+    let (mut reader, headers, header_line) = open_csv(bytes, source)?;
     let layout = layout(&headers, source, header_line)?;
     let fields = headers.len();
     let mut grouping = Grouping::default();
@@ -479,10 +486,7 @@ fn read_bytes_chunked(bytes: &[u8], source: &str, chunked_from: usize, chunk_byt
                 .read_byte_record(&mut record)
                 .map_err(|e| csv_error(source, e))?
             {
-                let line = lines.line_of(bytes, record.position().map_or(0, |p| p.byte() as usize));
-                if record.len() != fields {
-                    return Err(field_count_error(source, line, record.len(), fields));
-                }
+                let line = record_line(&mut lines, bytes, &record, fields, source)?;
                 grouping.add(parse_row(&record, &layout, source, line)?, &layout, source)?;
             }
         }
