@@ -84,9 +84,12 @@ pub struct CaseResult {
     /// The repeat allowance that spread gives the verdict's floor
     /// ([`Diagnosis::repeat_allowance`], 1, of the peak force).
     pub repeat_allowance: f64,
-    /// The cut-off of the force channel's response the held-out scores were made with
-    /// ([`Diagnosis::force_filter_hz`], Hz), `None` unfiltered.
+    /// The natural frequency (a Butterworth's cut-off) of the force channel's response the
+    /// held-out scores were made with ([`Diagnosis::force_filter_hz`], Hz), `None`
+    /// unfiltered.
     pub force_filter_hz: Option<f64>,
+    /// Its damping ratio ([`Diagnosis::force_filter_damping`], 1), `None` unfiltered.
+    pub force_filter_damping: Option<f64>,
 }
 
 /// Whether `d`'s WHERE overlaps the region `effect` acts in.
@@ -306,6 +309,7 @@ pub fn run_truth(truth: &[(RigEffect, Form)], level: f64, seed: u64, variant: &R
         repeat_scatter: d.repeat_scatter_rel,
         repeat_allowance: d.repeat_allowance,
         force_filter_hz: d.force_filter_hz,
+        force_filter_damping: d.force_filter_damping,
     })
 }
 
@@ -337,6 +341,7 @@ fn failed_case(truth: &[(RigEffect, Form)], level: f64, seed: u64, variant: &Rig
         repeat_scatter: f64::NAN,
         repeat_allowance: f64::NAN,
         force_filter_hz: None,
+        force_filter_damping: None,
     }
 }
 

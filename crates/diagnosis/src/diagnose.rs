@@ -65,7 +65,8 @@
 //!   (the `none` test on the aligned channels, without the repeat allowance), the lag is
 //!   named only if, fitted on the aligned channels, it beats the delay alone with t ≥ [`T_SIGNIFICANT`] and removes at least
 //!   [`EXPLAINED_SHRINK`] of the aligned gap's excess over the noise floor
-//!   ([`explains_aligned`]); otherwise the verdict is `channel_delay`. As the second effect
+//!   ([`explains_aligned`]); otherwise the verdict is `channel_delay`. Only a lag fitted
+//!   short enough to stand for a skew gives way so ([`MAX_SKEW_LAG_M`]). As the second effect
 //!   of a pair the lag gives way to the delay in the same way ([`delay_for_second_lag`]).
 //!   The other effects do not mimic a delay and keep the pair rule above;
 //! - another significant candidate is indistinguishable from the verdict when the
@@ -263,6 +264,10 @@ pub struct Diagnosis {
     pub noise_sigma_range_n: [f64; 2],
     /// Slip noise σ_s from the runs' free rolling (1): the median over the runs.
     pub slip_noise_sigma: f64,
+    /// The force noise's part proportional to the force (1; [`NoiseModel::force_rel`]):
+    /// σ_F,i² = σ_F² + (r·Fᵢ)², from the held locks against free rolling; 0 where the
+    /// force noise does not grow with the force.
+    pub force_noise_rel: f64,
     /// RMS of the runs' force scale spread between repeats beyond the force noise's (1,
     /// relative to the force; [`crate::noise::RepeatScatter`]): 0 when the repeats agree
     /// to within the noise.
@@ -275,14 +280,18 @@ pub struct Diagnosis {
     pub repeat_allowance: f64,
     /// That spread over what the force noise gives (1): about 1 when the repeats agree.
     pub repeat_scatter_ratio: f64,
-    /// The cut-off (Hz) of the force channel's response against the slip's
-    /// ([`crate::recorder`]: a low-pass on the force alone, without its delay, fitted with
-    /// the base model on the calibration runs) that every held-out score filters the
-    /// model's fast transients with; `None` when no cut-off lowers the calibration cost by
-    /// [`recorder::MIN_COST_GAIN`] and by [`recorder::MIN_EXCESS_SHARE`] of its excess over
-    /// the noise (unfiltered). WHERE's residual map, the report's per-phase RMS and
-    /// `qualityrail eval` use the unfiltered model.
+    /// The natural frequency (Hz; a Butterworth's cut-off) of the force channel's response
+    /// against the slip's ([`crate::recorder`]: a second-order low-pass on the force alone,
+    /// without its delay, fitted with the base model on the calibration runs) that every
+    /// held-out score filters the model's fast transients with; `None` when no response
+    /// lowers the calibration cost by [`recorder::MIN_COST_GAIN`] and by
+    /// [`recorder::MIN_EXCESS_SHARE`] of its excess over the noise (unfiltered). WHERE's
+    /// residual map, the report's per-phase RMS and `qualityrail eval` use the unfiltered
+    /// model.
     pub force_filter_hz: Option<f64>,
+    /// The damping ratio of that response (1): 1/√2 for a Butterworth, below it a
+    /// resonance (a force transducer's ringing); `None` unfiltered.
+    pub force_filter_damping: Option<f64>,
     /// Largest |slip offset| ε (rolling-radius error) found in a run's free rolling (1);
     /// undone before the fit and the scoring where it is at least
     /// `qualityrail_fit::noise::NEGLIGIBLE_SLIP_OFFSET`.
@@ -401,14 +410,33 @@ impl Scored {
 /// repeats'.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Recording {
-    /// The cut-off (Hz) of the force channel's response ([`recorder::recorded`]), `None`
-    /// unfiltered.
-    cutoff_hz: Option<f64>,
+    /// The force channel's response ([`recorder::recorded`]), `None` unfiltered.
+    response: Option<recorder::Response>,
     /// Whether each run's model force is scaled by its force-scale deviation from its
     /// repeats' mean ([`crate::noise::repeat_scale_deviations`]): where the repeats
     /// disagree beyond the noise ([`RepeatScatter`]), so that the held-out gap holds what
     /// a tyre effect could carry, not the run-to-run level.
     repeat_levels: bool,
+}
+
+/// The note on the force channel's `response` ([`recorder::fit_response`]).
+fn response_note(response: recorder::Response) -> String {
+    let what = if response.damping < std::f64::consts::FRAC_1_SQRT_2 {
+        format!(
+            "ringing against the slip: its fast transients (lock-up, release) are fitted best behind a resonance at {:.0} Hz with damping ratio {:.2}, without its delay (a force transducer's or hub dynamometer's mechanical mode)",
+            response.hz, response.damping
+        )
+    } else {
+        format!(
+            "smoothed against the slip: its fast transients (lock-up, release) are fitted best behind a low-pass at {:.0} Hz without its delay (an anti-alias or amplifier filter on the force alone, or an averaging recorder)",
+            response.hz
+        )
+    };
+    format!(
+        "the force channel is {what}, which lowers the calibration runs' whitened cost by at least {:.0} % and removes at least {:.0} % of its excess over the noise; every held-out score gives the model's transients through it",
+        100.0 * recorder::MIN_COST_GAIN,
+        100.0 * recorder::MIN_EXCESS_SHARE
+    )
 }
 
 /// The held-out score of `model` on `runs`, the random-oscillation allowance against the
@@ -422,7 +450,7 @@ fn score(model: &Model, runs: &[&Run], rec: Recording, weights: &HashMap<String,
         .par_iter()
         .map(|run| {
             let mut pred = predict(model, run);
-            pred.smooth_n = recorder::recorded(std::mem::take(&mut pred.smooth_n), rec.cutoff_hz, run, weights.get(&run.name));
+            pred.smooth_n = recorder::recorded(std::mem::take(&mut pred.smooth_n), rec.response, run, weights.get(&run.name));
             pred
         })
         .collect();
@@ -819,13 +847,26 @@ fn explains_aligned(x: Candidate, cd: &CandidateResult, pair: Option<&PairResult
 /// verdict, if any.
 fn delay_explains_first(verdict: &str, results: &[CandidateResult], pair: Option<&PairResult>, s: &Scoring, effect_floor_n: f64) -> bool {
     let x = Candidate::RelaxationLag;
-    if verdict != x.name() {
+    if verdict != x.name() || !results.iter().find(|r| r.effect == x).is_some_and(|r| is_short_lag(&r.params)) {
         return false;
     }
     let Some(cd) = results.iter().find(|r| r.effect == Candidate::ChannelDelay && r.significant) else {
         return false;
     };
     within(&cd.units_sq, cd.gap_after_n, effect_floor_n) && !explains_aligned(x, cd, pair, s)
+}
+
+/// Longest relaxation length of a lag that can stand for a skew of the channels (m): at the
+/// programme's 1.1–4.5 m/s a skew of a few ms is a lag of 0.003–0.015 m. A lag fitted
+/// longer is a tyre's (the fourth generator's slip lag of 0.068 m on its recorder H, fitted
+/// 0.064 m, removed 0.86 of the gap and had given way to a delay of 17.8 ms that removed
+/// 0.50, once the force noise that grows with the force had made its floor).
+pub const MAX_SKEW_LAG_M: f64 = 0.03;
+
+/// Whether the relaxation lag of a fit's `params` is short enough to stand for a skew
+/// ([`MAX_SKEW_LAG_M`]): its force lag's and slip lag's lengths both at most that.
+fn is_short_lag(params: &BTreeMap<String, f64>) -> bool {
+    ["dynamics.relaxation_length_m", "effects.relaxation_lag.length_m"].iter().all(|k| params.get(*k).is_none_or(|&l| l <= MAX_SKEW_LAG_M))
 }
 
 /// Scoring on channels aligned for a recording's channel delay `delay` (s; the one fitted
@@ -874,11 +915,14 @@ fn aligned_fit(tyre: &[Candidate], delay: f64, s: &Scoring) -> Result<(Params, S
 /// leaves (t ≥ [`T_SIGNIFICANT`] over it and at least [`EXPLAINED_SHRINK`] of its excess over
 /// the noise floor). A short lag stands for a skew of the channels (and some of the
 /// model-form deviation) as the second effect too (the `recorder-fast` bench: rolling
-/// resistance, judder, thermal named with the lag beside them on a slip channel 3 ms early).
-/// Returns the replacing pair, scored as [`pair_result`] scores one; the caller keeps the
+/// resistance, judder, thermal named with the lag beside them on a slip channel 3 ms early);
+/// a lag fitted longer than [`MAX_SKEW_LAG_M`] is a tyre's and stays. Returns the replacing pair, scored as [`pair_result`] scores one; the caller keeps the
 /// lag's pair unless the replacing one passes the pair rules too.
 fn delay_for_second_lag(pair: &PairResult, results: &[CandidateResult], s: &Scoring, effect_floor_n: f64) -> Option<PairResult> {
     let [x, Candidate::RelaxationLag] = pair.effects else { return None };
+    if !is_short_lag(&pair.params) {
+        return None;
+    }
     // The delay's own gain need only be real: beside a first effect it is a small share.
     let cd = results.iter().find(|r| r.effect == Candidate::ChannelDelay && r.t_statistic >= T_SIGNIFICANT && r.t_over_refit >= T_SIGNIFICANT)?;
     let delay = cd.params.get("channel_delay.delay_s").copied()?;
@@ -1026,8 +1070,8 @@ struct Baseline {
     model: Model,
     /// The metric's weights of every run (by name).
     weights: HashMap<String, RunWeights>,
-    /// How every held-out score is made: the cut-off (Hz) of the force channel's response
-    /// ([`recorder::fit_cutoff`], fitted with the base model on the calibration runs),
+    /// How every held-out score is made: the force channel's response
+    /// ([`recorder::fit_response`], fitted with the base model on the calibration runs),
     /// `None` unfiltered; each run at its repeats' level where [`Baseline::repeat`] is
     /// significant.
     recording: Recording,
@@ -1082,15 +1126,9 @@ impl Baseline {
                 100.0 * repeat_floor_n / peak
             ));
         }
-        let cutoff_hz = recorder::fit_cutoff(&model, calib, &weights);
-        if let Some(fc) = cutoff_hz {
-            notes.push(format!(
-                "the force channel is smoothed against the slip: its fast transients (lock-up, release) are fitted best behind a low-pass at {fc:.0} Hz without its delay (an anti-alias or amplifier filter on the force alone, or an averaging recorder), which lowers the calibration runs' whitened cost by at least {:.0} % and removes at least {:.0} % of its excess over the noise; every held-out score gives the model's transients through it",
-                100.0 * recorder::MIN_COST_GAIN,
-                100.0 * recorder::MIN_EXCESS_SHARE
-            ));
-        }
-        let recording = Recording { cutoff_hz, repeat_levels: repeat.sigma_rel > 0.0 };
+        let response = recorder::fit_response(&model, calib, &weights);
+        notes.extend(response.map(response_note));
+        let recording = Recording { response, repeat_levels: repeat.sigma_rel > 0.0 };
         let before = score(&model, held, recording, &weights, &noise_cells);
         if before.units_sq.len() < 3 {
             notes.push(format!(
@@ -1387,10 +1425,12 @@ pub fn diagnose(
         noise_sigma_n: sigma,
         noise_sigma_range_n: noise.sigma_range_n,
         slip_noise_sigma: noise.median_slip_sigma,
+        force_noise_rel: noise.force_rel,
         repeat_scatter_rel: b.repeat.sigma_rel,
         repeat_allowance: if peak > 0.0 { b.repeat_floor_n / peak } else { 0.0 },
         repeat_scatter_ratio: b.repeat.ratio,
-        force_filter_hz: b.recording.cutoff_hz,
+        force_filter_hz: b.recording.response.map(|r| r.hz),
+        force_filter_damping: b.recording.response.map(|r| r.damping),
         slip_offset_max,
         peak_force_n: peak,
         gap_t_statistic: b.gap_t,
@@ -1451,6 +1491,13 @@ pub(crate) fn measurement_noise(runs: &[&Run], source: &str, notes: &mut Vec<Str
         }
         let borrowed: Vec<&str> = model.borrowed.iter().map(String::as_str).collect();
         notes.extend(qualityrail_fit::noise::borrowed_note(&borrowed, runs.len()));
+        if model.force_rel > 0.0 {
+            notes.push(format!(
+                "the force noise grows with the force: at the held locks it exceeds free rolling's by at least {:.0} % in variance, {:.2} % of the force beyond the free-rolling σ_F (a load cell's or amplifier's error proportional to its reading); the metric's whitening and the noise floor reckon with it at every sample",
+                100.0 * crate::noise::MIN_LOCK_NOISE_EXCESS,
+                100.0 * model.force_rel
+            ));
+        }
         return Ok(model);
     }
     let (sigma, per_run) = noise_sigma(runs).ok_or_else(|| {
@@ -1466,6 +1513,8 @@ pub(crate) fn measurement_noise(runs: &[&Run], source: &str, notes: &mut Vec<Str
         median_sigma_n: sigma,
         sigma_range_n: [range[0], range[range.len() - 1]],
         median_slip_sigma: 0.0,
+        slip_noisy: false,
+        force_rel: 0.0,
         load_law: None,
         median_slip_ar: 0.0,
         notes: Vec::new(),
@@ -1476,6 +1525,20 @@ pub(crate) fn measurement_noise(runs: &[&Run], source: &str, notes: &mut Vec<Str
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A lag fitted short (either length) may stand for a skew of the channels; one fitted
+    /// longer, in either of its two forms, is a tyre's.
+    #[test]
+    fn only_a_short_lag_may_stand_for_a_skew() {
+        let params = |force: f64, slip: f64| -> BTreeMap<String, f64> {
+            [("dynamics.relaxation_length_m".to_string(), force), ("effects.relaxation_lag.length_m".to_string(), slip), ("effects.relaxation_lag.damping".to_string(), 3.0)].into_iter().collect()
+        };
+        assert!(is_short_lag(&params(0.01, 0.0)));
+        assert!(is_short_lag(&params(0.0, MAX_SKEW_LAG_M)));
+        assert!(!is_short_lag(&params(0.0, 0.064)), "the fourth generator's slip lag");
+        assert!(!is_short_lag(&params(0.15, 0.0)));
+        assert!(is_short_lag(&BTreeMap::new()), "no lag fitted: nothing stands against the delay");
+    }
 
     /// A candidate's result with held-out gap `gap_n` (N) and units' gap² `units_sq` (N²).
     /// An `unexplained` verdict's note names the significant candidates with their
@@ -1746,7 +1809,7 @@ mod tests {
         let common = repeats([1.01; 3]);
         let weights: HashMap<String, RunWeights> = scattered.iter().map(|r| (r.name.clone(), RunWeights::white(50.0, r.len()))).collect();
         let cells = BTreeMap::new();
-        let gap = |runs: &[Run], repeat_levels: bool| score(&model, &runs.iter().collect::<Vec<_>>(), Recording { cutoff_hz: None, repeat_levels }, &weights, &cells).gap_n;
+        let gap = |runs: &[Run], repeat_levels: bool| score(&model, &runs.iter().collect::<Vec<_>>(), Recording { response: None, repeat_levels }, &weights, &cells).gap_n;
         let (levels, as_they_are, reference) = (gap(&scattered, true), gap(&scattered, false), gap(&common, false));
         assert!(reference > 0.0 && (levels / reference - 1.0).abs() < 1e-9, "at their level {levels} N, the common level alone {reference} N");
         assert!(as_they_are > 1.5 * reference, "as recorded {as_they_are} N");

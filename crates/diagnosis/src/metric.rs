@@ -388,7 +388,7 @@ pub fn realise_noise(weights: &RunWeights, rng: &mut Normal) -> Vec<f64> {
             }
             let slip_part = weights.slope_n[i] * weights.slip_sigma * e;
             let scale_part = weights.scale_force_n.get(i).map_or(0.0, |m| m * scale_error);
-            weights.gain[i] * (weights.sigma_n * rng.sample() - slip_part + scale_part)
+            weights.gain[i] * (weights.force_sigma_at(i) * rng.sample() - slip_part + scale_part)
         })
         .collect()
 }

@@ -55,6 +55,10 @@ pub struct RunWeights {
     pub slip_ar: f64,
     /// Per sample, the slope ∂F/∂s of the base model (N).
     pub slope_n: Vec<f64>,
+    /// Per sample, the force noise σ_F,i (N) where it grows with the force
+    /// ([`NoiseModel::force_rel`]): √(σ_F² + (r·Fᵢ)²), Fᵢ the base model's force; empty
+    /// where it is σ_F at every sample.
+    pub force_sigma_n: Vec<f64>,
     /// Per sample, the whitening gain gᵢ (1).
     pub gain: Vec<f64>,
     /// RMS of the constant force scale error the floor's noise carries for this run (1):
@@ -69,24 +73,41 @@ pub struct RunWeights {
 impl RunWeights {
     /// White force noise σ (N) and an exactly recorded slip: every gain 1.
     pub fn white(sigma_n: f64, samples: usize) -> RunWeights {
-        RunWeights { sigma_n, slip_sigma: 0.0, slip_ar: 0.0, slope_n: vec![0.0; samples], gain: vec![1.0; samples], scale_sigma: 0.0, scale_force_n: Vec::new() }
+        RunWeights { sigma_n, slip_sigma: 0.0, slip_ar: 0.0, slope_n: vec![0.0; samples], force_sigma_n: Vec::new(), gain: vec![1.0; samples], scale_sigma: 0.0, scale_force_n: Vec::new() }
     }
 
     /// The weights of `run` with force noise σ_F (N), slip noise σ_s (1) of lag-1
     /// correlation `slip_ar`, gains from the slopes of `base` along the run.
     pub fn of(run: &Run, base: &Model, sigma_n: f64, slip_sigma: f64, slip_ar: f64) -> RunWeights {
-        let slope_n: Vec<f64> = (0..run.len())
+        RunWeights::with_force_rel(run, base, sigma_n, 0.0, slip_sigma, slip_ar)
+    }
+
+    /// [`RunWeights::of`] with a force noise that grows with the force, σ_F,i² = σ_F² +
+    /// (`force_rel`·Fᵢ)² at the base model's force Fᵢ (N; `force_rel` 1): the gains
+    /// gᵢ = σ_F/√(σ_F,i² + (∂F/∂s)ᵢ²·σ_s²) whiten the residual to σ_F at every sample.
+    pub fn with_force_rel(run: &Run, base: &Model, sigma_n: f64, force_rel: f64, slip_sigma: f64, slip_ar: f64) -> RunWeights {
+        let (slope_n, force_sigma_n): (Vec<f64>, Vec<f64>) = (0..run.len())
             .map(|i| {
-                let op = operating(run, i);
-                base.steady(&op).slip_stiffness_n
+                let out = base.steady(&operating(run, i));
+                (out.slip_stiffness_n, (sigma_n * sigma_n + (force_rel * out.force_n).powi(2)).sqrt())
             })
-            .collect();
+            .unzip();
+        let force_sigma_n = if force_rel > 0.0 { force_sigma_n } else { Vec::new() };
         let s2 = sigma_n * sigma_n;
         let gain = slope_n
             .iter()
-            .map(|k| if s2 > 0.0 { (s2 / (s2 + k * k * slip_sigma * slip_sigma)).sqrt() } else { 1.0 })
+            .enumerate()
+            .map(|(i, k)| {
+                let f2 = force_sigma_n.get(i).map_or(s2, |f| f * f);
+                if s2 > 0.0 { (s2 / (f2 + k * k * slip_sigma * slip_sigma)).sqrt() } else { 1.0 }
+            })
             .collect();
-        RunWeights { sigma_n, slip_sigma, slip_ar, slope_n, gain, scale_sigma: 0.0, scale_force_n: Vec::new() }
+        RunWeights { sigma_n, slip_sigma, slip_ar, slope_n, force_sigma_n, gain, scale_sigma: 0.0, scale_force_n: Vec::new() }
+    }
+
+    /// The force noise σ_F,i (N) at sample `i`.
+    pub fn force_sigma_at(&self, i: usize) -> f64 {
+        self.force_sigma_n.get(i).copied().unwrap_or(self.sigma_n)
     }
 
     /// These weights with a force scale error of RMS `scale_sigma` (1) along `run`
@@ -265,8 +286,16 @@ pub struct NoiseModel {
     pub median_sigma_n: f64,
     /// Smallest and largest per-run force noise (N).
     pub sigma_range_n: [f64; 2],
-    /// Median slip noise over the estimated runs (1).
+    /// Median slip noise over the estimated runs (1): of their raw estimates where the
+    /// campaign's slip is noisy ([`NoiseModel::slip_noisy`]), else of the noise they
+    /// reckon with (0 for a run whose slip counts as exact).
     pub median_slip_sigma: f64,
+    /// Whether the campaign's slip channel is noisy: the median of the runs' own slip
+    /// noise estimates is at least [`MIN_CAMPAIGN_SLIP_SIGMA`]. Then every run reckons with
+    /// the median, also one whose own estimate falls below the fit's exact-slip threshold
+    /// (`qualityrail_fit::noise::EXACT_SLIP_SIGMA`): one sensor's noise does not come and
+    /// go between runs.
+    pub slip_noisy: bool,
     /// The force noise as a function of the load: σ_F² = a + b·Fz² (a in N², b in 1),
     /// fitted to every run's estimate, so that each run's σ_F carries the whole campaign's
     /// precision (a constant load-cell noise gives b = 0, a noise proportional to the load
@@ -274,6 +303,10 @@ pub struct NoiseModel {
     pub load_law: Option<[f64; 2]>,
     /// Median lag-1 correlation of the slip noise over the estimated runs (1).
     pub median_slip_ar: f64,
+    /// The force noise's part proportional to the force (1): σ_F,i² = σ_F² + (r·Fᵢ)², from
+    /// the held locks' noise against free rolling's ([`proportional_force_noise`]); 0 where
+    /// the force noise does not grow with the force.
+    pub force_rel: f64,
     /// Messages for the runs without an estimate.
     pub notes: Vec<String>,
     /// The runs without an estimate of their own that carry their scenario's
@@ -281,6 +314,16 @@ pub struct NoiseModel {
     /// and the load law.
     pub borrowed: Vec<String>,
 }
+
+/// Least median of the runs' own slip noise estimates (1) for a campaign's slip channel to
+/// count as noisy in every run ([`NoiseModel::slip_noisy`]). An exact recording's free
+/// rolling gives 0 in most runs (the wheel's settling after a lagged release 3.9–5.8·10⁻⁴
+/// in one or two runs of sixty: the median is 0); the noisy recorders of ours and of the
+/// independent generators give 8·10⁻⁴ and more in every run, but a sensor of
+/// 4.4–6.2·10⁻⁴ over the runs (the fourth generator's G) had half its runs taken as exact by
+/// the fit's threshold of 5·10⁻⁴, their slip noise through the steep initial slope (≈ 100 N
+/// against a force noise of 137 N) counted as a gap.
+pub const MIN_CAMPAIGN_SLIP_SIGMA: f64 = 2e-4;
 
 /// Least squares of σ² = a + b·L² over the points (L load N, σ N), a, b ≥ 0 (the
 /// better of the one-term fits where the two-term one has a negative coefficient);
@@ -312,6 +355,118 @@ pub fn fit_load_law(points: &[(f64, f64)]) -> Option<[f64; 2]> {
     Some(if sse(constant[0], constant[1]) <= sse(proportional[0], proportional[1]) { constant } else { proportional })
 }
 
+/// Least |slip| of a held lock whose force noise [`proportional_force_noise`] measures (1).
+pub const LOCK_NOISE_SLIP: f64 = 0.95;
+
+/// Least length of a held lock for its force noise, after [`LOCK_NOISE_EDGE_S`] is cut off
+/// both ends (s).
+pub const LOCK_NOISE_MIN_S: f64 = 0.2;
+
+/// Time cut off both ends of a held lock before its force noise is measured (s): the
+/// lock-up's and the release's transients.
+pub const LOCK_NOISE_EDGE_S: f64 = 0.05;
+
+/// Least excess of the force noise's variance at lock over free rolling's, pooled over the
+/// runs, for a noise proportional to the force to count (1, of free rolling's): the lock's
+/// noise at least twice free rolling's, a proportional part at least the size of the
+/// constant one. A judder's line passes the seventh differences hardly at all (one of 4 % of
+/// the load at 25 Hz, sampled at 200 Hz, under 1 %), but the tails of a random judder's
+/// spectrum do: our exact rig's judder (18 Hz, 1 Hz wide, 500 Hz) raised the locks' variance
+/// by about 47 % in its runs, `realistic`'s Gaussian-envelope judder by 35–60 %; the fourth
+/// generator's H (30 N + 0.5 % of |F|) raised it ninefold, its G (a constant noise) by 6–10 %.
+pub const MIN_LOCK_NOISE_EXCESS: f64 = 1.0;
+
+/// Least held-lock samples over the campaign for [`proportional_force_noise`].
+pub const MIN_LOCK_NOISE_SAMPLES: usize = 500;
+
+/// Binomial weights of the seventh difference.
+const SEVENTH: [f64; 8] = [-1.0, 7.0, -21.0, 35.0, -35.0, 21.0, -7.0, 1.0];
+
+/// The variance of white noise's seventh differences per unit variance: C(14, 7).
+const SEVENTH_WHITE: f64 = 3432.0;
+
+/// Sum of the squared seventh differences of `x` and their count: white noise of variance
+/// σ² gives 3432·σ² each; a course slow against the sample rate (a friction level, a load
+/// oscillation) next to nothing, and an oscillation at an eighth of the sample rate (25 Hz
+/// at 200 Hz) 6.8·10⁻⁶ of its variance per unit of the noise's — 0.6 % of the noise for a
+/// judder of 1 kN against 150 N of noise.
+fn seventh_differences(x: &[f64]) -> (f64, usize) {
+    let d: Vec<f64> = x.windows(8).map(|w| w.iter().zip(SEVENTH).map(|(v, c)| v * c).sum::<f64>()).collect();
+    (d.iter().map(|v| v * v).sum(), d.len())
+}
+
+/// The held locks of `run`: stretches of |slip| ≥ [`LOCK_NOISE_SLIP`] at least
+/// [`LOCK_NOISE_MIN_S`] long once [`LOCK_NOISE_EDGE_S`] is cut off both ends (sample ranges).
+fn held_locks(run: &Run) -> Vec<(usize, usize)> {
+    if run.len() < 2 {
+        return Vec::new();
+    }
+    let dt = crate::series::sample_step(run);
+    let edge = (LOCK_NOISE_EDGE_S / dt).ceil() as usize;
+    let min_len = (LOCK_NOISE_MIN_S / dt).ceil() as usize;
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < run.len() {
+        if run.slip[i].abs() < LOCK_NOISE_SLIP {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i < run.len() && run.slip[i].abs() >= LOCK_NOISE_SLIP {
+            i += 1;
+        }
+        let (a, b) = (start + edge, i.saturating_sub(edge));
+        if b > a && b - a >= min_len {
+            out.push((a, b));
+        }
+    }
+    out
+}
+
+/// The force noise's part proportional to the force, r (1), of `runs` with their
+/// free-rolling estimates `noise`: a load cell or amplifier whose error grows with its
+/// reading has more noise at a held lock, where the force is several kN and steady, than in
+/// free rolling, where it is near 0 and [`RunNoise`] measures it. Both are measured by the
+/// same estimator (the variance of the seventh differences, which passes white noise and
+/// hardly any course slow against the sample rate; so a colour the two share cancels), and
+/// r² = Σ nᵢ·(σ²_lock,i − σ²_free,i)·F̄ᵢ² / Σ nᵢ·F̄ᵢ⁴ over the runs (nᵢ lock samples, F̄ᵢ² the
+/// lock's mean square force). 0 unless the pooled excess of the lock's variance over free
+/// rolling's is at least [`MIN_LOCK_NOISE_EXCESS`] of free rolling's over at least
+/// [`MIN_LOCK_NOISE_SAMPLES`] held-lock samples.
+pub fn proportional_force_noise(runs: &[&Run], noise: &HashMap<String, Option<RunNoise>>) -> f64 {
+    let (mut num, mut den, mut excess, mut free, mut samples) = (0.0, 0.0, 0.0, 0.0, 0usize);
+    for run in runs {
+        let Some(Some(n)) = noise.get(&run.name) else { continue };
+        let (mut free_ss, mut free_n) = (0.0, 0usize);
+        for &(a, b) in &n.stretches {
+            let (ss, c) = seventh_differences(&run.force_n[a..b]);
+            free_ss += ss;
+            free_n += c;
+        }
+        let (mut lock_ss, mut lock_n, mut f2) = (0.0, 0usize, 0.0);
+        for (a, b) in held_locks(run) {
+            let (ss, c) = seventh_differences(&run.force_n[a..b]);
+            lock_ss += ss;
+            lock_n += c;
+            f2 += run.force_n[a..b].iter().map(|f| f * f).sum::<f64>() / (b - a) as f64 * c as f64;
+        }
+        if free_n < 50 || lock_n == 0 {
+            continue;
+        }
+        let (var_free, var_lock, f2) = (free_ss / (SEVENTH_WHITE * free_n as f64), lock_ss / (SEVENTH_WHITE * lock_n as f64), f2 / lock_n as f64);
+        let w = lock_n as f64;
+        num += w * (var_lock - var_free) * f2;
+        den += w * f2 * f2;
+        excess += w * (var_lock - var_free);
+        free += w * var_free;
+        samples += lock_n;
+    }
+    if samples < MIN_LOCK_NOISE_SAMPLES || den <= 0.0 || free <= 0.0 || excess < MIN_LOCK_NOISE_EXCESS * free || num <= 0.0 {
+        return 0.0;
+    }
+    (num / den).sqrt()
+}
+
 impl NoiseModel {
     /// Estimates every run's noise from its free rolling. `None` if no run has an
     /// estimate (then the metric cannot be calibrated).
@@ -319,6 +474,7 @@ impl NoiseModel {
         let mut out = NoiseModel::default();
         let mut sigmas = Vec::new();
         let mut slips = Vec::new();
+        let mut raw_slips = Vec::new();
         let mut ars = Vec::new();
         let mut by_load = Vec::new();
         let estimates: Vec<Result<RunNoise, NoiseError>> = estimate_runs(runs);
@@ -331,6 +487,7 @@ impl NoiseModel {
                 Ok(n) => {
                     sigmas.push(n.force_sigma_n);
                     slips.push(n.effective_slip_sigma());
+                    raw_slips.push(n.slip_sigma);
                     ars.push(n.slip_ar);
                     if let Some((load, _, _)) = run.nominal() {
                         by_load.push((load, n.force_sigma_n));
@@ -350,10 +507,14 @@ impl NoiseModel {
         slips.sort_by(f64::total_cmp);
         out.median_sigma_n = sigmas[sigmas.len() / 2];
         out.sigma_range_n = [sigmas[0], sigmas[sigmas.len() - 1]];
-        out.median_slip_sigma = slips[slips.len() / 2];
+        raw_slips.sort_by(f64::total_cmp);
+        let median_raw = raw_slips[raw_slips.len() / 2];
+        out.slip_noisy = median_raw >= MIN_CAMPAIGN_SLIP_SIGMA;
+        out.median_slip_sigma = if out.slip_noisy { median_raw } else { slips[slips.len() / 2] };
         ars.sort_by(f64::total_cmp);
         out.median_slip_ar = ars[ars.len() / 2];
         out.load_law = fit_load_law(&by_load);
+        out.force_rel = proportional_force_noise(runs, &out.runs);
         Some(out)
     }
 
@@ -367,14 +528,21 @@ impl NoiseModel {
     }
 
     /// The slip noise the metric reckons with for a run whose own estimate is `n` (1):
-    /// none where the run's slip counts as exact, else the median over the runs (the
-    /// slip sensor's noise does not depend on the load), in true-slip units.
+    /// none where the run's slip counts as exact in a campaign whose slip is not noisy
+    /// ([`NoiseModel::slip_noisy`]), else the median over the runs (the slip sensor's noise
+    /// does not depend on the load), in true-slip units.
     fn slip_sigma(&self, n: &RunNoise) -> f64 {
-        if n.effective_slip_sigma() == 0.0 {
+        if !self.reckons_slip_noise(n) {
             0.0
         } else {
             self.median_slip_sigma / (1.0 + n.slip_offset)
         }
+    }
+
+    /// Whether a run whose own estimate is `n` reckons with slip noise: its own is above
+    /// the exact-slip threshold, or the campaign's slip is noisy.
+    fn reckons_slip_noise(&self, n: &RunNoise) -> bool {
+        n.effective_slip_sigma() > 0.0 || self.slip_noisy
     }
 
     /// The slip offset ε of `run` (1), 0 without an estimate.
@@ -404,7 +572,7 @@ impl NoiseModel {
     /// where it has slip noise to reckon with; none otherwise.
     fn pinned_stretches(&self, run: &Run) -> &[(usize, usize)] {
         match self.runs.get(&run.name) {
-            Some(Some(n)) if n.effective_slip_sigma() > 0.0 => &n.stretches,
+            Some(Some(n)) if self.reckons_slip_noise(n) => &n.stretches,
             _ => &[],
         }
     }
@@ -413,14 +581,14 @@ impl NoiseModel {
     pub fn weights(&self, run: &Run, base: &Model) -> RunWeights {
         match self.runs.get(&run.name).and_then(|n| n.as_ref()) {
             Some(n) => {
-                let mut out = RunWeights::of(run, base, self.force_sigma(run, n.force_sigma_n), self.slip_sigma(n), self.median_slip_ar);
+                let mut out = RunWeights::with_force_rel(run, base, self.force_sigma(run, n.force_sigma_n), self.force_rel, self.slip_sigma(n), self.median_slip_ar);
                 for &(a, b) in self.pinned_stretches(run) {
                     out.gain[a..b].iter_mut().for_each(|g| *g = 1.0);
                     out.slope_n[a..b].iter_mut().for_each(|k| *k = 0.0);
                 }
                 out
             }
-            None => RunWeights::of(run, base, self.force_sigma(run, self.median_sigma_n), 0.0, 0.0),
+            None => RunWeights::with_force_rel(run, base, self.force_sigma(run, self.median_sigma_n), self.force_rel, 0.0, 0.0),
         }
     }
 }
@@ -540,5 +708,107 @@ mod tests {
         let [a, b] = fit_load_law(&law(900.0, 3.6e-5)).unwrap();
         assert!((a / 900.0 - 1.0).abs() < 1e-6 && (b / 3.6e-5 - 1.0).abs() < 1e-9, "{a} {b}");
         assert!(fit_load_law(&law(1.0, 0.0)[..2]).is_none());
+    }
+
+    /// A 200 Hz run of scenario "s": 1 s free rolling, a 1 s slip ramp to −0.3, 0.5 s back,
+    /// 1 s free rolling; the recorded slip with white noise of `slip_sigma`, the force
+    /// 100 kN·s with 50 N of noise.
+    fn free_rolling_run(name: &str, slip_sigma: f64, seed: u64) -> Run {
+        let mut rng = crate::metric::Normal::new(seed);
+        let mut run = Run::new(name, "s");
+        for i in 0..700 {
+            let t = i as f64 * 0.005;
+            let s = if t < 1.0 {
+                0.0
+            } else if t < 2.0 {
+                -0.3 * (t - 1.0)
+            } else if t < 2.5 {
+                -0.3 * (1.0 - (t - 2.0) / 0.5)
+            } else {
+                0.0
+            };
+            let (slip, force_n) = (s + slip_sigma * rng.sample(), 100_000.0 * s + 50.0 * rng.sample());
+            run.push(qualityrail_campaign::Sample { time_s: t, slip, load_n: 25_000.0, speed_mps: 2.0, wetness: 0.0, force_n });
+        }
+        run
+    }
+
+    /// A slip sensor whose noise the runs estimate on either side of the fit's exact-slip
+    /// threshold (3·10⁻⁴ and 7·10⁻⁴) is one noisy sensor: every run reckons with the
+    /// median and has its free rolling pinned; an exact recording stays exact.
+    #[test]
+    fn a_slip_sensor_about_the_exact_threshold_is_noisy_in_every_run() {
+        let model = Model::new(qualityrail_model::Params::default_tyre()).unwrap();
+        let runs: Vec<Run> = [3e-4, 3e-4, 7e-4, 7e-4].iter().enumerate().map(|(k, &sd)| free_rolling_run(&format!("r{k}"), sd, 5 + k as u64)).collect();
+        let refs: Vec<&Run> = runs.iter().collect();
+        let own: Vec<f64> = qualityrail_fit::noise::estimate_runs(&refs).iter().map(|n| n.as_ref().unwrap().slip_sigma).collect();
+        assert!(own[0] < qualityrail_fit::noise::EXACT_SLIP_SIGMA && own[2] > qualityrail_fit::noise::EXACT_SLIP_SIGMA, "the premise: {own:?}");
+        let noise = NoiseModel::estimate(&refs).unwrap();
+        assert!(noise.slip_noisy && noise.median_slip_sigma > qualityrail_fit::noise::EXACT_SLIP_SIGMA, "{}", noise.median_slip_sigma);
+        for run in &runs {
+            let w = noise.weights(run, &model);
+            assert!(w.slip_sigma > 0.0, "{}: reckons with the slip noise", run.name);
+            assert!(w.gain[250] < 1.0, "{}: the ramp's residual whitened", run.name);
+            let pinned = noise.corrected(run).slip[..200].iter().filter(|&&s| s == 0.0).count();
+            assert!(pinned > 50, "{}: {pinned} free-rolling samples pinned", run.name);
+        }
+        let exact: Vec<Run> = (0..4).map(|k| free_rolling_run(&format!("e{k}"), 0.0, 9 + k)).collect();
+        let refs: Vec<&Run> = exact.iter().collect();
+        let noise = NoiseModel::estimate(&refs).unwrap();
+        assert!(!noise.slip_noisy && noise.median_slip_sigma == 0.0);
+        for run in &exact {
+            assert_eq!(noise.weights(run, &model).slip_sigma, 0.0);
+            assert_eq!(noise.corrected(run).slip, run.slip, "{}: an exact slip is left as recorded", run.name);
+        }
+    }
+
+    /// A 200 Hz run of scenario "s": 1 s free rolling, a 0.5 s ramp to lock, 1 s held at
+    /// lock, 0.1 s back, 1 s free rolling; the force 12 kN at lock (braking), with noise of
+    /// σ = √(30² + (rel·F)²) N and `ripple(t)` (N) added at lock.
+    fn lock_run(name: &str, rel: f64, ripple: &dyn Fn(f64) -> f64, seed: u64) -> Run {
+        let mut rng = crate::metric::Normal::new(seed);
+        let mut run = Run::new(name, "s");
+        for i in 0..720 {
+            let t = i as f64 * 0.005;
+            let s = if t < 1.0 {
+                0.0
+            } else if t < 1.5 {
+                -(t - 1.0) / 0.5
+            } else if t < 2.5 {
+                -1.0
+            } else if t < 2.6 {
+                -(2.6 - t) / 0.1
+            } else {
+                0.0
+            };
+            let f = if s <= -1.0 { -12_000.0 + ripple(t) } else { 30_000.0 * s.max(-0.4) };
+            let sigma = (900.0 + (rel * f).powi(2)).sqrt();
+            run.push(qualityrail_campaign::Sample { time_s: t, slip: s, load_n: 25_000.0, speed_mps: 2.0, wetness: 0.0, force_n: f + sigma * rng.sample() });
+        }
+        run
+    }
+
+    /// A force noise of 30 N and 0.5 % of the force is found from the held locks (r within
+    /// 15 %); a constant one is not, nor a 25 Hz oscillation of 1 kN (4 % of the load) at
+    /// lock on top of it.
+    #[test]
+    fn a_force_noise_that_grows_with_the_force_is_measured_at_the_locks() {
+        let campaign = |rel: f64, ripple: &dyn Fn(f64) -> f64| -> f64 {
+            let runs: Vec<Run> = (0..6).map(|k| lock_run(&format!("r{k}"), rel, ripple, 21 + k as u64)).collect();
+            let refs: Vec<&Run> = runs.iter().collect();
+            NoiseModel::estimate(&refs).unwrap().force_rel
+        };
+        let r = campaign(0.005, &|_| 0.0);
+        assert!((r / 0.005 - 1.0).abs() < 0.15, "r = {r}");
+        assert_eq!(campaign(0.0, &|_| 0.0), 0.0);
+        let judder = |t: f64| 1000.0 * (2.0 * std::f64::consts::PI * 25.0 * t).sin();
+        assert_eq!(campaign(0.0, &judder), 0.0, "a 25 Hz oscillation at lock is no noise");
+        // The weights whiten a sample at lock by the larger noise there.
+        let run = lock_run("w", 0.005, &|_| 0.0, 3);
+        let model = Model::new(qualityrail_model::Params::default_tyre()).unwrap();
+        let w = RunWeights::with_force_rel(&run, &model, 30.0, 0.005, 0.0, 0.0);
+        let at_lock = w.force_sigma_at(400);
+        assert!(at_lock > 40.0 && w.gain[400] < 0.75 && (w.gain[100] - 1.0).abs() < 1e-3, "σ at lock {at_lock}, gains {} {}", w.gain[400], w.gain[100]);
+        assert!(RunWeights::of(&run, &model, 30.0, 0.0, 0.0).force_sigma_n.is_empty());
     }
 }

@@ -128,6 +128,7 @@ fn synthetic(effect: &str, form: &str, held_out: bool, verdict: &str, correct: b
         repeat_scatter: 0.0,
         repeat_allowance: 0.0,
         force_filter_hz: None,
+        force_filter_damping: None,
     }
 }
 

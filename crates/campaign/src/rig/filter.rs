@@ -6,7 +6,9 @@
 //! frequencies, a second-order Butterworth by √2/(2π·fc)). Both start at rest at the
 //! signal's first value, as a filter that has seen the free rolling before the record.
 
-use std::f64::consts::{PI, SQRT_2};
+use std::f64::consts::{FRAC_1_SQRT_2, PI};
+#[cfg(test)]
+use std::f64::consts::SQRT_2;
 
 /// `x` (sampled every `h_s` s) through a first-order low-pass with cut-off `fc_hz` (Hz):
 /// the exact discretisation of τ·dy/dt = x − y, τ = 1/(2π·fc), each sample held over the
@@ -25,22 +27,31 @@ pub fn first_order(x: &[f64], fc_hz: f64, h_s: f64) -> Vec<f64> {
         .collect()
 }
 
-/// The coefficients b0 (b1 = 2·b0, b2 = b0), a1, a2 of [`butterworth2`] at cut-off `fc_hz`
-/// (Hz) and step `h_s` (s).
-fn butterworth2_coefficients(fc_hz: f64, h_s: f64) -> (f64, f64, f64) {
-    let k = (PI * fc_hz * h_s).tan();
-    let norm = 1.0 / (1.0 + SQRT_2 * k + k * k);
-    (k * k * norm, 2.0 * (k * k - 1.0) * norm, (1.0 - SQRT_2 * k + k * k) * norm)
+/// The coefficients b0 (b1 = 2·b0, b2 = b0), a1, a2 of [`second_order`] at natural
+/// frequency `fn_hz` (Hz), damping ratio `damping` (1) and step `h_s` (s).
+fn second_order_coefficients(fn_hz: f64, damping: f64, h_s: f64) -> (f64, f64, f64) {
+    let k = (PI * fn_hz * h_s).tan();
+    let two_zeta = 2.0 * damping;
+    let norm = 1.0 / (1.0 + two_zeta * k + k * k);
+    (k * k * norm, 2.0 * (k * k - 1.0) * norm, (1.0 - two_zeta * k + k * k) * norm)
 }
 
 /// `x` (sampled every `h_s` s) through a second-order Butterworth low-pass with cut-off
-/// `fc_hz` (Hz; below half the sample rate): the bilinear transform with the cut-off
-/// pre-warped, a direct-form-I biquad.
+/// `fc_hz` (Hz; below half the sample rate): [`second_order`] at damping 1/√2.
 pub fn butterworth2(x: &[f64], fc_hz: f64, h_s: f64) -> Vec<f64> {
+    second_order(x, fc_hz, FRAC_1_SQRT_2, h_s)
+}
+
+/// `x` (sampled every `h_s` s) through the second-order low-pass ω²/(s² + 2ζω·s + ω²) with
+/// natural frequency `fn_hz` = ω/2π (Hz; below half the sample rate) and damping ratio
+/// `damping` = ζ (1): the bilinear transform with ω pre-warped, a direct-form-I biquad.
+/// ζ = 1/√2 is the Butterworth; below it the filter rings, as a force transducer's
+/// mechanical resonance does (a step overshoots by exp(−πζ/√(1 − ζ²))).
+pub fn second_order(x: &[f64], fn_hz: f64, damping: f64, h_s: f64) -> Vec<f64> {
     let Some(&first) = x.first() else {
         return Vec::new();
     };
-    let (b0, a1, a2) = butterworth2_coefficients(fc_hz, h_s);
+    let (b0, a1, a2) = second_order_coefficients(fn_hz, damping, h_s);
     let (b1, b2) = (2.0 * b0, b0);
     let (mut x1, mut x2, mut y1, mut y2) = (first, first, first, first);
     x.iter()
@@ -52,10 +63,16 @@ pub fn butterworth2(x: &[f64], fc_hz: f64, h_s: f64) -> Vec<f64> {
         .collect()
 }
 
-/// The group delay of [`butterworth2`] at zero frequency (samples of `h_s`): Σk·b_k/Σb_k −
-/// Σk·a_k/Σa_k of the discrete biquad, close to the analogue filter's √2/(2π·fc).
+/// The group delay of [`butterworth2`] at zero frequency (samples of `h_s`), close to the
+/// analogue filter's √2/(2π·fc).
 pub fn butterworth2_delay_samples(fc_hz: f64, h_s: f64) -> f64 {
-    let (_, a1, a2) = butterworth2_coefficients(fc_hz, h_s);
+    second_order_delay_samples(fc_hz, FRAC_1_SQRT_2, h_s)
+}
+
+/// The group delay of [`second_order`] at zero frequency (samples of `h_s`): Σk·b_k/Σb_k −
+/// Σk·a_k/Σa_k of the discrete biquad, close to the analogue filter's 2ζ/ω.
+pub fn second_order_delay_samples(fn_hz: f64, damping: f64, h_s: f64) -> f64 {
+    let (_, a1, a2) = second_order_coefficients(fn_hz, damping, h_s);
     1.0 - (a1 + 2.0 * a2) / (1.0 + a1 + a2)
 }
 
@@ -105,6 +122,23 @@ mod tests {
             let lag = ramp_delay(|x| butterworth2(x, fc, h), h) / h;
             let delay = butterworth2_delay_samples(fc, h);
             assert!((lag - delay).abs() < 1e-6 * delay, "ramp lag {lag}, delay {delay} samples");
+        }
+    }
+
+    #[test]
+    fn a_lightly_damped_second_order_rings_and_keeps_its_delay() {
+        let (fn_hz, h) = (70.0, 1.0 / 4000.0);
+        let step: Vec<f64> = (0..4000).map(|i| if i < 100 { 0.0 } else { 1.0 }).collect();
+        for zeta in [0.15, 0.3, 0.5] {
+            let y = second_order(&step, fn_hz, zeta, h);
+            let peak = y.iter().cloned().fold(f64::MIN, f64::max);
+            let overshoot = (-PI * zeta / (1.0f64 - zeta * zeta).sqrt()).exp();
+            assert!((peak - 1.0 - overshoot).abs() < 0.01, "ζ {zeta}: peak {peak}, analogue overshoot {overshoot}");
+            assert!((y[3999] - 1.0).abs() < 1e-9, "ζ {zeta}: it settles at the step");
+            let lag = ramp_delay(|x| second_order(x, fn_hz, zeta, h), h);
+            let analogue = 2.0 * zeta / (2.0 * PI * fn_hz);
+            assert!((lag - analogue).abs() < 0.02 * analogue, "ζ {zeta}: ramp lag {lag} s, 2ζ/ω {analogue} s");
+            assert!((lag / h - second_order_delay_samples(fn_hz, zeta, h)).abs() < 1e-6 * lag / h);
         }
     }
 
