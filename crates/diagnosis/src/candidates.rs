@@ -330,7 +330,7 @@ pub const FIT_ITERATIONS: usize = 25;
 /// `weights` are the runs' whitening gains ([`crate::noise`]), the residuals' weights.
 pub fn fit(candidate: Candidate, base: &Params, runs: &[&Run], sigma_n: f64, weights: &HashMap<String, RunWeights>) -> Result<Params, String> {
     if candidate == Candidate::Judder {
-        return fit_judder(base, runs, sigma_n);
+        return fit_judder(base, runs, sigma_n, weights);
     }
     if candidate == Candidate::ChannelDelay {
         return Ok(base.clone());
@@ -367,8 +367,8 @@ pub fn fit_pair(
     };
     match (a == Candidate::Judder, b == Candidate::Judder) {
         (true, true) => Err("a pair needs two different effects".into()),
-        (true, false) => fit_judder(&own_or_fit(b, own[1])?, runs, sigma_n),
-        (false, true) => fit_judder(&own_or_fit(a, own[0])?, runs, sigma_n),
+        (true, false) => fit_judder(&own_or_fit(b, own[1])?, runs, sigma_n, weights),
+        (false, true) => fit_judder(&own_or_fit(a, own[0])?, runs, sigma_n, weights),
         (false, false) => {
             let (pair, from, what) = match own[0] {
                 Some(a_fitted) => (Pair { a, b, a_start: a.variables_of(a_fitted) }, a_fitted, "the first effect's fitted set"),
@@ -641,7 +641,7 @@ impl<'a> DelayProbe<'a> {
 }
 
 /// The judder fit (see the module documentation).
-fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, String> {
+fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64, weights: &HashMap<String, RunWeights>) -> Result<Params, String> {
     let model = Model::new(base.clone()).map_err(|e| e.to_string())?;
     let past_peak = |run: &Run, i: usize| {
         let x1 = model.points(run.load_n[i], run.speed_mps[i], run.wetness[i]).x1;
@@ -668,13 +668,26 @@ fn fit_judder(base: &Params, runs: &[&Run], sigma_n: f64) -> Result<Params, Stri
         .iter()
         .map(|r| r.nominal().and_then(|n| Condition::of_wetness(n.2)).map(|c| c == Condition::Wet))
         .collect();
-    // Measured high-band window powers less the noise's, per run.
+    // Measured high-band window powers less the noise's, per run: σ_F² (the campaign's), or
+    // where the force noise grows with the force (`RunWeights::force_sigma_n`) the run's
+    // per-sample σ_F,i² averaged over the window.
     let noise = sigma_n * sigma_n;
     let measured: Vec<Vec<f64>> = runs
         .iter()
         .map(|run| {
             let b = bands(run, &predict(&model, run));
-            window_powers(&b.high, b.window).into_iter().map(|(_, p)| p - noise * b.noise_high).collect()
+            let grows = weights.get(&run.name).filter(|w| !w.force_sigma_n.is_empty());
+            window_powers(&b.high, b.window)
+                .into_iter()
+                .map(|(centre, p)| {
+                    let noise = grows.map_or(noise, |w| {
+                        let start = centre.saturating_sub(b.window / 2);
+                        let end = (start + b.window).min(w.force_sigma_n.len());
+                        (start..end).map(|i| w.force_sigma_at(i).powi(2)).sum::<f64>() / (end - start).max(1) as f64
+                    });
+                    p - noise * b.noise_high
+                })
+                .collect()
         })
         .collect();
     // For each onset on a grid: the model's own oscillation power per window at a unit

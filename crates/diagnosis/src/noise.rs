@@ -376,8 +376,13 @@ pub const LOCK_NOISE_EDGE_S: f64 = 0.05;
 /// generator's H (30 N + 0.5 % of |F|) raised it ninefold, its G (a constant noise) by 6–10 %.
 pub const MIN_LOCK_NOISE_EXCESS: f64 = 1.0;
 
-/// Least held-lock samples over the campaign for [`proportional_force_noise`].
+/// Least seventh differences at held locks over the campaign for
+/// [`proportional_force_noise`] (a lock of n samples gives n − 7).
 pub const MIN_LOCK_NOISE_SAMPLES: usize = 500;
+
+/// Least seventh differences in a run's free rolling for its locks to count in
+/// [`proportional_force_noise`].
+pub const MIN_FREE_NOISE_DIFFERENCES: usize = 50;
 
 /// Binomial weights of the seventh difference.
 const SEVENTH: [f64; 8] = [-1.0, 7.0, -21.0, 35.0, -35.0, 21.0, -7.0, 1.0];
@@ -428,11 +433,13 @@ fn held_locks(run: &Run) -> Vec<(usize, usize)> {
 /// reading has more noise at a held lock, where the force is several kN and steady, than in
 /// free rolling, where it is near 0 and [`RunNoise`] measures it. Both are measured by the
 /// same estimator (the variance of the seventh differences, which passes white noise and
-/// hardly any course slow against the sample rate; so a colour the two share cancels), and
-/// r² = Σ nᵢ·(σ²_lock,i − σ²_free,i)·F̄ᵢ² / Σ nᵢ·F̄ᵢ⁴ over the runs (nᵢ lock samples, F̄ᵢ² the
-/// lock's mean square force). 0 unless the pooled excess of the lock's variance over free
-/// rolling's is at least [`MIN_LOCK_NOISE_EXCESS`] of free rolling's over at least
-/// [`MIN_LOCK_NOISE_SAMPLES`] held-lock samples.
+/// hardly any course slow against the sample rate, so that the gate's ratio of the two
+/// does not depend on a colour they share), and r² = Σ nᵢ·(σ²_lock,i − σ²_free,i)·F̄ᵢ² /
+/// Σ nᵢ·F̄ᵢ⁴ over the runs (nᵢ the lock's differences, F̄ᵢ² its mean square force), the
+/// variances scaled as white noise's: a force noise coloured before it is recorded would
+/// make r relative to that white-noise scale, not to σ_F's. 0 unless the pooled excess of
+/// the lock's variance over free rolling's is at least [`MIN_LOCK_NOISE_EXCESS`] of free
+/// rolling's over at least [`MIN_LOCK_NOISE_SAMPLES`] differences at held locks.
 pub fn proportional_force_noise(runs: &[&Run], noise: &HashMap<String, Option<RunNoise>>) -> f64 {
     let (mut num, mut den, mut excess, mut free, mut samples) = (0.0, 0.0, 0.0, 0.0, 0usize);
     for run in runs {
@@ -450,7 +457,7 @@ pub fn proportional_force_noise(runs: &[&Run], noise: &HashMap<String, Option<Ru
             lock_n += c;
             f2 += run.force_n[a..b].iter().map(|f| f * f).sum::<f64>() / (b - a) as f64 * c as f64;
         }
-        if free_n < 50 || lock_n == 0 {
+        if free_n < MIN_FREE_NOISE_DIFFERENCES || lock_n == 0 {
             continue;
         }
         let (var_free, var_lock, f2) = (free_ss / (SEVENTH_WHITE * free_n as f64), lock_ss / (SEVENTH_WHITE * lock_n as f64), f2 / lock_n as f64);
@@ -558,7 +565,9 @@ impl NoiseModel {
         let mut out = run.clone();
         if let Some(Some(n)) = self.runs.get(&run.name) {
             for s in out.slip.iter_mut() {
-                *s = n.true_slip(*s);
+                // On a noisy slip channel every offset is undone (`RunNoise::true_slip`
+                // leaves a small one on a run whose own estimate counts as exact).
+                *s = if self.slip_noisy { (*s - n.slip_offset) / (1.0 + n.slip_offset) } else { n.true_slip(*s) };
             }
         }
         for &(a, b) in self.pinned_stretches(run) {

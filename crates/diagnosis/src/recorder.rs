@@ -17,7 +17,7 @@
 //! noise, not of the tyre: its cut-off is fitted once per campaign with the base model on
 //! the calibration runs ([`fit_response`]): a Butterworth from 0.2 to 0.4 of the sample rate
 //! (an anti-alias filter's range, above a relaxation lag's time constants) or a resonance
-//! from 0.1 to 0.3 of it and not below [`MIN_RESONANCE_HZ`], and taken only where it
+//! from 0.1 to 0.3 of it and above [`MIN_RESONANCE_HZ`], and taken only where it
 //! removes a good share of the runs' systematic residual ([`MIN_EXCESS_SHARE`]); every
 //! held-out score — base, refit, candidates, pairs — then uses it ([`crate::diagnose::diagnose`]).
 //! Only the smooth force is filtered: a model oscillation (judder) is fitted to the
@@ -47,10 +47,16 @@ pub const RESONANCE_FRACTIONS: [f64; 4] = [0.1, 0.15, 0.2, 0.3];
 /// Damping ratios of the resonant responses tried (1): a step overshoots by 53 %.
 pub const RESONANCE_DAMPINGS: [f64; 1] = [0.2];
 
-/// Lowest natural frequency of a resonant response (Hz): above the judder band (8–25 Hz)
+/// Natural frequency a resonant response must exceed (Hz): above the judder band (8–25 Hz)
 /// and a relaxation lag's time constants, so that a ringing force channel is not taken
-/// for a tyre's own dynamics.
+/// for a tyre's own dynamics. Compared with a margin of 10⁻⁶ of it, so that a fraction of
+/// the sample rate that falls on it (0.2 of 200 Hz) is left out whatever the rounding of
+/// the sample step.
 pub const MIN_RESONANCE_HZ: f64 = 40.0;
+
+/// Decay times 1/(ζω) of a resonance's ringing within which it acts around a fast change
+/// ([`Response::reach`]): e⁻⁵, 0.7 % of the ringing, is left.
+pub const RINGING_DECAY_TIMES: f64 = 5.0;
 
 /// A force channel's response against the slip's: the second-order low-pass
 /// ω²/(s² + 2ζω·s + ω²) ([`filter::second_order`]) with its delay taken out.
@@ -70,13 +76,13 @@ impl Response {
 
     /// The responses tried at sample step `dt_s` (s), in order: the Butterworths of
     /// [`CUTOFF_FRACTIONS`], then the resonances of [`RESONANCE_FRACTIONS`] ×
-    /// [`RESONANCE_DAMPINGS`] from [`MIN_RESONANCE_HZ`] up.
+    /// [`RESONANCE_DAMPINGS`] above [`MIN_RESONANCE_HZ`].
     pub fn tried(dt_s: f64) -> Vec<Response> {
         let butterworths = CUTOFF_FRACTIONS.iter().map(|f| Response::butterworth(f / dt_s));
         let resonances = RESONANCE_FRACTIONS
             .iter()
             .map(|f| f / dt_s)
-            .filter(|&hz| hz >= MIN_RESONANCE_HZ)
+            .filter(|&hz| hz > MIN_RESONANCE_HZ * (1.0 + 1e-6))
             .flat_map(|hz| RESONANCE_DAMPINGS.iter().map(move |&damping| Response { hz, damping }));
         butterworths.chain(resonances).collect()
     }
@@ -88,11 +94,11 @@ impl Response {
     }
 
     /// Samples (of `dt_s`) around a fast change within which the response acts: 1.5
-    /// periods of its natural frequency, or three of its ringing's decay times 1/(ζω)
-    /// where those are longer.
+    /// periods of its natural frequency, or [`RINGING_DECAY_TIMES`] of its ringing's decay
+    /// times 1/(ζω) where those are longer (never for a Butterworth: 1.1 periods).
     fn reach(&self, dt_s: f64) -> usize {
         let periods = 1.5 / (self.hz * dt_s);
-        let decay = 3.0 / (self.damping * 2.0 * std::f64::consts::PI * self.hz * dt_s);
+        let decay = RINGING_DECAY_TIMES / (self.damping * 2.0 * std::f64::consts::PI * self.hz * dt_s);
         periods.max(decay).ceil() as usize
     }
 }
@@ -150,7 +156,8 @@ pub fn in_transients(force: &[f64], response: Response, dt_s: f64, weights: Opti
     let mut mark = vec![false; n];
     for i in 0..n - 1 {
         let slope = w.slope_n.get(i).copied().unwrap_or(0.0);
-        let noise = (w.sigma_n * w.sigma_n + (slope * w.slip_sigma).powi(2)).sqrt();
+        let force_sigma = w.force_sigma_at(i);
+        let noise = (force_sigma * force_sigma + (slope * w.slip_sigma).powi(2)).sqrt();
         if (force[i + 1] - force[i]).abs() > TRANSIENT_SIGMAS * std::f64::consts::SQRT_2 * noise {
             let (a, b) = (i.saturating_sub(reach), (i + 1 + reach).min(n - 1));
             mark[a..=b].iter_mut().for_each(|m| *m = true);
@@ -335,5 +342,8 @@ mod tests {
         assert_eq!(fit_response(&model, &refs, &weights), None);
         assert!(Response::tried(DT).iter().all(|r| r.damping == std::f64::consts::FRAC_1_SQRT_2));
         assert_eq!(Response::tried(dt).len(), 4 + 4);
+        let at_200 = Response::tried(0.005);
+        assert_eq!(at_200.len(), 4 + 1, "0.2 of 200 Hz is not above 40 Hz: {at_200:?}");
+        assert!((at_200[4].hz - 60.0).abs() < 1e-9);
     }
 }
