@@ -86,13 +86,18 @@ impl RunWeights {
     /// (`force_rel`·Fᵢ)² at the base model's force Fᵢ (N; `force_rel` 1): the gains
     /// gᵢ = σ_F/√(σ_F,i² + (∂F/∂s)ᵢ²·σ_s²) whiten the residual to σ_F at every sample.
     pub fn with_force_rel(run: &Run, base: &Model, sigma_n: f64, force_rel: f64, slip_sigma: f64, slip_ar: f64) -> RunWeights {
-        let (slope_n, force_sigma_n): (Vec<f64>, Vec<f64>) = (0..run.len())
+        // The per-sample force noise only where it grows with the force: elsewhere σ_F
+        // holds at every sample.
+        let mut force_sigma_n = Vec::new();
+        let slope_n: Vec<f64> = (0..run.len())
             .map(|i| {
                 let out = base.steady(&operating(run, i));
-                (out.slip_stiffness_n, (sigma_n * sigma_n + (force_rel * out.force_n).powi(2)).sqrt())
+                if force_rel > 0.0 {
+                    force_sigma_n.push((sigma_n * sigma_n + (force_rel * out.force_n).powi(2)).sqrt());
+                }
+                out.slip_stiffness_n
             })
-            .unzip();
-        let force_sigma_n = if force_rel > 0.0 { force_sigma_n } else { Vec::new() };
+            .collect();
         let s2 = sigma_n * sigma_n;
         let gain = slope_n
             .iter()
@@ -407,25 +412,8 @@ fn held_locks(run: &Run) -> Vec<(usize, usize)> {
         return Vec::new();
     }
     let dt = crate::series::sample_step(run);
-    let edge = (LOCK_NOISE_EDGE_S / dt).ceil() as usize;
-    let min_len = (LOCK_NOISE_MIN_S / dt).ceil() as usize;
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < run.len() {
-        if run.slip[i].abs() < LOCK_NOISE_SLIP {
-            i += 1;
-            continue;
-        }
-        let start = i;
-        while i < run.len() && run.slip[i].abs() >= LOCK_NOISE_SLIP {
-            i += 1;
-        }
-        let (a, b) = (start + edge, i.saturating_sub(edge));
-        if b > a && b - a >= min_len {
-            out.push((a, b));
-        }
-    }
-    out
+    let locked: Vec<bool> = run.slip.iter().map(|s| s.abs() >= LOCK_NOISE_SLIP).collect();
+    qualityrail_fit::noise::stretches(&locked, (LOCK_NOISE_EDGE_S / dt).ceil() as usize, (LOCK_NOISE_MIN_S / dt).ceil() as usize)
 }
 
 /// The force noise's part proportional to the force, r (1), of `runs` with their
@@ -567,7 +555,7 @@ impl NoiseModel {
             for s in out.slip.iter_mut() {
                 // On a noisy slip channel every offset is undone (`RunNoise::true_slip`
                 // leaves a small one on a run whose own estimate counts as exact).
-                *s = if self.slip_noisy { (*s - n.slip_offset) / (1.0 + n.slip_offset) } else { n.true_slip(*s) };
+                *s = if self.slip_noisy { n.without_offset(*s) } else { n.true_slip(*s) };
             }
         }
         for &(a, b) in self.pinned_stretches(run) {

@@ -118,6 +118,12 @@ impl RunNoise {
         if self.effective_slip_sigma() == 0.0 && self.slip_offset.abs() < NEGLIGIBLE_SLIP_OFFSET {
             return recorded;
         }
+        self.without_offset(recorded)
+    }
+
+    /// A recorded slip `recorded` (1) with the rolling-radius offset undone, whatever its
+    /// size: s = (s' − ε)/(1 + ε).
+    pub fn without_offset(&self, recorded: f64) -> f64 {
         (recorded - self.slip_offset) / (1.0 + self.slip_offset)
     }
 
@@ -193,18 +199,18 @@ pub(crate) fn median(mut v: Vec<f64>) -> f64 {
     *v.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
-/// The contiguous stretches (start, end exclusive) of `free`, each at least `min_len`
-/// samples after `edge` samples are cut from both ends.
-fn stretches(free: &[bool], edge: usize, min_len: usize) -> Vec<(usize, usize)> {
+/// The contiguous stretches (start, end exclusive) where `mask` holds (free rolling, a
+/// held lock), each at least `min_len` samples after `edge` samples are cut from both ends.
+pub fn stretches(mask: &[bool], edge: usize, min_len: usize) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     let mut i = 0;
-    while i < free.len() {
-        if !free[i] {
+    while i < mask.len() {
+        if !mask[i] {
             i += 1;
             continue;
         }
         let start = i;
-        while i < free.len() && free[i] {
+        while i < mask.len() && mask[i] {
             i += 1;
         }
         let (a, b) = (start + edge, i.saturating_sub(edge));
