@@ -1013,15 +1013,16 @@ fn peak_force(runs: &[&Run]) -> f64 {
     mags.get(((mags.len() as f64 - 1.0) * 0.995) as usize).copied().unwrap_or(1.0).max(1.0)
 }
 
-/// The base parameters: `options.params`, or the `qualityrail fit` pipeline (with
-/// refinement) on the calibration scenarios, the channels as recorded (the fit command's
+/// The base parameters: `options.params`, or the `qualityrail fit` pipeline (with its
+/// refinement by plain least squares) on the calibration scenarios, the channels as recorded (the fit command's
 /// skew alignment is not applied: the channel-delay candidate judges the skew here); the fit's notes are added to `notes`.
 fn base_params(campaign: &Campaign, options: &Options, holdout: &[String], notes: &mut Vec<String>) -> Result<Params, String> {
     if let Some(p) = &options.params {
         return Ok(p.clone());
     }
     let template = options.template.clone().unwrap_or_else(Params::default_tyre);
-    let options = FitOptions { holdout: holdout.to_vec(), refine: true, ..Default::default() };
+    // Plain least squares: the gap is measured so (see `FitOptions::plain_refinement`).
+    let options = FitOptions { holdout: holdout.to_vec(), refine: true, plain_refinement: true, ..Default::default() };
     let fit = fit_campaign(campaign, &template, &options, &mut |_, _, _| {}).map_err(|e| e.to_string())?;
     // The fit estimates the noise of the same runs as the diagnosis's own noise stage, which
     // notes the runs without an estimate of their own once.

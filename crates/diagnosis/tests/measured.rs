@@ -231,7 +231,7 @@ fn the_base_fit_is_the_fit_of_the_runs_as_recorded() {
     }
     let options = Options { candidates: vec![Candidate::RollingResistance], ..Options::default() };
     let d = diagnose(&c, &options, &mut |_, _, _| {}).unwrap();
-    let fit_options = FitOptions { holdout: d.holdout.clone(), refine: true, ..Default::default() };
+    let fit_options = FitOptions { holdout: d.holdout.clone(), refine: true, plain_refinement: true, ..Default::default() };
     let fit = fit_campaign(&c, &Params::default_tyre(), &fit_options, &mut |_, _, _| {}).unwrap();
     assert!(d.base.as_ref() == Some(&fit.params), "the diagnosis's base fit differs from the fit of the recorded runs");
     let borrowed: Vec<&String> = d.notes.iter().filter(|n| n.contains("too little free rolling of their own")).collect();

@@ -24,6 +24,11 @@ pub struct FitOptions {
     pub holdout: Vec<String>,
     /// Whether to refine all coefficients by direct least squares on the raw samples.
     pub refine: bool,
+    /// Whether that refinement is by plain least squares, every sample at full weight,
+    /// instead of robustly (Huber weights, as step 1; the default): for a caller whose own
+    /// measure of the fit is least squares (the diagnosis's gap), so that a robust base
+    /// does not leave it a least-squares improvement to credit to whatever it fits next.
+    pub plain_refinement: bool,
     /// Whether to take the recorded slip as exact: no noise estimate from free rolling,
     /// no offset correction, ordinary least squares (the fit before measured inputs).
     pub exact_inputs: bool,
@@ -403,7 +408,7 @@ pub fn fit_campaign_adjusted(
                     .filter(|(c, _)| *c == condition)
                     .map(|(_, d)| d)
                     .collect();
-                refine(&params, condition, forms, &data)
+                refine(&params, condition, forms, &data, !options.plain_refinement)
             })
             .collect();
         for (k, (&condition, result)) in conditions.iter().zip(refined).enumerate() {

@@ -202,17 +202,27 @@ fn robust_fit(slip: &[f64], mu: &[f64], mu_var: &[f64], slip_var: &[f64], x0: &[
                 .map(|i| eiv::latent(&curve, slip[i], mu[i], 1.0, mu_var[i], slip_var[i], latent[i]).standardised)
                 .collect()
         };
-        let mut abs: Vec<f64> = residuals.iter().map(|r| r.abs()).collect();
-        let scale = 1.4826 * median_in_place(&mut abs);
-        if scale <= 0.0 {
+        if !huber_weights(&residuals, &mut weight) {
             break;
-        }
-        let c = HUBER_K * scale;
-        for (w, r) in weight.iter_mut().zip(&residuals) {
-            *w = if r.abs() <= c { 1.0 } else { c / r.abs() };
         }
     }
     x
+}
+
+/// Sets `weight` to the Huber weights of `residuals`: 1 within [`HUBER_K`] robust
+/// standard deviations (1.4826 × the median absolute residual), falling as 1/|residual|
+/// beyond. False, `weight` untouched, when that scale is not positive (an exact fit).
+pub(crate) fn huber_weights(residuals: &[f64], weight: &mut [f64]) -> bool {
+    let mut abs: Vec<f64> = residuals.iter().map(|r| r.abs()).collect();
+    let scale = 1.4826 * median_in_place(&mut abs);
+    if scale <= 0.0 {
+        return false;
+    }
+    let c = HUBER_K * scale;
+    for (w, r) in weight.iter_mut().zip(residuals) {
+        *w = if r.abs() <= c { 1.0 } else { c / r.abs() };
+    }
+    true
 }
 
 /// Fits the defining points to the samples of one scenario (see the module

@@ -3,7 +3,11 @@
 //! Starting from the surfaces of step 2, all coefficients of one rail condition (the
 //! three laws x1, y1, y2 in their chosen forms, 9–15 numbers) are adjusted together to
 //! minimise ½·Σ (Fz·μ(s; x1, y1, y2 at the sample's load and speed) − F)² over every
-//! sample of the fit scenarios, in newtons. Samples are grouped by their (load, speed),
+//! sample of the fit scenarios, in newtons (with a measured slip, the errors-in-variables
+//! cost of [`crate::eiv`] instead), robustly as step 1: each sample's term carries a Huber
+//! weight ([`crate::points::huber_weights`]), set first from the residuals of the step-2
+//! surfaces, then once more from those of the first fit, which is then fitted again.
+//! Samples are grouped by their (load, speed),
 //! to [`GROUP_RESOLUTION`]: within a group the points are the same (the force scale is
 //! each sample's own load), so the normal equations are accumulated per group as a 3 × 3
 //! matrix in (x1, y1, y2) and chained through the surfaces' gradient, which keeps an
@@ -20,7 +24,7 @@ use crate::data::{Condition, ScenarioData};
 use crate::eiv;
 use crate::lm::{self, Normal, Problem};
 use crate::params::{law, set_law, Coordinate};
-use crate::points::X1_RANGE;
+use crate::points::{self, X1_RANGE};
 use crate::surface::{gradient, law_value, pack, unpack, Axes, Forms};
 
 /// Samples at one (load, speed), to [`GROUP_RESOLUTION`].
@@ -37,6 +41,8 @@ struct Group {
     force_var: Vec<f64>,
     /// The latent slips of the errors-in-variables fit, warm-started.
     latent: RefCell<Vec<f64>>,
+    /// Each sample's robust (Huber) weight (1), 1 until the first reweighting.
+    weight: Vec<f64>,
 }
 
 /// Resolution of the grouping (1): samples whose relative load and speed deviations agree
@@ -76,6 +82,44 @@ impl RawProblem {
     fn usable(p: &DefiningPoints) -> bool {
         p.x1 >= X1_RANGE.0 && p.x1 <= X1_RANGE.1 && p.tangent_slip().is_some()
     }
+
+    /// Each sample's residual at `x`, group by group: the standardised
+    /// errors-in-variables one (1) with a measured slip, the force residual (N) otherwise.
+    fn standardised(&self, x: &[f64]) -> Vec<Vec<f64>> {
+        let laws = self.laws(x);
+        self.groups
+            .iter()
+            .map(|g| {
+                let curve = Curve::new(Self::points(&laws, g));
+                if self.eiv {
+                    let latent = g.latent.borrow();
+                    (0..g.slip.len())
+                        .map(|i| eiv::latent(&curve, g.slip[i], g.force[i], g.load_n[i], g.force_var[i], g.slip_var[i], latent[i]).standardised)
+                        .collect()
+                } else {
+                    g.slip.iter().zip(&g.force).zip(&g.load_n).map(|((&s, &f), &l)| l * curve.mu_and_slope(s).0 - f).collect()
+                }
+            })
+            .collect()
+    }
+
+    /// Sets the samples' Huber weights from their residuals at `x`
+    /// ([`points::huber_weights`], as step 1 does); false, the weights as they were, when
+    /// the residuals' scale is zero (an exact fit).
+    fn reweight(&mut self, x: &[f64]) -> bool {
+        let residuals: Vec<f64> = self.standardised(x).into_iter().flatten().collect();
+        let mut weight = vec![1.0; residuals.len()];
+        if !points::huber_weights(&residuals, &mut weight) {
+            return false;
+        }
+        let mut rest = &weight[..];
+        for g in &mut self.groups {
+            let (mine, others) = rest.split_at(g.weight.len());
+            g.weight.copy_from_slice(mine);
+            rest = others;
+        }
+        true
+    }
 }
 
 impl Problem for RawProblem {
@@ -100,27 +144,28 @@ impl Problem for RawProblem {
                     let load = g.load_n[i];
                     let l = eiv::latent(&curve, g.slip[i], g.force[i], load, g.force_var[i], g.slip_var[i], latent[i]);
                     latent[i] = l.slip;
-                    cost += 0.5 * l.cost;
+                    let w = g.weight[i];
+                    cost += 0.5 * w * l.cost;
                     if normal.is_some() {
                         let j = partials.at(l.slip).map(|d| d * load);
                         for a in 0..3 {
-                            b[a] += l.weight * j[a] * l.residual;
+                            b[a] += w * l.weight * j[a] * l.residual;
                             for c in 0..3 {
-                                h[a][c] += l.weight * j[a] * j[c];
+                                h[a][c] += w * l.weight * j[a] * j[c];
                             }
                         }
                     }
                 }
             }
-            for ((&s, &f), &load) in g.slip.iter().zip(&g.force).zip(&g.load_n).filter(|_| !self.eiv) {
+            for (((&s, &f), &load), &w) in g.slip.iter().zip(&g.force).zip(&g.load_n).zip(&g.weight).filter(|_| !self.eiv) {
                 let r = load * curve.mu_and_slope(s).0 - f;
-                cost += 0.5 * r * r;
+                cost += 0.5 * w * r * r;
                 if normal.is_some() {
                     let j = partials.at(s).map(|d| d * load);
                     for a in 0..3 {
-                        b[a] += j[a] * r;
+                        b[a] += w * j[a] * r;
                         for c in 0..3 {
-                            h[a][c] += j[a] * j[c];
+                            h[a][c] += w * j[a] * j[c];
                         }
                     }
                 }
@@ -172,22 +217,26 @@ pub struct Refinement {
     pub rmse_before_n: f64,
     /// RMS force error after (N).
     pub rmse_after_n: f64,
-    /// The objective before and after: ½·Σ residual² in N² for an exactly recorded slip,
-    /// ½·Σ cᵢ (1, [`crate::eiv`]) for a measured one. The refinement is kept only if it
-    /// did not rise.
+    /// The objective before and after, both under the Huber weights the fit ended with (all
+    /// 1 for a plain refinement):
+    /// ½·Σ wᵢ·residualᵢ² in N² for an exactly recorded slip, ½·Σ wᵢ·cᵢ (1, [`crate::eiv`])
+    /// for a measured one. The refinement is kept only if it did not rise.
     pub cost: [f64; 2],
-    /// Levenberg–Marquardt iterations.
+    /// Levenberg–Marquardt iterations, both fits together.
     pub iterations: usize,
 }
 
 /// Refines the `condition` surfaces of `params` (laws in `forms`, ordered x1, y1, y2) on
-/// the raw samples of `data` (the fit scenarios of that condition). Returns the refined
-/// parameters (not yet validated) and what was done; `None` without samples.
+/// the raw samples of `data` (the fit scenarios of that condition), with Huber weights
+/// where `robust` (see the module documentation), by plain least squares otherwise.
+/// Returns the refined parameters (not yet validated) and what was done; `None` without
+/// samples.
 pub fn refine(
     params: &Params,
     condition: Condition,
     forms: [Forms; 3],
     data: &[&ScenarioData],
+    robust: bool,
 ) -> Option<(Params, Refinement)> {
     let axes = Axes::of(params);
     let mut index: HashMap<(i64, i64), usize> = HashMap::new();
@@ -213,12 +262,14 @@ pub fn refine(
                     slip_var: Vec::new(),
                     force_var: Vec::new(),
                     latent: RefCell::new(Vec::new()),
+                    weight: Vec::new(),
                 });
                 groups.len() - 1
             });
             groups[g].load_n.push(d.load[i]);
             groups[g].slip.push(d.slip[i]);
             groups[g].force.push(d.force[i]);
+            groups[g].weight.push(1.0);
             if eiv {
                 groups[g].slip_var.push(if noisy { d.slip_var[i] } else { 0.0 });
                 groups[g].force_var.push(d.force_var.get(i).copied().unwrap_or(fallback_var));
@@ -230,7 +281,7 @@ pub fn refine(
     if samples == 0 {
         return None;
     }
-    let problem = RawProblem { forms, groups, eiv };
+    let mut problem = RawProblem { forms, groups, eiv };
     let x0: Vec<f64> = Coordinate::ALL
         .iter()
         .zip(forms)
@@ -239,15 +290,27 @@ pub fn refine(
     if !problem.feasible(&x0) {
         return None;
     }
-    let cost0 = problem.evaluate(&x0, None);
-    let out = lm::minimize(
-        &problem,
-        &x0,
-        &lm::Options {
-            max_iterations: 100,
-            ..Default::default()
-        },
-    );
+    // Robust as step 1 is: Huber weights from the residuals of the surfaces (a robust
+    // start, their points are step 1's), a fit, then the weights again from its residuals
+    // and a last fit. Samples far off the curve (a recorder's filter smearing the fast
+    // run through the peak to lock-up) would otherwise pull the laws of every scenario:
+    // x1 by 3–10 % on the fourth independent generator's recorder H, whose step-1 points
+    // were within 1 %.
+    let mut cost0 = problem.evaluate(&x0, None); // also warm-starts the latent slips at x0
+    let options = lm::Options { max_iterations: 100, ..Default::default() };
+    if robust {
+        problem.reweight(&x0);
+    }
+    let mut out = lm::minimize(&problem, &x0, &options);
+    let mut iterations = out.iterations;
+    if robust && problem.reweight(&out.x) {
+        out = lm::minimize(&problem, &out.x, &options);
+        iterations += out.iterations;
+    }
+    if robust {
+        // The objective before, under the weights the fit ended with.
+        cost0 = problem.evaluate(&x0, None);
+    }
     let laws = problem.laws(&out.x);
     let mut refined = params.clone();
     for (c, l) in Coordinate::ALL.iter().zip(laws) {
@@ -274,7 +337,7 @@ pub fn refine(
             rmse_before_n: rmse(&x0),
             rmse_after_n: rmse(&out.x),
             cost: [cost0, out.cost],
-            iterations: out.iterations,
+            iterations,
         },
     ))
 }

@@ -55,7 +55,7 @@ fn fitted_points(campaign: &Campaign) -> Vec<[f64; 3]> {
     let options = FitOptions {
         holdout: default_holdout(&groups),
         refine: true,
-        exact_inputs: false,
+        ..Default::default()
     };
     let fit = fit_campaign(
         campaign,

@@ -40,7 +40,7 @@ fn measured(slip_sigma: f64, eps: f64) -> Campaign {
 fn worst(campaign: &Campaign, exact_inputs: bool) -> [f64; 3] {
     let groups = scenario::group(campaign);
     let truth = Params::default_tyre();
-    let options = FitOptions { holdout: default_holdout(&groups), refine: true, exact_inputs };
+    let options = FitOptions { holdout: default_holdout(&groups), refine: true, exact_inputs, ..Default::default() };
     let fit = fit_campaign(campaign, &truth, &options, &mut |_, _, _| {}).unwrap();
     let (want, got) = (Model::new(truth).unwrap(), Model::new(fit.params).unwrap());
     let mut out = [0.0f64; 3];
@@ -55,16 +55,23 @@ fn worst(campaign: &Campaign, exact_inputs: bool) -> [f64; 3] {
 
 #[test]
 fn errors_in_variables_recover_the_truth_from_a_noisy_slip() {
-    let campaign = measured(0.003, 0.001);
-    let ordinary = worst(&campaign, true);
-    let eiv = worst(&campaign, false);
-    eprintln!("worst deviation: ordinary {ordinary:?}, errors in variables {eiv:?}");
-    // Measured here: x1 0.93 % against 0.65 % (1.4×), y1 0.77 % against 0.14 % (5×).
-    for k in 0..2 {
-        assert!(ordinary[k] > 1.3 * eiv[k], "x1 and y1 of the ordinary fit are expected to be worse here: {ordinary:?} vs {eiv:?}");
-    }
-    for (k, c) in Coordinate::ALL.iter().enumerate() {
-        assert!(eiv[k] < 0.01, "{}: worst deviation {:.2} % (ordinary {:.2} %)", c.name(), 100.0 * eiv[k], 100.0 * ordinary[k]);
+    // The recorder (slip noise 0.003) and the top of its range (0.005). The
+    // robust refinement keeps the ordinary fit's bias small at 0.003 (measured: x1 0.77 %
+    // against 0.66 %, y1 0.29 % against 0.15 %), so the comparison is made at 0.005.
+    for sigma in [0.003, 0.005] {
+        let campaign = measured(sigma, 0.001);
+        let eiv = worst(&campaign, false);
+        let ordinary = (sigma == 0.005).then(|| worst(&campaign, true));
+        eprintln!("slip noise {sigma}: worst deviation: ordinary {ordinary:?}, errors in variables {eiv:?}");
+        if let Some(ordinary) = ordinary {
+            // Measured here: x1 4.07 % against 0.84 % (4.8×), y1 1.40 % against 0.16 % (8.7×).
+            for k in 0..2 {
+                assert!(ordinary[k] > 2.0 * eiv[k], "x1 and y1 of the ordinary fit are expected to be worse here: {ordinary:?} vs {eiv:?}");
+            }
+        }
+        for (k, c) in Coordinate::ALL.iter().enumerate() {
+            assert!(eiv[k] < 0.01, "slip noise {sigma}: {}: worst deviation {:.2} %", c.name(), 100.0 * eiv[k]);
+        }
     }
 }
 
@@ -95,3 +102,48 @@ fn the_slip_offset_and_noise_are_measured_from_free_rolling() {
     assert!((force_ratio - 1.0).abs() < 0.04, "mean force noise / truth {force_ratio}");
 }
 
+
+/// The exact rig's campaign through a recorder with a first-order low-pass at `cutoff_hz`
+/// on every channel (an analogue filter before the converter), then recorded at 250 Hz
+/// with slip noise 0.002 and force noise 30 N + 0.5 % of |F|.
+fn filtered(cutoff_hz: f64) -> Campaign {
+    let config = RigConfig { force_noise_n: 0.0, ..RigConfig::default() };
+    let mut c = simulate(&Params::default_tyre(), &config, &test_matrix()).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let mut n = || -> f64 { StandardNormal.sample(&mut rng) };
+    for r in c.runs.iter_mut() {
+        let dt = r.time_s[1] - r.time_s[0];
+        let alpha = 1.0 - (-2.0 * std::f64::consts::PI * cutoff_hz * dt).exp();
+        for col in [&mut r.slip, &mut r.load_n, &mut r.speed_mps, &mut r.force_n] {
+            let mut y = col[0];
+            for v in col.iter_mut() {
+                y += alpha * (*v - y);
+                *v = y;
+            }
+        }
+        let keep: Vec<usize> = (0..r.len()).step_by(2).collect();
+        for col in [&mut r.time_s, &mut r.slip, &mut r.load_n, &mut r.speed_mps, &mut r.wetness, &mut r.force_n] {
+            *col = keep.iter().map(|&i| col[i]).collect();
+        }
+        for i in 0..r.len() {
+            r.slip[i] += 0.002 * n();
+            r.force_n[i] += (30.0 + 0.005 * r.force_n[i].abs()) * n();
+        }
+    }
+    c
+}
+
+#[test]
+fn a_filter_smearing_the_lock_up_does_not_pull_the_refined_laws() {
+    // A 40 Hz filter on every channel smears the fast run through the peak to lock-up,
+    // most at low speed; those samples lie far off the curve. Before the refinement was
+    // made robust they pulled x1 up in every scenario (on the fourth independent
+    // generator's recorder H, 3–10 %, with the step-1 points within 1 %). Measured here:
+    // x1 0.21 %, y1 0.05 %, y2 0.05 %; with the refinement not robust x1 2.61 %.
+    let campaign = filtered(40.0);
+    let w = worst(&campaign, false);
+    eprintln!("worst deviation behind a 40 Hz filter: {w:?}");
+    for (k, c) in Coordinate::ALL.iter().enumerate() {
+        assert!(w[k] < 0.01, "{}: worst deviation {:.2} %", c.name(), 100.0 * w[k]);
+    }
+}

@@ -124,6 +124,7 @@ pub fn run(args: &FitArgs) -> Result<()> {
         holdout,
         refine: args.refine,
         exact_inputs: args.exact_inputs,
+        ..Default::default()
     };
     let bar = progress::bar(groups.len(), "fitting scenarios");
     let fit = fit_campaign(&campaign, &template, &options, &mut |stage, done, total| {
