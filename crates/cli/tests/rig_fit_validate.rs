@@ -380,5 +380,5 @@ fn fit_undoes_a_channel_skew_and_says_so() {
     let (a, r) = (largest_deviation(&aligned), largest_deviation(&recorded));
     // Measured: 1.10 % aligned, 1.82 % as recorded (3.69 % before the refinement was made
     // robust, which keeps the skewed ramps' samples from pulling the laws).
-    assert!(a < 0.75 * r, "largest deviation {a} % aligned, {r} % as recorded");
+    assert!(a < 0.75 * r && a < 1.5, "largest deviation {a} % aligned, {r} % as recorded");
 }

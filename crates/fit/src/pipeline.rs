@@ -22,7 +22,8 @@ use crate::surface::{self, Axes, Choice, Form, Forms, Observation};
 pub struct FitOptions {
     /// Names of the scenarios held out: not used in the fit at all.
     pub holdout: Vec<String>,
-    /// Whether to refine all coefficients by direct least squares on the raw samples.
+    /// Whether to refine all coefficients by direct least squares on the raw samples
+    /// (robustly unless `plain_refinement`).
     pub refine: bool,
     /// Whether that refinement is by plain least squares, every sample at full weight,
     /// instead of robustly (Huber weights, as step 1; the default): for a caller whose own
@@ -422,7 +423,7 @@ pub fn fit_campaign_adjusted(
                         refinements.push(report);
                     }
                     Ok(()) => notes.push(format!(
-                        "{}: the refinement did not lower the error; kept the surfaces",
+                        "{}: the refinement did not lower its objective (the weighted one, when robust); kept the surfaces",
                         condition.name()
                     )),
                     Err(e) => notes.push(format!(

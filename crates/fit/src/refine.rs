@@ -84,7 +84,9 @@ impl RawProblem {
     }
 
     /// Each sample's residual at `x`, group by group: the standardised
-    /// errors-in-variables one (1) with a measured slip, the force residual (N) otherwise.
+    /// errors-in-variables one (1) with a measured slip, the residual in μ (1) otherwise, as
+    /// step 1 takes it (a force residual would give the high loads' samples, whose noise is
+    /// larger, less weight).
     fn standardised(&self, x: &[f64]) -> Vec<Vec<f64>> {
         let laws = self.laws(x);
         self.groups
@@ -97,7 +99,7 @@ impl RawProblem {
                         .map(|i| eiv::latent(&curve, g.slip[i], g.force[i], g.load_n[i], g.force_var[i], g.slip_var[i], latent[i]).standardised)
                         .collect()
                 } else {
-                    g.slip.iter().zip(&g.force).zip(&g.load_n).map(|((&s, &f), &l)| l * curve.mu_and_slope(s).0 - f).collect()
+                    g.slip.iter().zip(&g.force).zip(&g.load_n).map(|((&s, &f), &l)| curve.mu_and_slope(s).0 - f / l).collect()
                 }
             })
             .collect()
@@ -220,7 +222,8 @@ pub struct Refinement {
     /// The objective before and after, both under the Huber weights the fit ended with (all
     /// 1 for a plain refinement):
     /// ½·Σ wᵢ·residualᵢ² in N² for an exactly recorded slip, ½·Σ wᵢ·cᵢ (1, [`crate::eiv`])
-    /// for a measured one. The refinement is kept only if it did not rise.
+    /// for a measured one. The refinement is kept only if it did not rise (with Huber
+    /// weights a sanity check: the weights come from the first fit's residuals).
     pub cost: [f64; 2],
     /// Levenberg–Marquardt iterations, both fits together.
     pub iterations: usize,

@@ -2,7 +2,9 @@
 //! noise and the force noise grows with the load. The noise is added here to the exact
 //! rig's channels (decimated to 125 Hz), so that this test does not depend on the rig's
 //! own measurement model; the errors-in-variables fit must recover the truth where the
-//! ordinary regression on the noisy slip cannot.
+//! ordinary regression on the noisy slip cannot (at slip noise 0.005; at 0.003 the robust
+//! refinement leaves the ordinary fit close behind). A campaign behind a filter on every
+//! channel checks the refinement's robustness.
 
 use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
 use qualityrail_campaign::{scenario, Campaign};
@@ -38,10 +40,17 @@ fn measured(slip_sigma: f64, eps: f64) -> Campaign {
 /// Largest relative deviation (1) of the fitted x1, y1, y2 from the truth over the
 /// campaign's scenarios.
 fn worst(campaign: &Campaign, exact_inputs: bool) -> [f64; 3] {
+    worst_refined(campaign, exact_inputs, false).0
+}
+
+/// [`worst`], with the refinement by plain least squares where `plain`, and the number of
+/// conditions whose refinement was kept.
+fn worst_refined(campaign: &Campaign, exact_inputs: bool, plain: bool) -> ([f64; 3], usize) {
     let groups = scenario::group(campaign);
     let truth = Params::default_tyre();
-    let options = FitOptions { holdout: default_holdout(&groups), refine: true, exact_inputs, ..Default::default() };
+    let options = FitOptions { holdout: default_holdout(&groups), refine: true, exact_inputs, plain_refinement: plain };
     let fit = fit_campaign(campaign, &truth, &options, &mut |_, _, _| {}).unwrap();
+    let kept = fit.refinements.len();
     let (want, got) = (Model::new(truth).unwrap(), Model::new(fit.params).unwrap());
     let mut out = [0.0f64; 3];
     for g in &groups {
@@ -50,21 +59,21 @@ fn worst(campaign: &Campaign, exact_inputs: bool) -> [f64; 3] {
             out[k] = out[k].max((c.of(&b) / c.of(&a) - 1.0).abs());
         }
     }
-    out
+    (out, kept)
 }
 
 #[test]
 fn errors_in_variables_recover_the_truth_from_a_noisy_slip() {
     // The recorder (slip noise 0.003) and the top of its range (0.005). The
-    // robust refinement keeps the ordinary fit's bias small at 0.003 (measured: x1 0.77 %
-    // against 0.66 %, y1 0.29 % against 0.15 %), so the comparison is made at 0.005.
+    // robust refinement keeps the ordinary fit's bias small at 0.003 (measured: x1 0.73 %
+    // against 0.66 %, y1 0.35 % against 0.15 %), so the comparison is made at 0.005.
     for sigma in [0.003, 0.005] {
         let campaign = measured(sigma, 0.001);
         let eiv = worst(&campaign, false);
         let ordinary = (sigma == 0.005).then(|| worst(&campaign, true));
         eprintln!("slip noise {sigma}: worst deviation: ordinary {ordinary:?}, errors in variables {eiv:?}");
         if let Some(ordinary) = ordinary {
-            // Measured here: x1 4.07 % against 0.84 % (4.8×), y1 1.40 % against 0.16 % (8.7×).
+            // Measured here: x1 4.30 % against 0.84 % (5.1×), y1 1.58 % against 0.16 % (9.8×).
             for k in 0..2 {
                 assert!(ordinary[k] > 2.0 * eiv[k], "x1 and y1 of the ordinary fit are expected to be worse here: {ordinary:?} vs {eiv:?}");
             }
@@ -141,8 +150,11 @@ fn a_filter_smearing_the_lock_up_does_not_pull_the_refined_laws() {
     // generator's recorder H, 3–10 %, with the step-1 points within 1 %). Measured here:
     // x1 0.21 %, y1 0.05 %, y2 0.05 %; with the refinement not robust x1 2.61 %.
     let campaign = filtered(40.0);
-    let w = worst(&campaign, false);
-    eprintln!("worst deviation behind a 40 Hz filter: {w:?}");
+    let (w, kept) = worst_refined(&campaign, false, false);
+    let (plain, _) = worst_refined(&campaign, false, true);
+    eprintln!("worst deviation behind a 40 Hz filter: {w:?} (plain least squares {plain:?})");
+    assert_eq!(kept, 2, "both conditions' robust refinements kept");
+    assert!(plain[0] > 0.015, "the campaign shows the smear: plain x1 {:.2} %", 100.0 * plain[0]);
     for (k, c) in Coordinate::ALL.iter().enumerate() {
         assert!(w[k] < 0.01, "{}: worst deviation {:.2} %", c.name(), 100.0 * w[k]);
     }

@@ -43,7 +43,9 @@ pub struct FitArgs {
     /// validation tests (names starting `val_`).
     #[arg(long, value_name = "SCENARIOS")]
     pub holdout: Option<String>,
-    /// Refine all coefficients by direct least squares on the raw samples (last step).
+    /// Refine all coefficients by direct least squares on the raw samples (last step),
+    /// robustly: samples far off the curve (Huber weights, as the per-scenario points)
+    /// count less.
     #[arg(long)]
     pub refine: bool,
     /// Take the recorded slip as exact: no noise estimate from free rolling, no slip
@@ -341,7 +343,7 @@ pub fn fit_report(campaign: &Campaign, groups: &[Scenario], fit: &Fit, model: &M
     if !fit.refinements.is_empty() {
         let _ = writeln!(
             out,
-            "\nStep 3: direct least-squares refinement on the raw samples\n"
+            "\nStep 3: direct least-squares refinement on the raw samples (robust, Huber weights; the RMSE columns unweighted)\n"
         );
         let mut t = Table::new(&[
             "condition",
@@ -575,7 +577,7 @@ pub fn params_file(fit: &Fit, data: &Path, template: Option<&Path>, refined: boo
         writeln!(
         out,
         "# Forms chosen by leave-one-scenario-out cross-validation (one-standard-error rule){}:",
-        if refined { ", then refined by least squares on the raw samples" } else { "" }
+        if refined { ", then refined by robust least squares on the raw samples" } else { "" }
     );
     for l in &fit.laws {
         let _ = writeln!(
@@ -604,8 +606,7 @@ pub fn params_file(fit: &Fit, data: &Path, template: Option<&Path>, refined: boo
 
 /// The bootstrap of `fit`: appends the coefficients' intervals to `report` and returns
 /// the folder and its files (name, content), nothing written yet. Replicates are not
-/// refined (`--refine` would add about a second per replicate; the refinement moves the
-/// coefficients by less than their bootstrap spread), which the report says.
+/// refined (`--refine` would add about a second per replicate), which the report says.
 #[allow(clippy::too_many_arguments)]
 fn bootstrap_samples(
     args: &FitArgs,
