@@ -13,7 +13,8 @@ Usage: fitcheck.py [--fit-args "ARGS"] BIN DIR [DIR ...]
 For each campaign it evaluates the fitted laws at every scenario's nominal load, speed and
 wetness (the parameter file's own formula, data/default.toml's header) and prints the largest
 relative deviation of x1, y1, y2 from the generator's truth for that scenario (its braking
-side), over the 20 scenarios, and where it lies. Issue #10 asks for every scenario within 1 %.
+side), over the 20 scenarios (the two held-out validation tests included), and where it lies.
+Needs Python 3.11 or later (tomllib). Issue #10 asks for every scenario within 1 %.
 All data are synthetic.
 """
 import glob
@@ -93,7 +94,8 @@ def main(binary, folders, fit_args):
                 continue
             with open(out, "rb") as fh:
                 params = tomllib.load(fh)
-            truth = truth_points(json.load(open(tf)))
+            with open(tf) as fh:
+                truth = truth_points(json.load(fh))
             per = {c: (0.0, "") for c in COORDS}
             for scen, (load, speed, wet, pts) in truth.items():
                 got = fitted_points(params, load, speed, wet)
