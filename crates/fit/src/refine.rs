@@ -298,7 +298,7 @@ pub fn refine(
     // and a last fit. Samples far off the curve (a recorder's filter smearing the fast
     // run through the peak to lock-up) would otherwise pull the laws of every scenario:
     // x1 by 3–10 % on the fourth independent generator's recorder H, whose step-1 points
-    // were within 1 %.
+    // were within 1.7 %.
     let mut cost0 = problem.evaluate(&x0, None); // also warm-starts the latent slips at x0
     let options = lm::Options { max_iterations: 100, ..Default::default() };
     if robust {

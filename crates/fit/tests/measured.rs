@@ -147,7 +147,7 @@ fn a_filter_smearing_the_lock_up_does_not_pull_the_refined_laws() {
     // A 40 Hz filter on every channel smears the fast run through the peak to lock-up,
     // most at low speed; those samples lie far off the curve. Before the refinement was
     // made robust they pulled x1 up in every scenario (on the fourth independent
-    // generator's recorder H, 3–10 %, with the step-1 points within 1 %). Measured here:
+    // generator's recorder H, 3–10 %, with the step-1 points within 1.7 %). Measured here:
     // x1 0.21 %, y1 0.05 %, y2 0.05 %; with the refinement not robust x1 2.61 %.
     let campaign = filtered(40.0);
     let (w, kept) = worst_refined(&campaign, false, false);
