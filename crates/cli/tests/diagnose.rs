@@ -143,3 +143,27 @@ fn a_candidate_that_fits_worse_than_none_is_off_and_says_so() {
     }
     assert_eq!(lag["t_over_refit"].as_f64(), Some(0.0), "{lag}");
 }
+
+/// The report shows the residual the diagnosis scores. On a campaign whose slip channel
+/// carries a rolling-radius offset (ε up to ±0.002 per scenario, `realistic` otherwise, slip
+/// noise 0.001), the model at the recorded slip puts ε times the curve's initial slope
+/// (≈ 8·Fz per unit slip, ≈ 200 N RMS over the held-out scenarios) into free rolling, where
+/// the diagnosis, which undoes the offset, sees the noise alone: the report's RMS low-band
+/// residual in free rolling is within 2× what it says the noise alone gives (the raw
+/// campaign's, shown before: 8.7×).
+#[test]
+fn the_report_shows_the_residual_as_scored_with_the_slip_offset_undone() {
+    let dir = common::scratch("diagnose_report_offset");
+    let data = dir.join("campaign.csv");
+    let path = |p: &std::path::Path| p.to_str().unwrap().to_string();
+    qualityrail(&["rig", "--profile", "realistic", "--slip-offset", "0.002", "--slip-noise", "0.001", "--skew-ms", "0", "--seed", "3", "--out", &path(&data)]);
+    let (json, report) = (dir.join("d.json"), dir.join("report"));
+    qualityrail(&["diagnose", "--data", &path(&data), "--json", &path(&json), "--report", &path(&report), "--candidates", "rolling_resistance"]);
+    let d: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert!(d["slip_offset_max"].as_f64().unwrap() > 0.0015, "{}", d["slip_offset_max"]);
+    let md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    let noise: f64 = md.split("the noise alone gives ≈ ").nth(1).and_then(|s| s.split(' ').next()).and_then(|s| s.parse().ok()).expect("the noise's low-band RMS in the report");
+    let row = md.lines().find(|l| l.starts_with("| free_rolling ")).expect("the free-rolling row");
+    let base: f64 = row.split('|').nth(3).unwrap().trim().parse().unwrap();
+    assert!(base < 2.0 * noise, "free rolling {base} N against the noise's {noise} N:\n{md}");
+}

@@ -320,9 +320,50 @@ pub struct Diagnosis {
     /// means of blocks of this many samples (1 = every sample as recorded), and the gaps,
     /// RMSE and noise σ above are those of the block means.
     pub analysis_block: usize,
+    /// The held-out runs as they were scored, not in the JSON: at the analysis rate, each
+    /// run's slip offset undone and its free-rolling slip pinned to 0 where the noise was
+    /// measured ([`NoiseModel::corrected`]).
+    #[serde(skip)]
+    pub held_runs: Vec<Run>,
+    /// How the held-out scores made their predictions (the force channel's response, the
+    /// repeats' levels), not in the JSON; [`Diagnosis::predictions`] makes them so.
+    #[serde(skip)]
+    recording: Recording,
 }
 
 impl Diagnosis {
+    /// The predictions of `model` for `runs` (of [`Diagnosis::held_runs`], or those aligned
+    /// by a channel delay) as the held-out scores made them: the force through the force
+    /// channel's response in the fast transients where one was taken, each run at its
+    /// repeats' level where they disagree. Data less their smooth force is the residual
+    /// the gaps were measured on (before the whitening).
+    pub fn predictions(&self, model: &Model, runs: &[&Run]) -> Vec<Prediction> {
+        scored_predictions(model, runs, self.recording, &self.weights)
+    }
+
+    /// The channel delay (s) the verdict aligned the channels by: the named pair's with
+    /// `channel_delay`, or the `channel_delay` verdict's; `None` otherwise.
+    pub fn verdict_delay_s(&self) -> Option<f64> {
+        let key = "channel_delay.delay_s";
+        if !self.effects.iter().any(|e| e == Candidate::ChannelDelay.name()) {
+            return None;
+        }
+        match &self.pair {
+            Some(p) if self.effects.len() == 2 => p.params.get(key).copied(),
+            _ => self.candidates.iter().find(|c| c.effect == Candidate::ChannelDelay).and_then(|c| c.params.get(key).copied()),
+        }
+    }
+
+    /// The held-out runs as the verdict's model was scored on them: [`Diagnosis::held_runs`]
+    /// with the channels aligned by the verdict's channel delay where it names one
+    /// ([`Diagnosis::verdict_delay_s`]).
+    pub fn held_runs_after(&self) -> Vec<Run> {
+        match self.verdict_delay_s() {
+            Some(delay) => self.held_runs.iter().map(|r| candidates::shifted(r, delay)).collect(),
+            None => self.held_runs.clone(),
+        }
+    }
+
     /// The parameter set with the verdict's effect, or both effects when two are named
     /// (the base set for none/unexplained).
     pub fn augmented(&self) -> Option<&Params> {
@@ -439,13 +480,10 @@ fn response_note(response: recorder::Response) -> String {
     )
 }
 
-/// The held-out score of `model` on `runs`, the random-oscillation allowance against the
-/// noise's spread per cell `noise_cells` ([`noise_floor_cells`]); its force as the
-/// channel records it and, where `rec` says so, at each run's level among its repeats
-/// ([`Recording`]).
-fn score(model: &Model, runs: &[&Run], rec: Recording, weights: &HashMap<String, RunWeights>, noise_cells: &BTreeMap<Cell, f64>) -> Scored {
-    let mut all: Vec<Unit> = Vec::new();
-    let (mut sq, mut n) = (0.0, 0usize);
+/// The predictions of `model` for `runs` as every held-out score makes them: the smooth
+/// force through the force channel's response in the fast transients (`rec.response`)
+/// and, where `rec.repeat_levels`, each run taken at its repeats' level.
+fn scored_predictions(model: &Model, runs: &[&Run], rec: Recording, weights: &HashMap<String, RunWeights>) -> Vec<Prediction> {
     let mut preds: Vec<Prediction> = runs
         .par_iter()
         .map(|run| {
@@ -461,6 +499,17 @@ fn score(model: &Model, runs: &[&Run], rec: Recording, weights: &HashMap<String,
             pred.smooth_n.iter_mut().chain(pred.oscillation_n.iter_mut()).for_each(|m| *m *= 1.0 + e);
         }
     }
+    preds
+}
+
+/// The held-out score of `model` on `runs`, the random-oscillation allowance against the
+/// noise's spread per cell `noise_cells` ([`noise_floor_cells`]); its force as the
+/// channel records it and, where `rec` says so, at each run's level among its repeats
+/// ([`Recording`]).
+fn score(model: &Model, runs: &[&Run], rec: Recording, weights: &HashMap<String, RunWeights>, noise_cells: &BTreeMap<Cell, f64>) -> Scored {
+    let mut all: Vec<Unit> = Vec::new();
+    let (mut sq, mut n) = (0.0, 0usize);
+    let preds = scored_predictions(model, runs, rec, weights);
     for (run, pred) in runs.iter().zip(&preds) {
         for (f, m) in run.force_n.iter().zip(&pred.smooth_n) {
             sq += (f - m) * (f - m);
@@ -1442,6 +1491,8 @@ pub fn diagnose(
         base: Some(base),
         weights: b.weights,
         analysis_block,
+        held_runs: split.held.iter().map(|r| (*r).clone()).collect(),
+        recording: b.recording,
     })
 }
 

@@ -137,11 +137,17 @@ pub fn high_band(model: &Model, runs: &[&Run], keep: &dyn Fn(&Run, usize) -> boo
 /// 1–120 Hz in steps of 0.25 Hz, periodogram N²). Unlike [`high_band`] it shows slow
 /// oscillations too (e.g. an unmeasured load oscillation of a few Hz).
 pub fn residual(model: &Model, runs: &[&Run], keep: &dyn Fn(&Run, usize) -> bool) -> (Vec<f64>, Vec<f64>) {
-    let freqs: Vec<f64> = (0..=476).map(|k| 1.0 + 0.25 * k as f64).collect();
-    let power = averaged(runs, &freqs, keep, true, &|run| {
+    residual_of(runs, keep, &|run| {
         let pred = predict(model, run);
         run.force_n.iter().zip(&pred.smooth_n).map(|(f, m)| f - m).collect()
-    });
+    })
+}
+
+/// [`residual`] of the residuals (N, one per sample) that `residual_of_run` gives each run
+/// of `runs`, e.g. data less a prediction made as the diagnosis scores it.
+pub fn residual_of(runs: &[&Run], keep: &dyn Fn(&Run, usize) -> bool, residual_of_run: &dyn Fn(&Run) -> Vec<f64>) -> (Vec<f64>, Vec<f64>) {
+    let freqs: Vec<f64> = (0..=476).map(|k| 1.0 + 0.25 * k as f64).collect();
+    let power = averaged(runs, &freqs, keep, true, residual_of_run);
     (freqs, power)
 }
 

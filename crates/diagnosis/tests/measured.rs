@@ -281,3 +281,55 @@ fn a_thermal_change_that_settles_within_a_braking_is_named() {
     let saturation = thermal.params["effects.thermal.saturation"];
     assert!(saturation < 0.5, "saturation {saturation}: the drifting law was kept");
 }
+
+/// The gap (N) of `model` over `runs` (held-out runs of `d`), its units pooled as the
+/// diagnosis pools them, with `d`'s predictions (`Diagnosis::predictions`) and weights.
+fn gap_as_handed_out(d: &qualityrail_diagnosis::Diagnosis, runs: &[qualityrail_campaign::Run], model: &qualityrail_model::Model) -> f64 {
+    use qualityrail_diagnosis::metric::{pool, pooled_gap_sq, units};
+    let refs: Vec<&qualityrail_campaign::Run> = runs.iter().collect();
+    let preds = d.predictions(model, &refs);
+    let all = refs.iter().zip(&preds).flat_map(|(run, p)| units(run, p, &d.weights_of(run))).collect();
+    pooled_gap_sq(&pool(all)).sqrt()
+}
+
+/// The held-out runs and predictions the diagnosis hands out (`Diagnosis::held_runs`,
+/// `Diagnosis::predictions`; what the report plots) are those its gaps were measured on.
+/// On the `harsh` recorder (slip offsets, an 8 ms skew) a rolling-resistance campaign is
+/// named with the delay: pooled over the held-out runs, the base model's predictions
+/// reproduce the base gap, and the verdict's model on `held_runs_after` (aligned by the
+/// named delay) the gap after; the runs as recorded give another base gap (their slip
+/// offsets not undone). On `realistic` (a force channel response taken) a clean
+/// campaign's base gap is reproduced too.
+#[test]
+fn the_held_out_runs_and_predictions_handed_out_reproduce_the_gaps() {
+    use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
+    use qualityrail_campaign::{Effects, Run};
+    use qualityrail_model::{Model, Params};
+    let diagnosed = |profile: Profile, effect: Option<Effect>, seed: u64| {
+        let mut effects = Effects::default();
+        if let Some(e) = effect {
+            effects.set(e, 1.0);
+        }
+        let config = RigConfig { seed, effects, ..profile.apply(RigConfig::default()) };
+        let campaign = simulate(&Params::default_tyre(), &config, &test_matrix()).unwrap();
+        let d = qualityrail_diagnosis::diagnose(&campaign, &Default::default(), &mut |_, _, _| {}).unwrap();
+        (campaign, d)
+    };
+    let (campaign, d) = diagnosed(Profile::harsh(), Some(Effect::RollingResistance), 1);
+    assert_eq!(d.effects, ["rolling_resistance", "channel_delay"], "{:?}", d.candidates);
+    assert!(d.verdict_delay_s().is_some_and(|s| s.abs() > 0.004), "{:?}", d.verdict_delay_s());
+    assert!(d.slip_offset_max > 1e-3, "{}", d.slip_offset_max);
+    let base = Model::new(d.base.clone().unwrap()).unwrap();
+    let before = gap_as_handed_out(&d, &d.held_runs, &base);
+    assert!((before / d.gap_before_n - 1.0).abs() < 1e-12, "{before} N against {} N", d.gap_before_n);
+    let after = gap_as_handed_out(&d, &d.held_runs_after(), &Model::new(d.augmented().unwrap().clone()).unwrap());
+    assert!((after / d.gap_after_n - 1.0).abs() < 1e-12, "{after} N against {} N", d.gap_after_n);
+    let recorded: Vec<Run> = d.held_runs.iter().map(|h| campaign.runs.iter().find(|r| r.name == h.name).unwrap().clone()).collect();
+    let as_recorded = gap_as_handed_out(&d, &recorded, &base);
+    assert!((as_recorded / d.gap_before_n - 1.0).abs() > 0.05, "the recorded runs' gap {as_recorded} N against {} N", d.gap_before_n);
+
+    let (_, d) = diagnosed(Profile::realistic(), None, 3);
+    assert!(d.force_filter_hz.is_some(), "a force channel response on realistic");
+    let before = gap_as_handed_out(&d, &d.held_runs, &Model::new(d.base.clone().unwrap()).unwrap());
+    assert!((before / d.gap_before_n - 1.0).abs() < 1e-12, "{before} N against {} N", d.gap_before_n);
+}

@@ -17,12 +17,12 @@ use std::path::Path;
 
 use anyhow::Result;
 use plotters::style::RGBColor;
-use qualityrail_campaign::{scenario, Campaign, Run};
+use qualityrail_campaign::{Campaign, Run};
 use qualityrail_diagnosis::spectrum;
 use qualityrail_diagnosis::locate::SLIP_EDGES;
-use qualityrail_diagnosis::metric::{bands, pooled_gap_sq, units};
+use qualityrail_diagnosis::metric::{bands_of, pooled_gap_sq, units};
 use qualityrail_diagnosis::phases::{classify, Phase, FREE_SLIP};
-use qualityrail_diagnosis::series::predict;
+use qualityrail_diagnosis::series::{predict, sample_step};
 use qualityrail_diagnosis::Diagnosis;
 use qualityrail_model::Model;
 
@@ -91,29 +91,34 @@ pub fn write(dir: &Path, campaign: &Campaign, d: &Diagnosis) -> Result<()> {
         (Some(b), Some(a)) => Some((Model::new(b.clone())?, Model::new(a.clone())?)),
         _ => None,
     };
-    let groups = scenario::group(campaign);
-    let held: Vec<&Run> = groups
-        .iter()
-        .filter(|g| d.holdout.contains(&g.name))
-        .flat_map(|g| g.runs.iter().map(|&r| &campaign.runs[r]))
-        .collect();
+    // The held-out runs as the diagnosis scored them (slip offsets undone, free rolling
+    // pinned), the verdict's model on them aligned by its channel delay where it names one.
+    let held: Vec<&Run> = d.held_runs.iter().collect();
+    let aligned = d.held_runs_after();
+    let held_after: Vec<&Run> = aligned.iter().collect();
     if let Some((base, after)) = &models {
-        time_section(dir, d, base, after, &held, &mut md)?;
-        spectrum_section(dir, d, base, after, &held, &mut md)?;
+        let scored = Scored { d, base, after, held: &held, held_after: &held_after };
+        time_section(dir, &scored, &mut md)?;
+        spectrum_section(dir, &scored, &mut md)?;
     }
     candidates_section(d, &mut md);
     if let Some((base, after)) = &models {
         md.push_str("## Held-out scenarios: data (black), base model (red), with the effect\n\n");
         for name in &d.holdout {
-            let Some(s) = groups.iter().find(|g| &g.name == name) else { continue };
+            let runs: Vec<usize> = (0..held.len()).filter(|&k| &held[k].scenario == name).collect();
+            if runs.is_empty() {
+                continue;
+            }
             let (mut data, mut base_pts, mut after_pts) = (Vec::new(), Vec::new(), Vec::new());
-            for &r in &s.runs {
-                let run = &campaign.runs[r];
-                let (pb, pa) = (predict(base, run), predict(after, run));
+            for k in runs {
+                let (run, run_after) = (held[k], held_after[k]);
+                let (pb, pa) = (predict(base, run), predict(after, run_after));
                 for i in 0..run.len() {
                     data.push((run.slip[i], run.force_n[i] / 1000.0));
                     base_pts.push((run.slip[i], pb.smooth_n[i] / 1000.0));
-                    after_pts.push((run.slip[i], pa.smooth_n[i] / 1000.0));
+                }
+                for i in 0..run_after.len() {
+                    after_pts.push((run_after.slip[i], pa.smooth_n[i] / 1000.0));
                 }
             }
             let series = [
@@ -193,23 +198,52 @@ fn where_section(dir: &Path, d: &Diagnosis, md: &mut String) -> Result<()> {
     Ok(())
 }
 
+/// The held-out runs and the two models as the diagnosis scored them.
+struct Scored<'a> {
+    d: &'a Diagnosis,
+    base: &'a Model,
+    after: &'a Model,
+    /// The held-out runs as scored ([`Diagnosis::held_runs`]).
+    held: &'a [&'a Run],
+    /// The same runs as the verdict's model was scored on them
+    /// ([`Diagnosis::held_runs_after`]).
+    held_after: &'a [&'a Run],
+}
+
+impl Scored<'_> {
+    /// Data less the base model's and the verdict's model's smooth force (N) per held-out
+    /// run, each predicted as the held-out scores predict it ([`Diagnosis::predictions`]).
+    fn residuals(&self) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+        let of = |runs: &[&Run], model: &Model| -> Vec<Vec<f64>> {
+            let preds = self.d.predictions(model, runs);
+            runs.iter().zip(&preds).map(|(run, p)| run.force_n.iter().zip(&p.smooth_n).map(|(f, m)| f - m).collect()).collect()
+        };
+        (of(self.held, self.base), of(self.held_after, self.after))
+    }
+}
+
 /// Residual against time per braking phase.
-fn time_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[&Run], md: &mut String) -> Result<()> {
+fn time_section(dir: &Path, s: &Scored, md: &mut String) -> Result<()> {
+    let (d, held) = (s.d, s.held);
     if held.is_empty() {
         return Ok(());
     }
+    let (before, after) = s.residuals();
+    let low = |run: &Run, r: &[f64]| bands_of(r, sample_step(run));
     // The held-out run with the largest base gap.
-    let gaps: Vec<f64> = held.iter().map(|run| pooled_gap_sq(&units(run, &predict(base, run), &d.weights_of(run)))).collect();
-    let worst = held[(0..held.len()).max_by(|&a, &b| gaps[a].total_cmp(&gaps[b])).expect("held-out runs")];
-    let (phases, _) = classify(&worst.slip);
-    let (bb, ba) = (bands(worst, &predict(base, worst)), bands(worst, &predict(after, worst)));
+    let preds = d.predictions(s.base, held);
+    let gaps: Vec<f64> = held.iter().zip(&preds).map(|(run, p)| pooled_gap_sq(&units(run, p, &d.weights_of(run)))).collect();
+    let worst = (0..held.len()).max_by(|&a, &b| gaps[a].total_cmp(&gaps[b])).expect("held-out runs");
+    let run = held[worst];
+    let (phases, _) = classify(&run.slip);
+    let (bb, ba) = (low(run, &before[worst]), low(s.held_after[worst], &after[worst]));
     let mut plot: Vec<Line> = Phase::ALL
         .iter()
         .zip(PHASE_COLOURS)
         .map(|(phase, colour)| Line {
             label: format!("base, {}", phase.name()),
             colour,
-            points: worst
+            points: run
                 .time_s
                 .iter()
                 .zip(&bb.low)
@@ -223,12 +257,12 @@ fn time_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[
         Line {
             label: after_label(d),
             colour: AFTER,
-            points: worst.time_s.iter().copied().zip(ba.low.iter().copied()).collect(),
+            points: s.held_after[worst].time_s.iter().copied().zip(ba.low.iter().copied()).collect(),
         },
     );
     let file = "residual_time.png";
     let png = lines(
-        &format!("Low-band residual against time, held-out run {}", worst.name),
+        &format!("Low-band residual against time, held-out run {}", run.name),
         "time (s)",
         "residual data − model (N)",
         &plot,
@@ -236,16 +270,17 @@ fn time_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[
     )?;
     save(dir, file, &png)?;
     md.push_str(&format!(
-        "## Residual against time\n\nThe held-out run with the largest base gap, {}: low-band residual (data − model) coloured by braking phase for the base model, black: {}.\n\n![residual against time]({file})\n\n",
-        worst.name,
+        "## Residual against time\n\nThe held-out run with the largest base gap, {}: low-band residual (data − model, as the diagnosis scores it: slip offset undone, free-rolling slip taken as 0{}) coloured by braking phase for the base model, black: {}.\n\n![residual against time]({file})\n\n",
+        run.name,
+        if d.force_filter_hz.is_some() { ", the model's transients through the force channel's response" } else { "" },
         after_label(d)
     ));
     // RMS low-band residual per phase over every held-out run.
     let mut sums = [[0.0f64; 2]; 4];
     let mut counts = [0usize; 4];
-    for run in held {
+    for (k, run) in held.iter().enumerate() {
         let (phases, _) = classify(&run.slip);
-        let (b0, b1) = (bands(run, &predict(base, run)), bands(run, &predict(after, run)));
+        let (b0, b1) = (low(run, &before[k]), low(s.held_after[k], &after[k]));
         for ((phase, r0), r1) in phases.iter().zip(&b0.low).zip(&b1.low) {
             let k = Phase::ALL.iter().position(|p| p == phase).expect("a phase");
             sums[k][0] += r0 * r0;
@@ -272,15 +307,21 @@ fn time_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[
 }
 
 /// The residual spectrum before and after, against the free-rolling (noise) spectrum.
-fn spectrum_section(dir: &Path, d: &Diagnosis, base: &Model, after: &Model, held: &[&Run], md: &mut String) -> Result<()> {
+fn spectrum_section(dir: &Path, s: &Scored, md: &mut String) -> Result<()> {
+    let d = s.d;
     let braking = |run: &Run, i: usize| run.slip[i].abs() >= FREE_SLIP;
     let free = |run: &Run, i: usize| run.slip[i].abs() < FREE_SLIP;
-    let (f, before) = spectrum::residual(base, held, &braking);
-    let (_, with) = spectrum::residual(after, held, &braking);
-    let (_, noise) = spectrum::residual(base, held, &free);
+    let (before, after) = s.residuals();
+    let of = |runs: &[&Run], residuals: &[Vec<f64>], keep: &dyn Fn(&Run, usize) -> bool| {
+        let by_name: BTreeMap<&str, &Vec<f64>> = runs.iter().map(|r| r.name.as_str()).zip(residuals).collect();
+        spectrum::residual_of(runs, keep, &|run: &Run| by_name[run.name.as_str()].clone())
+    };
+    let (f, before_p) = of(s.held, &before, &braking);
+    let (_, with) = of(s.held_after, &after, &braking);
+    let (_, noise) = of(s.held, &before, &free);
     let to = |p: &[f64]| f.iter().copied().zip(p.iter().copied()).collect::<Vec<_>>();
     let plot = [
-        Line { label: "base, outside free rolling".into(), colour: RGBColor(0xd0, 0x10, 0x10), points: to(&before) },
+        Line { label: "base, outside free rolling".into(), colour: RGBColor(0xd0, 0x10, 0x10), points: to(&before_p) },
         Line { label: after_label(d), colour: AFTER, points: to(&with) },
         Line { label: "free rolling (noise only)".into(), colour: RGBColor(0x88, 0x88, 0x88), points: to(&noise) },
     ];
