@@ -87,6 +87,11 @@ fn check_run(campaign: &Campaign, run: &Run) -> Result<(), CampaignError> {
     let peak = run.force_n.iter().fold(0.0_f64, |m, f| m.max(f.abs()));
     let ratio = peak / load;
     let live = run.slip.iter().any(|s| s.abs() > SIGN_SLIP);
+    if live && ratio > PEAK_RATIO_RANGE.1 {
+        if let Some(glitch) = isolated_force_glitch(run, load) {
+            return Err(error(campaign, run, glitch));
+        }
+    }
     if live && !(PEAK_RATIO_RANGE.0..=PEAK_RATIO_RANGE.1).contains(&ratio) {
         return Err(error(
             campaign,
@@ -121,6 +126,36 @@ fn check_run(campaign: &Campaign, run: &Run) -> Result<(), CampaignError> {
         ));
     }
     Ok(())
+}
+
+/// Largest share of a run's samples whose |force| beyond [`PEAK_RATIO_RANGE`]'s top times
+/// the load counts as isolated glitches rather than the column's unit (1).
+pub const GLITCH_SHARE: f64 = 0.01;
+
+/// What to say of `run` (median load `load`, N) when a few samples' |force| lies beyond
+/// [`PEAK_RATIO_RANGE`]'s top times the load while the rest of the run lies within it: a
+/// recorder's glitch, named by its time and value, not a unit mistake, which moves every
+/// sample. `None` when more than [`GLITCH_SHARE`] of the samples lie beyond it.
+fn isolated_force_glitch(run: &Run, load: f64) -> Option<String> {
+    let limit = PEAK_RATIO_RANGE.1 * load;
+    let beyond: Vec<usize> = (0..run.len()).filter(|&i| run.force_n[i].abs() > limit).collect();
+    if beyond.is_empty() || beyond.len() as f64 > GLITCH_SHARE * run.len() as f64 {
+        return None;
+    }
+    let worst = beyond.iter().copied().max_by(|&a, &b| run.force_n[a].abs().total_cmp(&run.force_n[b].abs()))?;
+    let rest = (0..run.len()).filter(|i| !beyond.contains(i)).fold(0.0_f64, |m, i| m.max(run.force_n[i].abs()));
+    Some(format!(
+        "{} of its {} samples have |force_N| above {} times its median load_N of {load:.0} N, the largest {:.4e} N at time_s {} \
+         (the rest of the run reaches {rest:.0} N, a friction coefficient of {:.2}): a glitch in the recording — \
+         correct or remove {}",
+        beyond.len(),
+        run.len(),
+        PEAK_RATIO_RANGE.1,
+        run.force_n[worst],
+        run.time_s[worst],
+        rest / load,
+        if beyond.len() == 1 { "that row" } else { "those rows" }
+    ))
 }
 
 #[cfg(test)]
@@ -168,5 +203,24 @@ mod tests {
         let mut kn_force = braking();
         kn_force.force_n.iter_mut().for_each(|f| *f /= 1000.0);
         assert!(check(kn_force).unwrap_err().contains("is one of them in kN?"));
+    }
+
+    /// A single corrupted force sample (finite, far beyond any friction) is named as a
+    /// glitch with its time and value, not as a column in kN; a force column in N against
+    /// a load in kN still is the unit mistake.
+    #[test]
+    fn an_isolated_force_glitch_is_named_by_its_time_not_taken_for_a_unit() {
+        let mut glitch = braking();
+        glitch.force_n[120] = 1e300;
+        let e = check(glitch).unwrap_err();
+        assert!(e.starts_with("c.csv:12: run 'r1': 1 of its 200 samples have |force_N| above 3 times its median load_N of 20000 N, the largest 1.0000e300 N at time_s 1.2"), "{e}");
+        assert!(e.contains("correct or remove that row") && !e.contains("kN"), "{e}");
+        let mut two = braking();
+        two.force_n[50] = -2e5;
+        two.force_n[51] = -3e5;
+        assert!(check(two).unwrap_err().contains("2 of its 200 samples have |force_N| above 3 times"));
+        let mut kn = braking();
+        kn.load_n.iter_mut().for_each(|l| *l /= 1000.0);
+        assert!(check(kn).unwrap_err().contains("is one of them in kN?"));
     }
 }
