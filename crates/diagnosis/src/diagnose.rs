@@ -1160,7 +1160,8 @@ impl Baseline {
     /// held-out units are left for a paired t.
     fn of(model: Model, runs: &[&Run], calib: &[&Run], held: &[&Run], noise: &NoiseModel, notes: &mut Vec<String>) -> Baseline {
         // Computed in parallel, then inserted in run order (as the serial map was built).
-        let weights: HashMap<String, RunWeights> = runs.par_iter().map(|r| (r.name.clone(), noise.weights(r, &model))).collect::<Vec<_>>().into_iter().collect();
+        let mut weights: HashMap<String, RunWeights> = runs.par_iter().map(|r| (r.name.clone(), noise.weights(r, &model))).collect::<Vec<_>>().into_iter().collect();
+        notes.extend(crate::spikes::leave_out(runs, &model, &mut weights).note());
         let repeat = RepeatScatter::estimate(runs, &model, &weights);
         let held_weights: Vec<RunWeights> = held.iter().map(|r| weights[&r.name].clone()).collect();
         let (floor_n, noise_cells) = noise_floor_cells(held, &held_weights);

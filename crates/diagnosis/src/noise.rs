@@ -399,10 +399,29 @@ const SEVENTH_WHITE: f64 = 3432.0;
 /// σ² gives 3432·σ² each; a course slow against the sample rate (a friction level, a load
 /// oscillation) next to nothing, and an oscillation at an eighth of the sample rate (25 Hz
 /// at 200 Hz) 6.8·10⁻⁶ of its variance per unit of the noise's — 0.6 % of the noise for a
-/// judder of 1 kN against 150 N of noise.
+/// judder of 1 kN against 150 N of noise. The differences over an isolated spike
+/// ([`crate::spikes::isolated`] on `x` itself, steady where this is used) are left out: one
+/// glitch of 15 kN at a lock would add 3432·(15 kN)² to the sum, as much as 10⁴ samples of
+/// 150 N noise.
 fn seventh_differences(x: &[f64]) -> (f64, usize) {
-    let d: Vec<f64> = x.windows(8).map(|w| w.iter().zip(SEVENTH).map(|(v, c)| v * c).sum::<f64>()).collect();
-    (d.iter().map(|v| v * v).sum(), d.len())
+    let mut changes: Vec<f64> = x.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
+    let sigma = if changes.is_empty() {
+        0.0
+    } else {
+        let mid = changes.len() / 2;
+        1.4826 * *changes.select_nth_unstable_by(mid, f64::total_cmp).1 / std::f64::consts::SQRT_2
+    };
+    let spikes = crate::spikes::isolated(x, &vec![sigma; x.len()], &vec![0.0; x.len()]);
+    let (mut ss, mut count) = (0.0, 0usize);
+    for (start, w) in x.windows(8).enumerate() {
+        if spikes.iter().any(|&i| (start..start + 8).contains(&i)) {
+            continue;
+        }
+        let d = w.iter().zip(SEVENTH).map(|(v, c)| v * c).sum::<f64>();
+        ss += d * d;
+        count += 1;
+    }
+    (ss, count)
 }
 
 /// The held locks of `run`: stretches of |slip| ≥ [`LOCK_NOISE_SLIP`] at least

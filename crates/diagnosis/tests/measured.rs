@@ -333,3 +333,41 @@ fn the_held_out_runs_and_predictions_handed_out_reproduce_the_gaps() {
     let before = gap_as_handed_out(&d, &d.held_runs, &Model::new(d.base.clone().unwrap()).unwrap());
     assert!((before / d.gap_before_n - 1.0).abs() < 1e-12, "{before} N against {} N", d.gap_before_n);
 }
+
+/// Twenty single force samples corrupted by ±15 kN (a recorder's glitches, one in every
+/// 29,000 samples) in a clean `realistic` campaign: without the spikes' samples left out
+/// they made it `unexplained` (gap/floor 0.86 → 1.71, seed 5, at other positions); with
+/// them left out it is `none` within 2 % of the clean campaign's gap (5 % over it while the
+/// force noise at held locks still took the spikes in), and a note counts them. The clean
+/// campaign itself has none to leave out.
+#[test]
+fn isolated_force_spikes_are_left_out_and_named_in_a_note() {
+    use qualityrail_campaign::rig::{simulate, test_matrix, RigConfig};
+    use qualityrail_model::Params;
+    let config = RigConfig { seed: 5, ..Profile::realistic().apply(RigConfig::default()) };
+    let clean = simulate(&Params::default_tyre(), &config, &test_matrix()).unwrap();
+    let mut spiked = clean.clone();
+    let total: usize = spiked.runs.iter().map(|r| r.len()).sum();
+    let every = total / 20;
+    let (mut k, mut injected) = (0usize, 0usize);
+    for run in &mut spiked.runs {
+        let n = run.len();
+        for (i, f) in run.force_n.iter_mut().enumerate() {
+            if (k + i) % every == every / 2 && i > 0 && i + 1 < n {
+                *f += if (k + i) / every % 2 == 0 { 15_000.0 } else { -15_000.0 };
+                injected += 1;
+            }
+        }
+        k += n;
+    }
+    let diagnosed = |c: &qualityrail_campaign::Campaign| qualityrail_diagnosis::diagnose(c, &Default::default(), &mut |_, _, _| {}).unwrap();
+    let (a, b) = (diagnosed(&clean), diagnosed(&spiked));
+    let spike_note = |d: &qualityrail_diagnosis::Diagnosis| d.notes.iter().find(|n| n.contains("isolated force spike")).cloned();
+    assert_eq!(spike_note(&a), None, "{:?}", a.notes);
+    assert_eq!(a.verdict, "none");
+    let note = spike_note(&b).expect("a note on the spikes");
+    let found: usize = note.split(' ').next().unwrap().parse().unwrap();
+    assert_eq!(found, injected, "{note}");
+    assert_eq!(b.verdict, "none", "gap/floor {}", b.gap_ratio);
+    assert!((b.gap_before_n / a.gap_before_n - 1.0).abs() < 0.02, "gap {} N against {} N; {injected} injected: {note}", b.gap_before_n, a.gap_before_n);
+}
