@@ -56,6 +56,13 @@ pub struct Sample {
     pub force_n: f64,
 }
 
+/// Median sample steps beyond which a step between two samples is a gap in the recording
+/// ([`Run::largest_time_gap`]).
+pub const GAP_STEPS: f64 = 10.0;
+
+/// Shortest gap in a recording (s) ([`Run::largest_time_gap`]).
+pub const GAP_MIN_S: f64 = 0.05;
+
 /// One run: the samples of one pass of the rig, one vector per column, ordered by time
 /// (equal times keep their file order).
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -138,6 +145,20 @@ impl Run {
     pub fn median_step(&self) -> Option<f64> {
         let steps: Vec<f64> = self.time_s.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).collect();
         median(&steps)
+    }
+
+    /// The run's largest gap in time: (its start time s, its length s) when a step between
+    /// consecutive samples exceeds [`GAP_STEPS`] median steps and [`GAP_MIN_S`] — the
+    /// recording stopped or lost samples; `None` otherwise (single dropped samples are no
+    /// gap).
+    pub fn largest_time_gap(&self) -> Option<(f64, f64)> {
+        let step = self.median_step()?;
+        let limit = (GAP_STEPS * step).max(GAP_MIN_S);
+        self.time_s
+            .windows(2)
+            .map(|w| (w[0], w[1] - w[0]))
+            .filter(|(_, d)| *d > limit)
+            .max_by(|a, b| a.1.total_cmp(&b.1))
     }
 
     /// Sorts the samples by time with a stable sort (equal times keep their order).

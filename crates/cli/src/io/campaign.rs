@@ -23,6 +23,7 @@ pub fn load_campaign(path: &Path) -> Result<(Campaign, Vec<String>)> {
     if let Some(note) = time_order_note(&campaign.source, &campaign.time_order, "each run's rows are used sorted by time (equal times in file order)") {
         notes.push(note);
     }
+    notes.extend(time_gap_note(&campaign));
     let runs = campaign.runs.len();
     let (campaign, dead) = campaign.without_dead_channels();
     if campaign.runs.is_empty() {
@@ -51,6 +52,27 @@ pub fn skipped_note(campaign: &Campaign, first: &qualityrail_campaign::SkippedRo
         first.name,
         first.text
     )
+}
+
+/// The sentence reporting the runs of `campaign` with a gap in time
+/// ([`qualityrail_campaign::Run::largest_time_gap`]), the longest first; `None` if none has one.
+pub fn time_gap_note(campaign: &Campaign) -> Option<String> {
+    let mut gaps: Vec<(&str, f64, f64)> = campaign.runs.iter().filter_map(|r| r.largest_time_gap().map(|(t, d)| (r.name.as_str(), t, d))).collect();
+    gaps.sort_by(|a, b| b.2.total_cmp(&a.2));
+    let named: Vec<String> = gaps.iter().take(TIME_ORDER_RUNS_NAMED).map(|(run, t, d)| format!("'{run}' ({d:.3} s from time_s {t:.3})")).collect();
+    let more = gaps.len().saturating_sub(TIME_ORDER_RUNS_NAMED);
+    (!gaps.is_empty()).then(|| {
+        format!(
+            "{}: {} run{} a gap in time (a step over {} sample steps and {} s): {}{}; the samples either side are used as neighbours (the model holds the inputs over the gap) — if the recording stopped there, give each part its own run name",
+            campaign.source,
+            gaps.len(),
+            if gaps.len() == 1 { " has" } else { "s have" },
+            qualityrail_campaign::format::GAP_STEPS,
+            qualityrail_campaign::format::GAP_MIN_S,
+            named.join(", "),
+            if more > 0 { format!(" and {more} more") } else { String::new() },
+        )
+    })
 }
 
 /// Most runs a [`time_order_note`] names one by one.
@@ -113,5 +135,25 @@ mod tests {
              recordings or the time base restarts within a run, give each recording its own run name"
         );
         assert_eq!(time_order_note("c.csv", &[], "used sorted"), None);
+    }
+
+    /// A run whose recording stops for 0.5 s at 200 Hz is named with the gap; a dropped
+    /// sample (two steps) is no gap.
+    #[test]
+    fn a_gap_in_time_is_named_and_a_dropped_sample_is_not() {
+        let run = |name: &str, times: Vec<f64>| {
+            let mut r = qualityrail_campaign::Run::new(name, "s");
+            for t in times {
+                r.push(qualityrail_campaign::Sample { time_s: t, slip: 0.0, load_n: 20_000.0, speed_mps: 2.0, wetness: 0.0, force_n: 0.0 });
+            }
+            r
+        };
+        let steady: Vec<f64> = (0..400).map(|i| i as f64 * 0.005).collect();
+        let dropped: Vec<f64> = steady.iter().copied().filter(|t| (t - 1.0).abs() > 1e-9).collect();
+        let stopped: Vec<f64> = steady.iter().map(|t| if *t >= 1.0 { t + 0.5 } else { *t }).collect();
+        let campaign = |runs| Campaign { source: "c.csv".into(), runs, ..Campaign::default() };
+        assert_eq!(time_gap_note(&campaign(vec![run("a", steady.clone()), run("b", dropped)])), None);
+        let note = time_gap_note(&campaign(vec![run("a", steady), run("c", stopped)])).unwrap();
+        assert!(note.starts_with("c.csv: 1 run has a gap in time (a step over 10 sample steps and 0.05 s): 'c' (0.505 s from time_s 0.995)"), "{note}");
     }
 }
