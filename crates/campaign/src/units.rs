@@ -132,18 +132,36 @@ fn check_run(campaign: &Campaign, run: &Run) -> Result<(), CampaignError> {
 /// the load counts as isolated glitches rather than the column's unit (1).
 pub const GLITCH_SHARE: f64 = 0.01;
 
+/// Longest stretch of consecutive samples beyond [`PEAK_RATIO_RANGE`]'s top times the load
+/// that counts as a glitch (samples).
+pub const GLITCH_MAX_SAMPLES: usize = 2;
+
 /// What to say of `run` (median load `load`, N) when a few samples' |force| lies beyond
-/// [`PEAK_RATIO_RANGE`]'s top times the load while the rest of the run lies within it: a
-/// recorder's glitch, named by its time and value, not a unit mistake, which moves every
-/// sample. `None` when more than [`GLITCH_SHARE`] of the samples lie beyond it.
+/// [`PEAK_RATIO_RANGE`]'s top times the load, in stretches of at most
+/// [`GLITCH_MAX_SAMPLES`], while the rest of the run's largest |force| / load lies within
+/// [`PEAK_RATIO_RANGE`]: a recorder's glitch, named by its time and value, not a unit
+/// mistake, which moves every sample. `None` otherwise (more than [`GLITCH_SHARE`] of the
+/// samples beyond, a longer stretch, or the rest out of range too).
 fn isolated_force_glitch(run: &Run, load: f64) -> Option<String> {
     let limit = PEAK_RATIO_RANGE.1 * load;
-    let beyond: Vec<usize> = (0..run.len()).filter(|&i| run.force_n[i].abs() > limit).collect();
+    let far = |i: usize| run.force_n[i].abs() > limit;
+    let beyond: Vec<usize> = (0..run.len()).filter(|&i| far(i)).collect();
     if beyond.is_empty() || beyond.len() as f64 > GLITCH_SHARE * run.len() as f64 {
         return None;
     }
+    // Each stretch of far-off samples at most GLITCH_MAX_SAMPLES long.
+    let mut stretch = 0usize;
+    for i in 0..run.len() {
+        stretch = if far(i) { stretch + 1 } else { 0 };
+        if stretch > GLITCH_MAX_SAMPLES {
+            return None;
+        }
+    }
     let worst = beyond.iter().copied().max_by(|&a, &b| run.force_n[a].abs().total_cmp(&run.force_n[b].abs()))?;
-    let rest = (0..run.len()).filter(|i| !beyond.contains(i)).fold(0.0_f64, |m, i| m.max(run.force_n[i].abs()));
+    let rest = run.force_n.iter().filter(|f| f.abs() <= limit).fold(0.0_f64, |m, f| m.max(f.abs()));
+    if rest / load < PEAK_RATIO_RANGE.0 {
+        return None;
+    }
     Some(format!(
         "{} of its {} samples have |force_N| above {} times its median load_N of {load:.0} N, the largest {:.4e} N at time_s {} \
          (the rest of the run reaches {rest:.0} N, a friction coefficient of {:.2}): a glitch in the recording — \
@@ -222,5 +240,16 @@ mod tests {
         let mut kn = braking();
         kn.load_n.iter_mut().for_each(|l| *l /= 1000.0);
         assert!(check(kn).unwrap_err().contains("is one of them in kN?"));
+        // The load in kN and a force whose rest lies below any braking's friction: one
+        // sample past 3 × that load is the unit, not a glitch; nor is a stretch of three
+        // with the rest in range.
+        let mut kn_short = braking();
+        kn_short.load_n.iter_mut().for_each(|l| *l /= 1000.0);
+        kn_short.force_n.iter_mut().for_each(|f| *f = -0.1);
+        kn_short.force_n[100] = -200.0;
+        assert!(check(kn_short.clone()).unwrap_err().contains("is one of them in kN?"));
+        let mut three = braking();
+        three.force_n[100..103].iter_mut().for_each(|f| *f = -2e5);
+        assert!(check(three).unwrap_err().contains("is one of them in kN?"), "a stretch of three is no glitch");
     }
 }

@@ -150,7 +150,8 @@ fn a_candidate_that_fits_worse_than_none_is_off_and_says_so() {
 /// (≈ 8·Fz per unit slip, ≈ 200 N RMS over the held-out scenarios) into free rolling, where
 /// the diagnosis, which undoes the offset, sees the noise alone: the report's RMS low-band
 /// residual in free rolling is within 2× what it says the noise alone gives (the raw
-/// campaign's, shown before: 8.7×).
+/// campaign's, shown before: 8.7×). Force spikes the diagnosis leaves out are left out of
+/// it too.
 #[test]
 fn the_report_shows_the_residual_as_scored_with_the_slip_offset_undone() {
     let dir = common::scratch("diagnose_report_offset");
@@ -166,4 +167,32 @@ fn the_report_shows_the_residual_as_scored_with_the_slip_offset_undone() {
     let row = md.lines().find(|l| l.starts_with("| free_rolling ")).expect("the free-rolling row");
     let base: f64 = row.split('|').nth(3).unwrap().trim().parse().unwrap();
     assert!(base < 2.0 * noise, "free rolling {base} N against the noise's {noise} N:\n{md}");
+
+    // Ten force samples of the held-out validation runs' free rolling off by 15 kN: the
+    // diagnosis leaves them out, and so does the report's free-rolling residual (drawn as
+    // its neighbours' mean there), within 5 % of the clean campaign's.
+    let text = std::fs::read_to_string(&data).unwrap();
+    let mut spiked = 0;
+    let lines: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(k, line)| {
+            let f: Vec<&str> = line.split(',').collect();
+            if spiked < 10 && k % 31 == 0 && f[0].starts_with("val_dry") && f[2].parse::<f64>().is_ok_and(|t| (0.05..0.6).contains(&t)) {
+                spiked += 1;
+                let force: f64 = f[7].parse().unwrap();
+                return format!("{},{}", f[..7].join(","), force + 15_000.0);
+            }
+            line.to_string()
+        })
+        .collect();
+    assert_eq!(spiked, 10);
+    let spiked_data = dir.join("spiked.csv");
+    std::fs::write(&spiked_data, lines.join("\n") + "\n").unwrap();
+    let report2 = dir.join("report_spiked");
+    qualityrail(&["diagnose", "--data", &path(&spiked_data), "--json", &path(&dir.join("d2.json")), "--report", &path(&report2), "--candidates", "rolling_resistance"]);
+    let md2 = std::fs::read_to_string(report2.join("report.md")).unwrap();
+    let row2 = md2.lines().find(|l| l.starts_with("| free_rolling ")).expect("the free-rolling row");
+    let with_spikes: f64 = row2.split('|').nth(3).unwrap().trim().parse().unwrap();
+    assert!((with_spikes / base - 1.0).abs() < 0.05, "free rolling {with_spikes} N with the spikes against {base} N:\n{md2}");
 }

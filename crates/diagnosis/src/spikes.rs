@@ -18,14 +18,20 @@
 //! - it stands [`LOCAL_RATIO`] times above the largest of the residual's other
 //!   sample-to-sample changes within [`LOCAL_HALF_WIDTH`] either side, so that an
 //!   oscillation or a ringing the model lacks (judder, a lag's wheel mode after a release,
-//!   a ringing force channel) is not taken for spikes at its crests.
+//!   a ringing force channel) is not taken for spikes at its crests — nor are two spikes
+//!   within that many samples of each other (a burst), which hide each other.
 //!
-//! A spike's sample is left out of every score, fit and floor of the diagnosis: its gain is
-//! set to 0 ([`leave_out`]), so that it weighs nothing in the metric, the joint fits, the
-//! repeats' scales and the force channel's response, and the floor's noise is realised
-//! the same way. The noise model's estimate of the force noise at held locks leaves the
-//! differences over a spike out too. White noise reaches 10 σ less than once in 10²²
-//! samples.
+//! A spike's sample is left out of what the whitening weights: its gain is set to 0
+//! ([`leave_out`]), so that it weighs nothing in the gap metric and its t statistics, the
+//! joint fits, the repeats' scales, the force channel's response and the floor, whose noise
+//! is realised the same way; the noise model's estimate of the force noise at held locks
+//! leaves the differences over a spike out too. What does not use the gains still sees it:
+//! the RMSE columns (which `qualityrail eval` reproduces), the base fit (robust, Huber
+//! weights), judder's frequency search and window powers, and WHERE's spectral line. On
+//! white Gaussian noise the rule fires about once in 10¹⁶ samples. It cannot tell a
+//! glitch from a real single-sample force excursion the recording does not resolve (an
+//! impact at a rail joint, a wheel flat after a lock, recorded without an anti-alias
+//! filter); the note says so.
 
 use std::collections::HashMap;
 
@@ -116,7 +122,7 @@ impl LeftOut {
     pub fn note(&self) -> Option<String> {
         let (run, t) = self.first.as_ref()?;
         Some(format!(
-            "{} isolated force spike{} left out: single samples off the model's force by up to {:.0} N, at least {SPIKE_SIGMAS:.0}× their noise beyond both neighbours and {LOCAL_RATIO:.0}× beyond the changes around them; the first in run '{run}' at time_s {t:.4} — a recorder's glitch, given no weight in any score, fit or floor",
+            "{} isolated force spike{} left out: single samples off the model's force by up to {:.0} N, at least {SPIKE_SIGMAS:.0}× their noise beyond both neighbours and {LOCAL_RATIO:.0}× beyond the changes around them; the first in run '{run}' at time_s {t:.4} — a recorder's glitch, or an impact the record does not resolve; given no weight in the gaps, joint fits or floor",
             self.count,
             if self.count == 1 { "" } else { "s" },
             self.largest_n

@@ -212,11 +212,23 @@ struct Scored<'a> {
 
 impl Scored<'_> {
     /// Data less the base model's and the verdict's model's smooth force (N) per held-out
-    /// run, each predicted as the held-out scores predict it ([`Diagnosis::predictions`]).
+    /// run, each predicted as the held-out scores predict it ([`Diagnosis::predictions`]);
+    /// at a sample the scores give no weight (an isolated force spike, gain 0) the mean of
+    /// its neighbours' residuals, so that the plots do not show what the gaps left out.
     fn residuals(&self) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
         let of = |runs: &[&Run], model: &Model| -> Vec<Vec<f64>> {
             let preds = self.d.predictions(model, runs);
-            runs.iter().zip(&preds).map(|(run, p)| run.force_n.iter().zip(&p.smooth_n).map(|(f, m)| f - m).collect()).collect()
+            runs.iter()
+                .zip(&preds)
+                .map(|(run, p)| {
+                    let mut r: Vec<f64> = run.force_n.iter().zip(&p.smooth_n).map(|(f, m)| f - m).collect();
+                    let gain = self.d.weights_of(run).gain;
+                    for i in (1..r.len().saturating_sub(1)).filter(|&i| gain[i] == 0.0) {
+                        r[i] = 0.5 * (r[i - 1] + r[i + 1]);
+                    }
+                    r
+                })
+                .collect()
         };
         (of(self.held, self.base), of(self.held_after, self.after))
     }
