@@ -8,6 +8,8 @@
 //!   (the reader's last step).
 //! - [`dead`]: runs whose slip or force channel is dead (one constant value), left out
 //!   with a note.
+//! - [`clipping`]: a force channel held at its recorder's range (its extreme value
+//!   repeated exactly), named in a note.
 //! - [`write`](mod@write): the writer (fixed decimal places, deterministic text).
 //! - [`raw`]: raw rig channels (wheel speed instead of slip): reader, writer, and the
 //!   campaign they give with a known rolling radius (the kinematic slip of the model).
@@ -23,6 +25,7 @@
 //! slip and negative force, −1 = locked wheel.
 #![warn(missing_docs)]
 
+pub mod clipping;
 pub mod dead;
 pub mod effects;
 pub mod error;

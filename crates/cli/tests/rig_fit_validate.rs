@@ -341,6 +341,44 @@ fn a_run_with_a_dead_slip_channel_is_left_out_with_a_note() {
     assert!(!params.exists() && !json.exists(), "no output on error");
 }
 
+/// A force column clipped at −14 kN (a recorder range below the brakings' force) and a
+/// run whose recording stops for half a second each get a note from `fit` (and every
+/// command that reads a campaign); the campaign as recorded gets neither.
+#[test]
+fn a_clipped_force_and_a_gap_in_time_are_noted() {
+    let dir = scratch("clipped");
+    let data = dir.join("campaign.csv");
+    assert!(small_rig(&data, "2", &[]).status.success());
+    let params = dir.join("p.toml");
+    let fit = |data: &Path| {
+        let out = run(&["fit".as_ref(), "--data".as_ref(), data.as_os_str(), "--out".as_ref(), params.as_os_str()]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        stderr(&out)
+    };
+    let clean = fit(&data);
+    assert!(!clean.contains("looks clipped") && !clean.contains("gap in time"), "{clean}");
+    let text = std::fs::read_to_string(&data).unwrap();
+    let mut lines = text.lines();
+    let mut out = format!("{}\n", lines.next().unwrap());
+    let gap_run = "dry_25.5kN_8.4kmh/brake1";
+    for line in lines {
+        let mut fields: Vec<String> = line.split(',').map(str::to_string).collect();
+        let force: f64 = fields[7].parse().unwrap();
+        fields[7] = format!("{}", force.max(-14_000.0));
+        let t: f64 = fields[2].parse().unwrap();
+        if fields[0] == gap_run && (2.0..2.5).contains(&t) {
+            continue;
+        }
+        out.push_str(&fields.join(","));
+        out.push('\n');
+    }
+    let altered = dir.join("altered.csv");
+    std::fs::write(&altered, out).unwrap();
+    let noted = fit(&altered);
+    assert!(noted.contains("force_N looks clipped: ") && noted.contains("sit at exactly -14000 N, the column's smallest value"), "{noted}");
+    assert!(noted.contains(&format!("1 run has a gap in time (a step over 10 sample steps and 0.05 s): '{gap_run}' (0.505 s from time_s 1.995)")), "{noted}");
+}
+
 /// The largest deviation from the truth (%) that a `fit --truth` report prints.
 fn largest_deviation(report: &str) -> f64 {
     report

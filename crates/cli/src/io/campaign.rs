@@ -9,7 +9,8 @@ use crate::progress;
 /// Reads the campaign at `path` and leaves out its runs with a dead channel
 /// ([`qualityrail_campaign::dead`]); prints a note on standard error for rows left out
 /// on purpose (non-finite values), for runs whose rows were not in time order in the
-/// file, and for each run left out. The notes are returned too, for a command's report.
+/// file, for runs with a gap in time, for a force channel held at its range
+/// ([`qualityrail_campaign::clipping`]), and for each run left out. The notes are returned too, for a command's report.
 /// Every run dead is an error.
 pub fn load_campaign(path: &Path) -> Result<(Campaign, Vec<String>)> {
     let spinner = progress::spinner("reading campaign");
@@ -24,6 +25,8 @@ pub fn load_campaign(path: &Path) -> Result<(Campaign, Vec<String>)> {
         notes.push(note);
     }
     notes.extend(time_gap_note(&campaign));
+    let total = campaign.samples();
+    notes.extend(qualityrail_campaign::clipping::clipped_force(&campaign).iter().map(|c| c.sentence(&campaign.source, total)));
     let runs = campaign.runs.len();
     let (campaign, dead) = campaign.without_dead_channels();
     if campaign.runs.is_empty() {
