@@ -1,6 +1,6 @@
 //! Isolated force spikes: single samples a recorder corrupted (electromagnetic
 //! interference, a bit error in a transmission, a loose connector), far beyond the noise and
-//! back at the next sample. One such sample of 15 kN among half a million moves the
+//! back at the next sample. One such sample of 15 kN among a quarter of a million moves the
 //! low-band residual of its neighbourhood by hundreds of newtons; twenty of them took a
 //! clean `realistic` campaign from `none` (gap/floor 0.86) to `unexplained` (1.71).
 //!

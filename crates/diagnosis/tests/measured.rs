@@ -335,7 +335,7 @@ fn the_held_out_runs_and_predictions_handed_out_reproduce_the_gaps() {
 }
 
 /// Twenty single force samples corrupted by ±15 kN (a recorder's glitches, one in every
-/// 29,000 samples) in a clean `realistic` campaign: without the spikes' samples left out
+/// 11,600 samples) in a clean `realistic` campaign: without the spikes' samples left out
 /// they made it `unexplained` (gap/floor 0.86 → 1.71, seed 5, at other positions); with
 /// them left out it is `none` within 2 % of the clean campaign's gap (5 % over it while the
 /// force noise at held locks still took the spikes in), and a note counts them. The clean
