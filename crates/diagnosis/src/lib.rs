@@ -13,7 +13,8 @@
 //!   held-out score.
 //! - [`noise`]: every run's measurement noise (force, slip through the curve's slope)
 //!   from its free rolling, and the whitening of the residual it gives the metric.
-//! - [`spikes`]: isolated force spikes (a recorder's glitches), left out of every score.
+//! - [`spikes`]: isolated force spikes (a recorder's glitches), given no weight in the
+//!   whitened scores, joint fits and floor.
 //! - [`spectrum`]: residual spectra and spectral lines.
 //! - [`locate`]: WHERE the gap lies: binned residual maps judged against the noise.
 //! - [`candidates`]: the effect library on the model side and the fit of each candidate.

@@ -404,13 +404,7 @@ const SEVENTH_WHITE: f64 = 3432.0;
 /// glitch of 15 kN at a lock would add 3432·(15 kN)² to the sum, as much as 10⁴ samples of
 /// 150 N noise.
 fn seventh_differences(x: &[f64]) -> (f64, usize) {
-    let mut changes: Vec<f64> = x.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
-    let sigma = if changes.is_empty() {
-        0.0
-    } else {
-        let mid = changes.len() / 2;
-        1.4826 * *changes.select_nth_unstable_by(mid, f64::total_cmp).1 / std::f64::consts::SQRT_2
-    };
+    let sigma = qualityrail_fit::noise::difference_sigma(x);
     let spikes = crate::spikes::isolated(x, &vec![sigma; x.len()], &vec![0.0; x.len()]);
     let (mut ss, mut count) = (0.0, 0usize);
     for (start, w) in x.windows(8).enumerate() {

@@ -199,6 +199,14 @@ pub(crate) fn median(mut v: Vec<f64>) -> f64 {
     *v.select_nth_unstable_by(mid, f64::total_cmp).1
 }
 
+/// The standard deviation of white noise on `x` from its first differences, robustly:
+/// 1.4826 × the median |x[i+1] − x[i]| / √2 (a course slow against the step and a few
+/// outliers hardly move it); 0 for fewer than two values.
+pub fn difference_sigma(x: &[f64]) -> f64 {
+    let diffs: Vec<f64> = x.windows(2).map(|p| (p[1] - p[0]).abs()).collect();
+    1.4826 * median(diffs) / std::f64::consts::SQRT_2
+}
+
 /// The contiguous stretches (start, end exclusive) where `mask` holds (free rolling, a
 /// held lock), each at least `min_len` samples after `edge` samples are cut from both ends.
 pub fn stretches(mask: &[bool], edge: usize, min_len: usize) -> Vec<(usize, usize)> {
@@ -253,8 +261,7 @@ pub fn free_rolling(run: &Run) -> Result<FreeRolling, NoiseError> {
     let edge = (EDGE_S / dt).round() as usize;
     let min_len = ((MIN_SEGMENT_S / dt).round() as usize).max(5);
     let m = moving_average(&run.slip, w);
-    let diffs: Vec<f64> = run.slip.windows(2).map(|p| (p[1] - p[0]).abs()).collect();
-    let sigma_d = 1.4826 * median(diffs) / std::f64::consts::SQRT_2;
+    let sigma_d = difference_sigma(&run.slip);
     let near: Vec<f64> = run.slip.iter().zip(&m).filter(|(_, m)| m.abs() < 0.02).map(|(s, _)| *s).collect();
     if near.is_empty() {
         return fail("no sample near zero slip: the run has no free rolling to estimate the noise from".into());
